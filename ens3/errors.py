@@ -1,0 +1,25 @@
+"""The one family of user-caused errors.
+
+Everything the user can get wrong (a bad network file, an unreadable signal, a value out of range)
+raises a subclass of :class:`Ens3Error`. The CLI turns these into one line on stderr and exit
+status 2; anything else is a bug and may show a traceback. Each message says what was wrong and,
+where it is not obvious, what to do about it.
+"""
+
+from __future__ import annotations
+
+
+class Ens3Error(Exception):
+    """Base class of every error the user caused (exit status 2 from the CLI)."""
+
+
+class NetworkError(Ens3Error):
+    """A neuro-module (file or in-memory) is invalid."""
+
+
+class SignalError(Ens3Error):
+    """A signal buffer or an input file is unusable (unreadable, wrong shape, NaN/inf …)."""
+
+
+class SimulatorError(Ens3Error):
+    """A simulator was driven wrongly (wrong number of values, run past its end …)."""

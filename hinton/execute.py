@@ -1,0 +1,78 @@
+"""Running networks: over a whole buffer (one network or a population) or step by step."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ens3.errors import SignalError
+from ens3.neuromodule import NeuroModule
+from hinton import _kernels
+from hinton.compiled import CompiledNetwork, PackedPopulation, as_input_array, compile_module, pack
+
+
+def execute(module: NeuroModule | CompiledNetwork, inputs: object) -> np.ndarray:
+    """Run ``module`` from rest over ``inputs`` (T, n_inputs); every neuron's signal, (T, n_neurons).
+
+    Columns follow the module's neuron order; input columns equal the inputs (the book monitors
+    all neurons, Fig. 5.7, 5.18).
+    """
+    net = compile_module(module)
+    x = as_input_array(inputs, net.n_inputs)
+    return _kernels.run_traces(x, *net.kernel_args)
+
+
+def execute_population(
+    modules: Sequence[NeuroModule | CompiledNetwork] | PackedPopulation, inputs: object
+) -> np.ndarray:
+    """Run P networks of one interface over the same inputs; their outputs, (P, T, n_outputs).
+
+    The networks may differ in size and wiring; they run in parallel, one per thread, with no
+    Python loop over time.
+    """
+    population = modules if isinstance(modules, PackedPopulation) else pack(modules)
+    x = as_input_array(inputs, population.n_inputs)
+    p = population
+    return _kernels.run_population(
+        x, p.n_ptr, p.inp_ptr, p.inp, p.out_ptr, p.outs, p.upd_ptr, p.upd, p.row_ptr, p.row,
+        p.syn_ptr, p.src, p.w, p.bias, p.decay, p.n_outputs,
+    )  # fmt: skip
+
+
+class Executor:
+    """One network stepped by hand, for simulators that answer each motor command (robots).
+
+    ``step(sensors)`` applies SPEC §2's update with the current sensor values and returns every
+    neuron's output; ``outputs`` are the output neurons' values after the last step.
+    """
+
+    def __init__(self, module: NeuroModule | CompiledNetwork) -> None:
+        self.network = compile_module(module)
+        n = self.network.n_neurons
+        self._o = np.zeros(n)
+        self._act = np.zeros(n)
+        self._new = np.zeros(self.network.upd.shape[0])
+        self._row = np.zeros((1, self.network.n_inputs))
+
+    def reset(self) -> None:
+        """Put every neuron back to rest (activation and output 0)."""
+        self._o[:] = 0.0
+        self._act[:] = 0.0
+
+    def step(self, sensors: object) -> np.ndarray:
+        """Advance one step with the current sensor values; a copy of every neuron's output."""
+        values = np.asarray(sensors, dtype=np.float64).reshape(-1)
+        if values.shape[0] != self.network.n_inputs:
+            raise SignalError(
+                f"got {values.shape[0]} sensor value(s) for a network with {self.network.n_inputs} input neuron(s)"
+            )
+        if not np.isfinite(values).all():
+            raise SignalError(f"sensor values contain NaN or inf: {values}")
+        self._row[0] = values
+        _kernels.step_state(self._row, *self.network.kernel_args, self._o, self._act, self._new)
+        return self._o.copy()
+
+    @property
+    def outputs(self) -> np.ndarray:
+        return self._o[self.network.outs].copy()

@@ -1,0 +1,43 @@
+"""The book's neuro-modules, shipped as ``ens3.neuromodule/1`` files inside the package.
+
+Every command that takes a network file also takes one of these names (``simple-auditory`` …).
+"""
+
+from __future__ import annotations
+
+import os
+from importlib import resources
+from pathlib import Path
+
+from ens3.errors import NetworkError
+from ens3.neuromodule import NeuroModule
+
+_DIRECTORY = resources.files("tasks") / "modules"
+
+
+def module_names() -> list[str]:
+    """The names of the shipped modules, sorted."""
+    return sorted(entry.name.removesuffix(".json") for entry in _DIRECTORY.iterdir() if entry.name.endswith(".json"))
+
+
+def load_module(name: str) -> NeuroModule:
+    """The shipped module called ``name``."""
+    entry = _DIRECTORY / f"{name}.json"
+    if not entry.is_file():
+        raise NetworkError(f"no module named {name!r}; the library has: {', '.join(module_names())}")
+    with resources.as_file(entry) as path:
+        return NeuroModule.load(path)
+
+
+def resolve_network(source: str | os.PathLike[str]) -> NeuroModule:
+    """A network from a file path or, when no such file exists, a library module name."""
+    path = Path(source)
+    if path.exists() or path.suffix or os.sep in str(source):
+        if not path.exists():
+            raise NetworkError(f"{path}: no such network file (nor a library module; see `ens3 modules`)")
+        return NeuroModule.load(path)
+    if str(source) not in module_names():
+        raise NetworkError(
+            f"{source!r} is neither a network file nor a library module; the library has: {', '.join(module_names())}"
+        )
+    return load_module(str(source))

@@ -1,0 +1,267 @@
+"""The Hinton executor: SPEC §2 timing, agreement with a plain-numpy reference, and the book's figures."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import hinton
+from datareader.buffer import SignalBuffer
+from ens3 import Neuron, NeuroModule, Synapse
+from ens3.errors import SignalError, SimulatorError
+from tasks import load_module
+
+
+def reference(module: NeuroModule, inputs: np.ndarray) -> np.ndarray:
+    """SPEC §2 written out plainly: a(t) = κ a(t−1) + Σ_j w_ij o_j + b_i, inputs current, rest previous."""
+    n = module.n_neurons
+    pos = {neuron.id: k for k, neuron in enumerate(module.neurons)}
+    W = np.zeros((n, n))
+    for s in module.synapses:
+        W[pos[s.target], pos[s.source]] = s.weight
+    bias = np.array([neuron.bias for neuron in module.neurons])
+    kappa = np.array([neuron.decay for neuron in module.neurons])
+    is_input = np.array([neuron.role == "input" for neuron in module.neurons])
+    inputs = np.asarray(inputs, dtype=float).reshape(len(inputs), -1)
+    a = np.zeros(n)
+    o = np.zeros(n)
+    out = np.zeros((len(inputs), n))
+    for t in range(len(inputs)):
+        o[is_input] = inputs[t]
+        new = o.copy()
+        for i in np.flatnonzero(~is_input):
+            a[i] = kappa[i] * a[i]
+            for j in range(n):  # ascending source order, as the kernels sum
+                if W[i, j] != 0.0:
+                    a[i] += W[i, j] * o[j]
+            a[i] += bias[i]
+            new[i] = math.tanh(a[i])
+        o = new
+        out[t] = o
+    return out
+
+
+def chain(w1=0.5, w2=2.0, bias=0.0):
+    """input 0 -> hidden 1 -> output 2."""
+    return NeuroModule(
+        (Neuron(0, "input"), Neuron(1, "hidden"), Neuron(2, "output", bias=bias)),
+        (Synapse(0, 1, w1), Synapse(1, 2, w2)),
+    )
+
+
+# --- timing, by hand ------------------------------------------------------------------------------
+
+
+def test_inputs_are_current_samples_everything_else_previous_outputs():
+    x = np.array([0.3, -0.7, 0.9, 0.1])
+    out = hinton.execute(chain(), x)
+    np.testing.assert_array_equal(out[:, 0], x)  # input columns equal the inputs
+    np.testing.assert_allclose(out[:, 1], np.tanh(0.5 * x), rtol=0, atol=1e-15)  # hidden sees x(t)
+    expected_output = np.concatenate([[0.0], np.tanh(2.0 * np.tanh(0.5 * x[:-1]))])
+    np.testing.assert_allclose(out[:, 2], expected_output, rtol=0, atol=1e-15)  # output sees hidden(t-1)
+
+
+def test_state_starts_at_zero_and_self_connection_uses_previous_output():
+    module = NeuroModule((Neuron(0, "output", bias=0.2),), (Synapse(0, 0, 1.5),))
+    out = hinton.execute(module, np.empty((4, 0)))[:, 0]
+    o, expected = 0.0, []
+    for _ in range(4):
+        o = math.tanh(1.5 * o + 0.2)
+        expected.append(o)
+    assert out[0] == pytest.approx(math.tanh(0.2), abs=1e-15)
+    np.testing.assert_allclose(out, expected, rtol=0, atol=1e-15)
+
+
+def test_all_neurons_update_at_once():
+    # two neurons that copy each other: a simultaneous update swaps their values every step
+    module = NeuroModule(
+        (Neuron(0, "output", bias=1.0), Neuron(1, "output")),
+        (Synapse(1, 0, 1.0), Synapse(0, 1, 1.0)),
+    )
+    out = hinton.execute(module, np.empty((3, 0)))
+    t1 = math.tanh(1.0)
+    np.testing.assert_allclose(out[0], [t1, 0.0], atol=1e-15)  # neuron 1 saw neuron 0's previous 0
+    np.testing.assert_allclose(out[1], [math.tanh(1.0), math.tanh(t1)], atol=1e-15)
+
+
+def test_decay_carries_the_previous_activation():
+    module = NeuroModule((Neuron(0, "output", bias=0.3, decay=0.5),), ())
+    out = hinton.execute(module, np.empty((3, 0)))[:, 0]
+    activations = [0.3, 0.5 * 0.3 + 0.3, 0.5 * (0.5 * 0.3 + 0.3) + 0.3]
+    np.testing.assert_allclose(out, np.tanh(activations), atol=1e-15)
+
+
+# --- against the reference, on random recurrent networks ------------------------------------------
+
+
+@st.composite
+def networks(draw, n_inputs=None, n_outputs=None):
+    k = draw(st.integers(0, 3)) if n_inputs is None else n_inputs
+    m = draw(st.integers(1, 3)) if n_outputs is None else n_outputs
+    h = draw(st.integers(0, 4))
+    roles = ["input"] * k + ["output"] * m + ["hidden"] * h
+    order = draw(st.permutations(range(len(roles))))  # roles interleaved in file order
+    ids = draw(st.lists(st.integers(0, 1000), min_size=len(roles), max_size=len(roles), unique=True))
+    weight = st.floats(-4, 4, allow_nan=False)
+    neurons = []
+    for position in order:
+        role = roles[position]
+        computing = role != "input"
+        neurons.append(Neuron(
+            ids[position], role,
+            bias=draw(weight) if computing else 0.0,
+            decay=draw(st.sampled_from([0.0, 0.0, draw(st.floats(0, 1))])) if computing else 0.0,
+        ))  # fmt: skip
+    pairs = [(a.id, b.id) for a in neurons for b in neurons if b.role != "input"]  # self-connections included
+    chosen = draw(st.lists(st.sampled_from(pairs), unique=True, max_size=len(pairs))) if pairs else []
+    synapses = [Synapse(source, target, draw(weight)) for source, target in chosen]
+    return NeuroModule(tuple(neurons), tuple(synapses))
+
+
+def _inputs(seed: int, T: int, k: int) -> np.ndarray:
+    return np.random.default_rng(seed).uniform(-1, 1, size=(T, k))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(module=networks(), seed=st.integers(0, 2**32 - 1), T=st.integers(1, 300))
+def test_execute_matches_reference(module, seed, T):
+    x = _inputs(seed, T, module.n_inputs)
+    np.testing.assert_allclose(hinton.execute(module, x), reference(module, x), rtol=0, atol=1e-12)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    population=st.integers(1, 3).flatmap(
+        lambda k: st.integers(1, 3).flatmap(lambda m: st.lists(networks(k, m), min_size=1, max_size=8))
+    ),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_execute_population_matches_reference(population, seed):
+    x = _inputs(seed, 200, population[0].n_inputs)
+    out = hinton.execute_population(population, x)
+    assert out.shape == (len(population), 200, population[0].n_outputs)
+    for p, module in enumerate(population):
+        expected = reference(module, x)[:, [k for k, n in enumerate(module.neurons) if n.role == "output"]]
+        np.testing.assert_allclose(out[p], expected, rtol=0, atol=1e-12)
+
+
+def test_population_accepts_a_packed_population_and_refuses_mixed_interfaces():
+    a, b = chain(), chain(w1=-1.0, w2=0.5, bias=0.1)
+    x = _inputs(1, 50, 1)
+    packed = hinton.pack([a, b])
+    np.testing.assert_array_equal(hinton.execute_population(packed, x), hinton.execute_population([a, b], x))
+    other = NeuroModule((Neuron(0, "input"), Neuron(1, "input"), Neuron(2, "output")), ())
+    with pytest.raises(Exception, match="network #1 has 2 inputs and 1 outputs, network #0 has 1 and 1"):
+        hinton.execute_population([a, other], x)
+
+
+def test_input_errors_name_the_problem():
+    module = chain()
+    with pytest.raises(SignalError, match=r"2 column\(s\) but the network has 1 input neuron"):
+        hinton.execute(module, np.zeros((10, 2)))
+    with pytest.raises(SignalError, match="NaN or inf \\(first at sample 3, column 0\\)"):
+        hinton.execute(module, np.array([0.0, 0.1, 0.2, np.nan]))
+    with pytest.raises(SignalError, match=r"shape \(T, 0\)"):
+        hinton.execute(load_module("so2-oscillator"), np.zeros(10))
+
+
+# --- the book's networks --------------------------------------------------------------------------
+
+
+def _unit_sine(frequency_hz: float, rate_hz: float, seconds: float) -> np.ndarray:
+    return np.sin(2 * np.pi * frequency_hz * np.arange(int(rate_hz * seconds)) / rate_hz)
+
+
+def test_simple_auditory_network_at_48_khz():
+    """SPEC §5 / Fig. 5.2: 1000 Hz stays between ≈ −0.998 and ≈ −0.804, 100 Hz swings above 0.99."""
+    module = load_module("simple-auditory")
+    high = hinton.execute(module, _unit_sine(1000, 48000, 0.2))[4800:, 1]
+    assert high.min() == pytest.approx(-0.998, abs=5e-4)
+    assert high.max() == pytest.approx(-0.804, abs=5e-4)
+    low = hinton.execute(module, _unit_sine(100, 48000, 0.2))[4800:, 1]
+    assert low.max() > 0.99
+    assert low.min() < -0.99
+
+
+def test_so2_oscillator_runs_at_0_8_hz_when_stepped_at_25_6_hz():
+    """SPEC §5 / Fig. 5.27: the SO(2) oscillator at 25.6 Hz update oscillates at ≈ 0.8 Hz."""
+    rate = 25.6
+    out = hinton.execute(load_module("so2-oscillator"), np.empty((4096, 0)))[1024:]
+    for column in range(2):
+        signal = out[:, column] - out[:, column].mean()
+        spectrum = np.abs(np.fft.rfft(signal * np.hanning(len(signal))))
+        peak_hz = np.fft.rfftfreq(len(signal), 1 / rate)[spectrum.argmax()]
+        assert peak_hz == pytest.approx(0.8, abs=0.02)
+        assert signal.max() - signal.min() > 1.5  # a full swing, not a damped wiggle
+
+
+# --- step by step against a Simulator -------------------------------------------------------------
+
+
+def test_run_against_a_buffer_equals_execute():
+    module = NeuroModule(
+        (Neuron(0, "input"), Neuron(1, "input"), Neuron(2, "hidden", bias=0.1, decay=0.3), Neuron(3, "output")),
+        (Synapse(0, 2, 1.2), Synapse(1, 2, -0.7), Synapse(2, 2, 0.9), Synapse(2, 3, 2.0), Synapse(3, 3, -0.4)),
+    )
+    buffer = SignalBuffer(_inputs(7, 120, 2), rate_hz=2000.0)
+    assert isinstance(buffer, hinton.Simulator)
+    trace = hinton.run(module, buffer, steps=len(buffer))
+    np.testing.assert_array_equal(trace.neurons, hinton.execute(module, buffer))
+    np.testing.assert_array_equal(trace.sensors, buffer.inputs)
+    np.testing.assert_array_equal(trace.motors, trace.neurons[:, [3]])
+    assert trace.rate_hz == 2000.0
+    with pytest.raises(SimulatorError, match="only 120 samples"):
+        hinton.run(module, buffer, steps=121)
+
+
+class _Echo:
+    """A toy closed-loop simulator: the next sensor value is the motor value just received, halved."""
+
+    n_sensors, n_motors, rate_hz = 1, 1, 75.0
+
+    def __init__(self) -> None:
+        self.received: list[float] = []
+
+    def reset(self, seed=None):
+        return np.array([0.8])
+
+    def step(self, motors):
+        self.received.append(float(motors[0]))
+        return np.array([0.5 * motors[0]])
+
+
+def test_run_closes_the_loop_through_the_simulator():
+    module = NeuroModule((Neuron(0, "input"), Neuron(1, "output", bias=0.1)), (Synapse(0, 1, 1.0),))
+    sim = _Echo()
+    trace = hinton.run(module, sim, steps=5)
+    x, expected = 0.8, []
+    for _ in range(5):
+        out = math.tanh(x + 0.1)
+        expected.append(out)
+        x = 0.5 * out
+    np.testing.assert_allclose(trace.motors[:, 0], expected, atol=1e-15)
+    assert sim.received == pytest.approx(expected[:-1], abs=1e-15)  # the last outputs are recorded, not sent
+
+
+def test_run_refuses_a_mismatched_simulator():
+    with pytest.raises(SimulatorError, match=r"1 sensor\(s\) but the network has 2 input neuron"):
+        hinton.run(NeuroModule((Neuron(0, "input"), Neuron(1, "input"), Neuron(2, "output")), ()), _Echo(), 3)
+    with pytest.raises(SimulatorError, match=r"takes 1 motor value\(s\) but the network has 2 output"):
+        hinton.run(NeuroModule((Neuron(0, "input"), Neuron(1, "output"), Neuron(2, "output")), ()), _Echo(), 3)
+
+
+def test_executor_steps_and_resets():
+    module = chain(bias=0.2)
+    executor = hinton.Executor(module)
+    x = np.array([0.3, -0.2, 0.5])
+    rows = [executor.step([v]) for v in x]
+    np.testing.assert_array_equal(np.array(rows), hinton.execute(module, x))
+    np.testing.assert_array_equal(executor.outputs, rows[-1][[2]])
+    executor.reset()
+    np.testing.assert_array_equal(executor.step([0.3]), rows[0])
+    with pytest.raises(SignalError, match=r"got 2 sensor value\(s\) for a network with 1 input"):
+        executor.step([0.1, 0.2])

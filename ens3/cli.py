@@ -124,7 +124,7 @@ def _print_summary(module: Any, signals: np.ndarray, rate_hz: float | None) -> N
     duration = f", {T / rate_hz:g} s at {rate_hz:g} Hz" if rate_hz else ""
     click.echo(f"{module.name or 'network'}: {T} steps{duration}")
     labels = module.labels()
-    width = max(len(label) for label in labels)
+    width = max(len("neuron"), *(len(label) for label in labels))
     click.echo(f"  {'neuron':<{width}}  {'role':<6}  {'min':>9}  {'max':>9}  {'mean':>9}  {'last':>9}")
     for k, (label, neuron) in enumerate(zip(labels, module.neurons)):
         s = signals[:, k]

@@ -21,6 +21,24 @@ import numpy as np
 from numba import njit, prange
 
 
+# Cephes' rational approximation of tanh for |x| <= 0.625 (relative error below 3e-16), the
+# exponential form above it: within 2 ulp of the C library's tanh, at about half its cost.
+_P0, _P1, _P2 = -9.64399179425052238628e-1, -9.92877231001918586564e1, -1.61468768441708447952e3
+_Q0, _Q1, _Q2 = 1.12811678491632931402e2, 2.23548839060100448583e3, 4.84406305325125486048e3
+
+
+@njit(cache=True, inline="always")
+def tanh(x):  # pragma: no cover - compiled
+    """tanh(x) to within 2 ulp of libm's, faster; the transfer function of every neuron."""
+    z = abs(x)
+    if z > 0.625:
+        e = math.exp(-2.0 * z)
+        r = (1.0 - e) / (1.0 + e)
+        return r if x > 0.0 else -r
+    s = x * x
+    return x + x * s * (((_P0 * s + _P1) * s + _P2) / (((s + _Q0) * s + _Q1) * s + _Q2))
+
+
 @njit(cache=True, inline="always")
 def _step(x, t, inp, upd, row, src, w, bias, decay, o, act, new):  # pragma: no cover - compiled
     """Advance the state (o, act) of one network by one step with input row ``x[t]``."""
@@ -33,7 +51,7 @@ def _step(x, t, inp, upd, row, src, w, bias, decay, o, act, new):  # pragma: no 
             a += w[s] * o[src[s]]
         a += bias[i]
         act[i] = a
-        new[r] = math.tanh(a)
+        new[r] = tanh(a)
     for r in range(upd.shape[0]):
         o[upd[r]] = new[r]
 
@@ -62,28 +80,38 @@ def run_traces(x, inp, upd, row, src, w, bias, decay):  # pragma: no cover - com
 
 @njit(cache=True, parallel=True)
 def run_population(
-    x, n_ptr, inp_ptr, inp, out_ptr, outs, upd_ptr, upd, row_ptr, row, syn_ptr, src, w, bias, decay, n_out
+    x, chunks, inp, inp_col, inp_ptr, upd, upd_ptr, row, src, w, bias, decay, outs, out_net, out_col, out_ptr, n_out
 ):  # pragma: no cover - compiled
-    """Output neurons of P packed networks over the same inputs: (P, T, n_out), one thread per network.
+    """Outputs of a packed population over the same inputs: (P, T, n_out).
 
-    Network p owns slices ``[*_ptr[p], *_ptr[p+1])`` of each packed array; positions inside a
-    slice are local to the network, and ``row`` offsets are local to its synapse slice.
+    Networks ``[chunks[k], chunks[k+1])`` run on one thread, stepped together (one block-diagonal
+    network), so the processor overlaps their independent dependency chains; each network's
+    arithmetic is the same as alone, so results do not depend on the chunking.
     """
-    P = n_ptr.shape[0] - 1
+    P = inp_ptr.shape[0] - 1
     out = np.empty((P, x.shape[0], n_out))
-    for p in prange(P):
-        _run(
-            x,
-            inp[inp_ptr[p] : inp_ptr[p + 1]],
-            upd[upd_ptr[p] : upd_ptr[p + 1]],
-            row[row_ptr[p] : row_ptr[p + 1]],
-            src[syn_ptr[p] : syn_ptr[p + 1]],
-            w[syn_ptr[p] : syn_ptr[p + 1]],
-            bias[n_ptr[p] : n_ptr[p + 1]],
-            decay[n_ptr[p] : n_ptr[p + 1]],
-            outs[out_ptr[p] : out_ptr[p + 1]],
-            out[p],
-        )
+    o = np.zeros(bias.shape[0])
+    act = np.zeros(bias.shape[0])
+    new = np.zeros(upd.shape[0])
+    for k in prange(chunks.shape[0] - 1):
+        i0, i1 = inp_ptr[chunks[k]], inp_ptr[chunks[k + 1]]
+        u0, u1 = upd_ptr[chunks[k]], upd_ptr[chunks[k + 1]]
+        q0, q1 = out_ptr[chunks[k]], out_ptr[chunks[k + 1]]
+        for t in range(x.shape[0]):
+            for j in range(i0, i1):
+                o[inp[j]] = x[t, inp_col[j]]
+            for r in range(u0, u1):
+                i = upd[r]
+                a = decay[i] * act[i]
+                for s in range(row[r], row[r + 1]):
+                    a += w[s] * o[src[s]]
+                a += bias[i]
+                act[i] = a
+                new[r] = tanh(a)
+            for r in range(u0, u1):
+                o[upd[r]] = new[r]
+            for q in range(q0, q1):
+                out[out_net[q], t, out_col[q]] = o[outs[q]]
     return out
 
 

@@ -84,27 +84,33 @@ def compile_module(module: NeuroModule | CompiledNetwork) -> CompiledNetwork:
 
 @dataclass(frozen=True, eq=False)
 class PackedPopulation:
-    """P compiled networks concatenated; network p owns ``[*_ptr[p], *_ptr[p+1])`` of each array."""
+    """P compiled networks as one block-diagonal network of all their neurons.
 
-    n_ptr: np.ndarray
-    inp_ptr: np.ndarray
+    Positions are absolute (into the concatenated ``bias``/``decay``); network p owns the input
+    entries ``[inp_ptr[p], inp_ptr[p+1])``, the computing neurons ``[upd_ptr[p], upd_ptr[p+1])``
+    and the outputs ``[out_ptr[p], out_ptr[p+1])``. Input entry k reads input column
+    ``inp_col[k]``; output entry q is column ``out_col[q]`` of network ``out_net[q]``.
+    """
+
     inp: np.ndarray
-    out_ptr: np.ndarray
-    outs: np.ndarray
-    upd_ptr: np.ndarray
+    inp_col: np.ndarray
+    inp_ptr: np.ndarray
     upd: np.ndarray
-    row_ptr: np.ndarray
+    upd_ptr: np.ndarray
     row: np.ndarray
-    syn_ptr: np.ndarray
     src: np.ndarray
     w: np.ndarray
     bias: np.ndarray
     decay: np.ndarray
+    outs: np.ndarray
+    out_net: np.ndarray
+    out_col: np.ndarray
+    out_ptr: np.ndarray
     n_inputs: int
     n_outputs: int
 
     def __len__(self) -> int:
-        return self.n_ptr.shape[0] - 1
+        return self.inp_ptr.shape[0] - 1
 
 
 def pack(networks: Sequence[NeuroModule | CompiledNetwork]) -> PackedPopulation:
@@ -119,33 +125,33 @@ def pack(networks: Sequence[NeuroModule | CompiledNetwork]) -> PackedPopulation:
                 f"network #{k} has {c.n_inputs} inputs and {c.n_outputs} outputs, network #0 has "
                 f"{n_inputs} and {n_outputs}; a population shares one interface"
             )
-
-    def ptr(sizes: list[int]) -> np.ndarray:
-        out = np.zeros(len(sizes) + 1, dtype=_INT)
-        np.cumsum(sizes, out=out[1:])
-        return out
-
-    def cat(name: str, dtype: type) -> np.ndarray:
-        return np.concatenate([getattr(c, name) for c in compiled]).astype(dtype, copy=False)
-
+    P = len(compiled)
+    n_base = _offsets([c.n_neurons for c in compiled])
+    syn_base = _offsets([c.src.shape[0] for c in compiled])
     return PackedPopulation(
-        n_ptr=ptr([c.n_neurons for c in compiled]),
-        inp_ptr=ptr([c.n_inputs for c in compiled]),
-        inp=cat("inp", _INT),
-        out_ptr=ptr([c.n_outputs for c in compiled]),
-        outs=cat("outs", _INT),
-        upd_ptr=ptr([c.upd.shape[0] for c in compiled]),
-        upd=cat("upd", _INT),
-        row_ptr=ptr([c.row.shape[0] for c in compiled]),
-        row=cat("row", _INT),
-        syn_ptr=ptr([c.src.shape[0] for c in compiled]),
-        src=cat("src", _INT),
-        w=cat("w", np.float64),
-        bias=cat("bias", np.float64),
-        decay=cat("decay", np.float64),
+        inp=np.concatenate([c.inp + n_base[p] for p, c in enumerate(compiled)]),
+        inp_col=np.tile(np.arange(n_inputs, dtype=_INT), P),
+        inp_ptr=np.arange(P + 1, dtype=_INT) * n_inputs,
+        upd=np.concatenate([c.upd + n_base[p] for p, c in enumerate(compiled)]),
+        upd_ptr=_offsets([c.upd.shape[0] for c in compiled]),
+        row=np.concatenate([c.row[:-1] + syn_base[p] for p, c in enumerate(compiled)] + [syn_base[-1:]]),
+        src=np.concatenate([c.src + n_base[p] for p, c in enumerate(compiled)]),
+        w=np.concatenate([c.w for c in compiled]),
+        bias=np.concatenate([c.bias for c in compiled]),
+        decay=np.concatenate([c.decay for c in compiled]),
+        outs=np.concatenate([c.outs + n_base[p] for p, c in enumerate(compiled)]),
+        out_net=np.repeat(np.arange(P, dtype=_INT), n_outputs),
+        out_col=np.tile(np.arange(n_outputs, dtype=_INT), P),
+        out_ptr=np.arange(P + 1, dtype=_INT) * n_outputs,
         n_inputs=n_inputs,
         n_outputs=n_outputs,
     )
+
+
+def _offsets(sizes: list[int]) -> np.ndarray:
+    out = np.zeros(len(sizes) + 1, dtype=_INT)
+    np.cumsum(sizes, out=out[1:])
+    return out
 
 
 def as_input_array(inputs: object, n_inputs: int) -> np.ndarray:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numba
 import numpy as np
 
 from ens3.errors import SignalError
@@ -31,13 +32,18 @@ def execute_population(
     The networks may differ in size and wiring; they run in parallel, one per thread, with no
     Python loop over time.
     """
-    population = modules if isinstance(modules, PackedPopulation) else pack(modules)
-    x = as_input_array(inputs, population.n_inputs)
-    p = population
+    p = modules if isinstance(modules, PackedPopulation) else pack(modules)
+    x = as_input_array(inputs, p.n_inputs)
     return _kernels.run_population(
-        x, p.n_ptr, p.inp_ptr, p.inp, p.out_ptr, p.outs, p.upd_ptr, p.upd, p.row_ptr, p.row,
-        p.syn_ptr, p.src, p.w, p.bias, p.decay, p.n_outputs,
+        x, _chunks(len(p)), p.inp, p.inp_col, p.inp_ptr, p.upd, p.upd_ptr, p.row, p.src, p.w, p.bias, p.decay,
+        p.outs, p.out_net, p.out_col, p.out_ptr, p.n_outputs,
     )  # fmt: skip
+
+
+def _chunks(P: int, per_thread: int = 4) -> np.ndarray:
+    """Split P networks into about ``per_thread`` chunks per thread (each chunk runs interleaved)."""
+    n_chunks = min(P, per_thread * numba.get_num_threads())
+    return np.linspace(0, P, n_chunks + 1).round().astype(np.int64)
 
 
 class Executor:

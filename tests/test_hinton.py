@@ -10,10 +10,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import hinton
+from hinton import _kernels
 from datareader.buffer import SignalBuffer
 from ens3 import Neuron, NeuroModule, Synapse
 from ens3.errors import SignalError, SimulatorError
 from tasks import load_module
+
+
+_tanh = _kernels.tanh.py_func  # the kernels' transfer function, checked against libm's below
 
 
 def reference(module: NeuroModule, inputs: np.ndarray) -> np.ndarray:
@@ -39,7 +43,7 @@ def reference(module: NeuroModule, inputs: np.ndarray) -> np.ndarray:
                 if W[i, j] != 0.0:
                     a[i] += W[i, j] * o[j]
             a[i] += bias[i]
-            new[i] = math.tanh(a[i])
+            new[i] = _tanh(a[i])
         o = new
         out[t] = o
     return out
@@ -51,6 +55,16 @@ def chain(w1=0.5, w2=2.0, bias=0.0):
         (Neuron(0, "input"), Neuron(1, "hidden"), Neuron(2, "output", bias=bias)),
         (Synapse(0, 1, w1), Synapse(1, 2, w2)),
     )
+
+
+def test_transfer_function_is_tanh_to_within_2_ulp():
+    rng = np.random.default_rng(0)
+    x = np.concatenate([rng.uniform(-1, 1, 20000), rng.uniform(-25, 25, 20000), rng.normal(0, 1e-6, 2000),
+                        [0.0, -0.0, 0.625, -0.625, np.nextafter(0.625, 1), 19.1, 40.0, -800.0, 1e-300]])  # fmt: skip
+    ours = hinton.execute(NeuroModule((Neuron(0, "input"), Neuron(1, "output")), (Synapse(0, 1, 1.0),)), x)[:, 1]
+    exact = np.array([math.tanh(v) for v in x])
+    assert np.all(np.abs(ours - exact) <= 2 * np.spacing(np.abs(exact)))
+    assert ours[-1] == 1e-300 and ours[-2] == -1.0
 
 
 # --- timing, by hand ------------------------------------------------------------------------------

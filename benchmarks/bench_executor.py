@@ -1,0 +1,141 @@
+"""Hinton's population executor against neat-python's RecurrentNetwork, side by side in one process.
+
+Both run the same networks with the same timing (inputs current, everything else previous) and a
+plain tanh (neat-python the C library's, hinton its own within 2 ulp of it), so their outputs agree;
+the script checks that before it prints a ratio.
+
+    pip install -e '.[bench]'
+    python benchmarks/bench_executor.py            # 100 networks x 25 000 samples, as issue 2 asks
+    python benchmarks/bench_executor.py --steps 5000 --networks 20   # a quicker look
+
+Cases: (a) networks of the advanced-auditory size (1 input, 1 hidden, 1 output; 4 synapses),
+(b) random recurrent networks of 10 neurons (2 inputs, 6 hidden, 2 outputs). Also reported: one
+thread against all cores, the cold start of ``ens3 run`` with the kernel cache, and peak memory.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+import hinton
+from ens3 import Neuron, NeuroModule, Synapse
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def auditory_sized(rng: np.random.Generator) -> NeuroModule:
+    """Fig. 5.5's shape with random parameters: I -> H, H self, H -> O, O self."""
+    w = rng.normal(0, 1, 4)
+    return NeuroModule(
+        (Neuron(0, "input"), Neuron(1, "hidden", bias=rng.normal(0, 0.5)), Neuron(2, "output", bias=rng.normal(0, 0.5))),
+        (Synapse(0, 1, w[0]), Synapse(1, 1, w[1]), Synapse(1, 2, w[2]), Synapse(2, 2, w[3])),
+    )
+
+
+def random_recurrent(rng: np.random.Generator, n_in: int = 2, n_hidden: int = 6, n_out: int = 2, p: float = 0.4) -> NeuroModule:
+    roles = ["input"] * n_in + ["hidden"] * n_hidden + ["output"] * n_out
+    neurons = tuple(Neuron(k, r, bias=0.0 if r == "input" else rng.normal(0, 0.5)) for k, r in enumerate(roles))
+    synapses = tuple(
+        Synapse(s, t, rng.normal(0, 1))
+        for t in range(len(roles)) if roles[t] != "input"
+        for s in range(len(roles)) if rng.random() < p
+    )  # fmt: skip
+    return NeuroModule(neurons, synapses)
+
+
+def to_neat(module: NeuroModule):
+    """The same network as a neat-python RecurrentNetwork with plain tanh and sum aggregation."""
+    from neat.nn import RecurrentNetwork
+
+    ids = [n.id for n in module.neurons]
+    links = {n.id: [] for n in module.neurons if n.role != "input"}
+    for s in sorted(module.synapses, key=lambda s: ids.index(s.source)):
+        links[s.target].append((s.source, s.weight))
+    node_evals = [(n.id, math.tanh, sum, n.bias, 1.0, links[n.id]) for n in module.neurons if n.role != "input"]
+    return RecurrentNetwork([n.id for n in module.inputs], [n.id for n in module.outputs], node_evals)
+
+
+def run_neat(modules: list[NeuroModule], x: np.ndarray) -> tuple[np.ndarray, float]:
+    nets = [to_neat(m) for m in modules]
+    rows = x.tolist()
+    out = np.empty((len(nets), len(rows), modules[0].n_outputs))
+    start = time.perf_counter()
+    for p, net in enumerate(nets):
+        out[p] = [net.activate(row) for row in rows]
+    return out, time.perf_counter() - start
+
+
+def time_hinton(modules: list[NeuroModule], x: np.ndarray, threads: int, repeats: int = 5) -> tuple[np.ndarray, float]:
+    numba.set_num_threads(threads)
+    packed = hinton.pack(modules)
+    out = hinton.execute_population(packed, x)  # warm: compiled (or loaded from cache) already
+    best = math.inf
+    for _ in range(repeats):
+        start = time.perf_counter()
+        out = hinton.execute_population(packed, x)
+        best = min(best, time.perf_counter() - start)
+    return out, best
+
+
+def case(name: str, modules: list[NeuroModule], x: np.ndarray) -> float:
+    ours_all, t_all = time_hinton(modules, x, numba.config.NUMBA_NUM_THREADS)
+    ours_one, t_one = time_hinton(modules, x, 1)
+    theirs, t_neat = run_neat(modules, x)
+    diff = float(np.abs(ours_all - theirs).max())
+    # hinton's tanh is within 2 ulp of libm's, which neat calls: recurrent loops may grow that a little
+    assert diff <= 1e-9, f"outputs disagree by {diff}"
+    assert np.array_equal(ours_all, ours_one)
+    steps = len(modules) * len(x)
+    print(f"\n({name}) {len(modules)} networks x {len(x)} samples, max |hinton - neat| = {diff:.1e}")
+    print(f"  neat-python RecurrentNetwork : {t_neat:9.4f} s  ({steps / t_neat / 1e6:8.3f} M network-steps/s)")
+    print(f"  hinton, 1 thread             : {t_one:9.4f} s  ({steps / t_one / 1e6:8.3f} M network-steps/s)")
+    print(f"  hinton, {numba.config.NUMBA_NUM_THREADS} threads            : {t_all:9.4f} s  "
+          f"({steps / t_all / 1e6:8.3f} M network-steps/s)")
+    print(f"  ratio neat / hinton          : {t_neat / t_all:9.0f}x (1 thread: {t_neat / t_one:.0f}x); "
+          f"threads speed-up {t_one / t_all:.2f}x")
+    return t_neat / t_all
+
+
+def cold_start() -> None:
+    """Wall time of a fresh `ens3 run` process on the shipped example, the kernel cache already on disk."""
+    example = ROOT / "examples" / "sine-100-1000hz-48k.wav"
+    command = [sys.executable, "-m", "ens3.cli", "run", "simple-auditory", "--inputs", str(example)]
+    subprocess.run(command, check=True, capture_output=True)  # fills the cache if it is empty
+    times = []
+    for _ in range(3):
+        start = time.perf_counter()
+        subprocess.run(command, check=True, capture_output=True)
+        times.append(time.perf_counter() - start)
+    child_kib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    print(f"\ncold start of `ens3 run simple-auditory` (cached kernels): best {min(times):.2f} s "
+          f"of {', '.join(f'{t:.2f}' for t in times)}; peak memory {child_kib / 1024:.0f} MiB")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--networks", type=int, default=100)
+    parser.add_argument("--steps", type=int, default=25_000)
+    parser.add_argument("--seed", type=int, default=2007)
+    args = parser.parse_args()
+    rng = np.random.default_rng(args.seed)
+    print(f"numba {numba.__version__}, numpy {np.__version__}, {numba.config.NUMBA_NUM_THREADS} cores")
+    x1 = rng.uniform(-1, 1, (args.steps, 1))
+    x2 = rng.uniform(-1, 1, (args.steps, 2))
+    ratio_a = case("a", [auditory_sized(rng) for _ in range(args.networks)], x1)
+    case("b", [random_recurrent(rng) for _ in range(args.networks)], x2)
+    print(f"\ngoal: >= 200x for (a); measured {ratio_a:.0f}x")
+    cold_start()
+    print(f"peak memory of this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
+
+
+if __name__ == "__main__":
+    main()

@@ -6,7 +6,7 @@ any :class:`Simulator` step by step and records a :class:`Trace`.
 """
 
 from hinton.compiled import CompiledNetwork, compile_module, pack
-from hinton.execute import Executor, execute, execute_population
+from hinton.executor import Executor, execute, execute_population
 from hinton.simulator import Simulator, Trace, run
 
 __all__ = [

@@ -90,28 +90,28 @@ def run_population(
     """
     P = inp_ptr.shape[0] - 1
     out = np.empty((P, x.shape[0], n_out))
-    o = np.zeros(bias.shape[0])
+    prev_all = np.zeros(bias.shape[0])
+    next_all = np.zeros(bias.shape[0])
     act = np.zeros(bias.shape[0])
-    new = np.zeros(upd.shape[0])
     for k in prange(chunks.shape[0] - 1):
         i0, i1 = inp_ptr[chunks[k]], inp_ptr[chunks[k + 1]]
         u0, u1 = upd_ptr[chunks[k]], upd_ptr[chunks[k + 1]]
         q0, q1 = out_ptr[chunks[k]], out_ptr[chunks[k + 1]]
+        prev, nxt = prev_all, next_all  # double buffer: read the previous outputs, write the new ones
         for t in range(x.shape[0]):
             for j in range(i0, i1):
-                o[inp[j]] = x[t, inp_col[j]]
+                prev[inp[j]] = x[t, inp_col[j]]
             for r in range(u0, u1):
                 i = upd[r]
                 a = decay[i] * act[i]
                 for s in range(row[r], row[r + 1]):
-                    a += w[s] * o[src[s]]
+                    a += w[s] * prev[src[s]]
                 a += bias[i]
                 act[i] = a
-                new[r] = tanh(a)
-            for r in range(u0, u1):
-                o[upd[r]] = new[r]
+                nxt[i] = tanh(a)
             for q in range(q0, q1):
-                out[out_net[q], t, out_col[q]] = o[outs[q]]
+                out[out_net[q], t, out_col[q]] = nxt[outs[q]]
+            prev, nxt = nxt, prev
     return out
 
 

@@ -16,7 +16,7 @@ import numpy as np
 from ens3.errors import SimulatorError
 from ens3.neuromodule import NeuroModule
 from hinton.compiled import CompiledNetwork
-from hinton.execute import Executor
+from hinton.executor import Executor
 
 
 @runtime_checkable

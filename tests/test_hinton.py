@@ -279,3 +279,25 @@ def test_executor_steps_and_resets():
     np.testing.assert_array_equal(executor.step([0.3]), rows[0])
     with pytest.raises(SignalError, match=r"got 2 sensor value\(s\) for a network with 1 input"):
         executor.step([0.1, 0.2])
+
+
+@pytest.mark.slow
+def test_kernels_are_cached_on_disk(tmp_path):
+    """A second process loads the compiled kernels instead of compiling them again."""
+    import subprocess
+    import sys
+
+    script = (
+        "import numpy as np, hinton\n"
+        "from hinton import _kernels\n"
+        "from tasks import load_module\n"
+        "m = load_module('advanced-auditory')\n"
+        "hinton.execute(m, np.zeros(10)); hinton.execute_population([m, m], np.zeros(10))\n"
+        "print(sum(_kernels.run_traces.stats.cache_hits.values()), sum(_kernels.run_population.stats.cache_hits.values()))\n"
+    )
+    env = {**__import__("os").environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    first = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, check=True)
+    second = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, check=True)
+    assert first.stdout.split() == ["0", "0"]  # compiled into the empty cache …
+    assert second.stdout.split() == ["1", "1"]  # … and loaded from it
+    assert any(tmp_path.rglob("*.nbi"))

@@ -23,3 +23,11 @@ class SignalError(Ens3Error):
 
 class SimulatorError(Ens3Error):
     """A simulator was driven wrongly (wrong number of values, run past its end …)."""
+
+
+class ParameterError(Ens3Error):
+    """An evolution parameter (TOML file, ``--set``) is unknown, of the wrong type or out of range."""
+
+
+class CheckpointError(Ens3Error):
+    """A file is not a valid ens3 checkpoint (garbage, truncated, foreign, or another schema version)."""

@@ -5,7 +5,7 @@ the outputs of a whole population in one parallel call; ``run(module, simulator,
 any :class:`Simulator` step by step and records a :class:`Trace`.
 """
 
-from hinton.compiled import CompiledNetwork, compile_module, pack
+from hinton.compiled import CompiledNetwork, compile_module, pack, pack_dense
 from hinton.executor import Executor, execute, execute_population
 from hinton.simulator import Simulator, Trace, run
 
@@ -18,5 +18,6 @@ __all__ = [
     "execute",
     "execute_population",
     "pack",
+    "pack_dense",
     "run",
 ]

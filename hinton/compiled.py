@@ -148,6 +148,52 @@ def pack(networks: Sequence[NeuroModule | CompiledNetwork]) -> PackedPopulation:
     )
 
 
+def pack_dense(
+    alive: np.ndarray,
+    bias: np.ndarray,
+    decay: np.ndarray,
+    weights: np.ndarray,
+    connected: np.ndarray,
+    n_inputs: int,
+    n_outputs: int,
+) -> PackedPopulation:
+    """Pack P networks stored densely in C slots each (how the ENS³ engine keeps its population).
+
+    Slots ``0…n_inputs−1`` are the input neurons, the next ``n_outputs`` the output neurons, the rest
+    hidden; ``alive`` (P, C) says which slots hold a neuron, ``weights``/``connected`` (P, C, C) are
+    indexed ``[network, target, source]``. A slot's position is its index, so results equal those
+    of the same networks written with their neurons in slot order.
+    """
+    P, C = alive.shape
+    computing = alive.copy()
+    computing[:, :n_inputs] = False
+    net, target, source = np.nonzero(connected & computing[:, :, None])
+    base = np.arange(P, dtype=_INT) * C
+    upd_net, upd_slot = np.nonzero(computing)
+    counts = np.zeros((P, C), dtype=_INT)
+    np.add.at(counts, (net, target), 1)
+    row = np.zeros(upd_net.shape[0] + 1, dtype=_INT)
+    np.cumsum(counts[upd_net, upd_slot], out=row[1:])
+    return PackedPopulation(
+        inp=(base[:, None] + np.arange(n_inputs, dtype=_INT)).reshape(-1),
+        inp_col=np.tile(np.arange(n_inputs, dtype=_INT), P),
+        inp_ptr=np.arange(P + 1, dtype=_INT) * n_inputs,
+        upd=base[upd_net] + upd_slot,
+        upd_ptr=np.searchsorted(upd_net, np.arange(P + 1)).astype(_INT),
+        row=row,
+        src=base[net] + source,
+        w=weights[net, target, source].astype(np.float64),
+        bias=np.ascontiguousarray(bias, dtype=np.float64).reshape(-1),
+        decay=np.ascontiguousarray(decay, dtype=np.float64).reshape(-1),
+        outs=(base[:, None] + n_inputs + np.arange(n_outputs, dtype=_INT)).reshape(-1),
+        out_net=np.repeat(np.arange(P, dtype=_INT), n_outputs),
+        out_col=np.tile(np.arange(n_outputs, dtype=_INT), P),
+        out_ptr=np.arange(P + 1, dtype=_INT) * n_outputs,
+        n_inputs=n_inputs,
+        n_outputs=n_outputs,
+    )
+
+
 def _offsets(sizes: list[int]) -> np.ndarray:
     out = np.zeros(len(sizes) + 1, dtype=_INT)
     np.cumsum(sizes, out=out[1:])

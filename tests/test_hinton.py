@@ -301,3 +301,28 @@ def test_kernels_are_cached_on_disk(tmp_path):
     assert first.stdout.split() == ["0", "0"]  # compiled into the empty cache …
     assert second.stdout.split() == ["1", "1"]  # … and loaded from it
     assert any(tmp_path.rglob("*.nbi"))
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**32 - 1), P=st.integers(1, 6), k=st.integers(0, 2), m=st.integers(1, 2), h=st.integers(0, 3))
+def test_pack_dense_equals_the_same_networks_in_slot_order(seed, P, k, m, h):
+    rng = np.random.default_rng(seed)
+    C = k + m + h
+    alive = np.ones((P, C), dtype=bool)
+    alive[:, k + m :] = rng.random((P, h)) < 0.7
+    connected = (rng.random((P, C, C)) < 0.4) & alive[:, :, None] & alive[:, None, :]
+    connected[:, :k, :] = False  # nothing into inputs
+    weights = np.where(connected, rng.normal(0, 2, (P, C, C)), 0.0)
+    bias = np.where(alive, rng.normal(0, 1, (P, C)), 0.0)
+    bias[:, :k] = 0.0
+    decay = np.where(rng.random((P, C)) < 0.3, rng.random((P, C)), 0.0) * alive
+    decay[:, :k] = 0.0
+    modules = []
+    for p in range(P):
+        roles = ["input"] * k + ["output"] * m + ["hidden"] * h
+        neurons = tuple(Neuron(c, roles[c], bias=bias[p, c], decay=decay[p, c]) for c in range(C) if alive[p, c])
+        synapses = tuple(Synapse(int(j), int(i), weights[p, i, j]) for i, j in zip(*np.nonzero(connected[p])))
+        modules.append(NeuroModule(neurons, synapses))
+    x = _inputs(seed, 80, k)
+    dense = hinton.pack_dense(alive, bias, decay, weights, connected, k, m)
+    np.testing.assert_array_equal(hinton.execute_population(dense, x), hinton.execute_population(modules, x))

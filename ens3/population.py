@@ -1,0 +1,160 @@
+"""The ENS³ population, stored densely: every individual's network in the same C neuron slots.
+
+ENS³ networks are small (max_hidden 5 by default), so each individual keeps its network as fixed-size
+arrays: slots ``0…k−1`` are the input neurons, ``k…k+m−1`` the output neurons, the remaining slots
+hidden neurons that may or may not exist (``alive``). Weights are indexed ``[target, source]``. This
+makes copying, mutating and packing a whole population a matter of array operations, and gives the
+checkpoint plain rectangular datasets. A slot's index is the neuron's position: exported networks
+list their neurons in slot order, so they run exactly as they were evaluated.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from ens3.errors import NetworkError
+from ens3.neuromodule import Neuron, NeuroModule, Synapse
+
+@dataclass(eq=False)
+class Population:
+    """P individuals in C slots; ``labels`` (C) names the slots, ``n_inputs``/``n_outputs`` fix the layout.
+
+    Per individual: ``ids``, ``parent_ids`` (−1 for the first generation), ``ages`` (generations
+    survived), ``offspring`` (copies it makes at the next reproduction), ``raw_fitness`` and
+    ``system_fitness`` (NaN until evaluated); per slot ``alive``, ``bias``, ``decay``, ``neuron_fixed``;
+    per slot pair ``weights``, ``connected``, ``synapse_fixed``.
+    """
+
+    n_inputs: int
+    n_outputs: int
+    labels: list[str]
+    ids: np.ndarray
+    parent_ids: np.ndarray
+    ages: np.ndarray
+    offspring: np.ndarray
+    raw_fitness: np.ndarray
+    system_fitness: np.ndarray
+    alive: np.ndarray
+    bias: np.ndarray
+    decay: np.ndarray
+    neuron_fixed: np.ndarray
+    weights: np.ndarray
+    connected: np.ndarray
+    synapse_fixed: np.ndarray
+
+    def __len__(self) -> int:
+        return self.ids.shape[0]
+
+    @property
+    def capacity(self) -> int:
+        return self.alive.shape[1]
+
+    @property
+    def n_hidden(self) -> np.ndarray:
+        """Hidden neurons per individual (P,)."""
+        return self.alive[:, self.n_inputs + self.n_outputs :].sum(axis=1)
+
+    @property
+    def n_synapses(self) -> np.ndarray:
+        """Synapses per individual (P,)."""
+        return self.connected.sum(axis=(1, 2))
+
+    def take(self, index: np.ndarray | Sequence[int]) -> Population:
+        """The individuals at ``index`` (copies), in that order."""
+        index = np.asarray(index, dtype=np.int64)
+        return Population(self.n_inputs, self.n_outputs, list(self.labels),
+                          **{name: getattr(self, name)[index].copy() for name in ARRAYS})  # fmt: skip
+
+    def to_module(self, k: int, name: str = "") -> NeuroModule:
+        """Individual k as a neuro-module, neurons in slot order (ids are slot indices)."""
+        roles = self._roles()
+        neurons = tuple(
+            Neuron(int(c), roles[c], bias=float(self.bias[k, c]), decay=float(self.decay[k, c]),
+                   label=self.labels[c], fixed=bool(self.neuron_fixed[k, c]))
+            for c in range(self.capacity) if self.alive[k, c]
+        )  # fmt: skip
+        synapses = tuple(
+            Synapse(int(j), int(i), float(self.weights[k, i, j]), fixed=bool(self.synapse_fixed[k, i, j]))
+            for i, j in zip(*np.nonzero(self.connected[k]))
+        )
+        meta = {"id": int(self.ids[k]), "parent_id": int(self.parent_ids[k]), "age": int(self.ages[k])}
+        if np.isfinite(self.raw_fitness[k]):
+            meta |= {"raw_fitness": float(self.raw_fitness[k]), "system_fitness": float(self.system_fitness[k])}
+        return NeuroModule(neurons, synapses, name=name, meta=meta)
+
+    def _roles(self) -> list[str]:
+        k, m = self.n_inputs, self.n_outputs
+        return ["input"] * k + ["output"] * m + ["hidden"] * (self.capacity - k - m)
+
+    @classmethod
+    def from_module(cls, module: NeuroModule, copies: int, max_hidden: int) -> Population:
+        """``copies`` individuals carrying ``module``, with room for ``max_hidden`` hidden neurons
+        (or as many as the module has, if more). Ids 0…copies−1, parents −1, one offspring each."""
+        k, m = module.n_inputs, module.n_outputs
+        hidden = module.hidden
+        capacity = k + m + max(max_hidden, len(hidden))
+        slots = {n.id: c for c, n in enumerate((*module.inputs, *module.outputs, *hidden))}
+        labels = [f"I{c + 1}" for c in range(k)] + [f"O{c + 1}" for c in range(m)]
+        labels += [f"H{c + 1}" for c in range(capacity - k - m)]
+        one = _empty(1, capacity)
+        for n in module.neurons:
+            c = slots[n.id]
+            labels[c] = n.label or labels[c]
+            one["alive"][0, c] = True
+            one["bias"][0, c], one["decay"][0, c], one["neuron_fixed"][0, c] = n.bias, n.decay, n.fixed
+        for s in module.synapses:
+            i, j = slots[s.target], slots[s.source]
+            one["connected"][0, i, j] = True
+            one["weights"][0, i, j], one["synapse_fixed"][0, i, j] = s.weight, s.fixed
+        arrays = {name: np.repeat(value, copies, axis=0) for name, value in one.items()}
+        arrays |= {"ids": np.arange(copies, dtype=np.int64), "parent_ids": np.full(copies, -1, dtype=np.int64),
+                   "offspring": np.ones(copies, dtype=np.int64)}  # fmt: skip
+        return cls(k, m, labels, **arrays)
+
+    def with_capacity(self, capacity: int) -> Population:
+        """The same individuals with room for more (never fewer) slots."""
+        if capacity < self.capacity:
+            raise NetworkError(f"cannot shrink the population's capacity from {self.capacity} to {capacity}")
+        grown = _empty(len(self), capacity)
+        C = self.capacity
+        for f in ("ids", "parent_ids", "ages", "offspring", "raw_fitness", "system_fitness"):
+            grown[f] = getattr(self, f).copy()
+        for f in ("alive", "bias", "decay", "neuron_fixed"):
+            grown[f][:, :C] = getattr(self, f)
+        for f in ("weights", "connected", "synapse_fixed"):
+            grown[f][:, :C, :C] = getattr(self, f)
+        hidden = self.n_inputs + self.n_outputs
+        labels = list(self.labels) + [f"H{c - hidden + 1}" for c in range(C, capacity)]
+        return Population(self.n_inputs, self.n_outputs, labels, **grown)
+
+
+#: the per-individual arrays (every field after the layout), in checkpoint order
+ARRAYS = tuple(f.name for f in fields(Population))[3:]
+
+
+def concatenate(parts: Sequence[Population]) -> Population:
+    """Individuals of several populations of one layout, in order."""
+    first = parts[0]
+    return Population(first.n_inputs, first.n_outputs, list(first.labels),
+                      **{name: np.concatenate([getattr(p, name) for p in parts]) for name in ARRAYS})  # fmt: skip
+
+
+def _empty(P: int, C: int) -> dict[str, np.ndarray]:
+    return {
+        "ids": np.zeros(P, dtype=np.int64),
+        "parent_ids": np.full(P, -1, dtype=np.int64),
+        "ages": np.zeros(P, dtype=np.int64),
+        "offspring": np.zeros(P, dtype=np.int64),
+        "raw_fitness": np.full(P, np.nan),
+        "system_fitness": np.full(P, np.nan),
+        "alive": np.zeros((P, C), dtype=bool),
+        "bias": np.zeros((P, C)),
+        "decay": np.zeros((P, C)),
+        "neuron_fixed": np.zeros((P, C), dtype=bool),
+        "weights": np.zeros((P, C, C)),
+        "connected": np.zeros((P, C, C), dtype=bool),
+        "synapse_fixed": np.zeros((P, C, C), dtype=bool),
+    }

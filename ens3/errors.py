@@ -31,3 +31,7 @@ class ParameterError(Ens3Error):
 
 class CheckpointError(Ens3Error):
     """A file is not a valid ens3 checkpoint (garbage, truncated, foreign, or another schema version)."""
+
+
+class TaskError(Ens3Error):
+    """No evolution task of that name, or a run configuration that does not define one."""

@@ -1,0 +1,199 @@
+"""ENS³'s variation operator V (SPEC §3), applied to offspring in the dense population store.
+
+Order (ISEE's): weight change, bias change, decay change, insert synapses, insert neurons, delete
+synapses, delete neurons, clean up. Fixed neurons and synapses (ISEE's STATIC) are never changed or
+deleted, and no synapse is inserted at a fixed neuron. Parents are never passed in here.
+
+Randomness: each offspring draws from its own stream, seeded by the run's key and the offspring's
+id (SplitMix64, the way SeedSequence children are independent of one another), so a network's
+mutations do not depend on which other networks exist, on their order or on the number of workers.
+The whole offspring batch is mutated in one numba call.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from ens3.population import Population
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+
+
+@njit(cache=True, inline="always")
+def _mix(z):  # pragma: no cover - compiled
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))
+
+
+@njit(cache=True, inline="always")
+def _uniform(state):  # pragma: no cover - compiled
+    """The next double in [0, 1) from the SplitMix64 stream ``state`` (a 1-element uint64 array)."""
+    state[0] += _GOLDEN
+    return float(_mix(state[0]) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@njit(cache=True, inline="always")
+def _normal(state):  # pragma: no cover - compiled
+    """A standard normal variate (Box–Muller, one of the pair)."""
+    u = 1.0 - _uniform(state)  # (0, 1]
+    return math.sqrt(-2.0 * math.log(u)) * math.cos(2.0 * math.pi * _uniform(state))
+
+
+@njit(cache=True, inline="always")
+def _perturb(value, sigma, limit, state):  # pragma: no cover - compiled
+    """value + δ, δ ~ N(0, σ); where |value + δ| would reach the limit, move toward zero by |δ| instead."""
+    delta = sigma * _normal(state)
+    new = value + delta
+    if abs(new) >= limit:
+        new = value - math.copysign(abs(delta), value) if value != 0.0 else value
+    return min(max(new, -limit), limit)
+
+
+@njit(cache=True, inline="always")
+def _perturb_decay(value, sigma, state):  # pragma: no cover - compiled
+    """κ + δ kept in [0, 1]: a step that would leave the interval is taken the other way."""
+    delta = sigma * _normal(state)
+    new = value + delta
+    if new < 0.0 or new > 1.0:
+        new = value - delta
+    return min(max(new, 0.0), 1.0)
+
+
+@njit(cache=True)
+def _only_self(i, alive, connected):  # pragma: no cover - compiled
+    """True when neuron slot i has no synapse except perhaps a self-connection."""
+    for j in range(alive.shape[0]):
+        if j != i and (connected[i, j] or connected[j, i]):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _has_fixed_synapse(i, connected, synapse_fixed):  # pragma: no cover - compiled
+    for j in range(connected.shape[0]):
+        if (connected[i, j] and synapse_fixed[i, j]) or (connected[j, i] and synapse_fixed[j, i]):
+            return True
+    return False
+
+
+@njit(cache=True)
+def _remove_neuron(i, alive, bias, decay, weights, connected):  # pragma: no cover - compiled
+    alive[i] = False
+    bias[i] = 0.0
+    decay[i] = 0.0
+    for j in range(alive.shape[0]):
+        connected[i, j] = connected[j, i] = False
+        weights[i, j] = weights[j, i] = 0.0
+
+
+@njit(cache=True)
+def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out, rates, state):  # pragma: no cover
+    (p_w, s_w, lim_w, p_b, s_b, lim_b, decay_on, p_d, s_d,
+     p_is, p_in, connectivity, max_hidden, p_ds, p_dn) = rates  # fmt: skip
+    C = alive.shape[0]
+    first_hidden = n_in + n_out
+    # 1 weight change
+    for i in range(C):
+        for j in range(C):
+            if connected[i, j] and not sfix[i, j] and _uniform(state) < p_w:
+                weights[i, j] = _perturb(weights[i, j], s_w, lim_w, state)
+    # 2 bias change, 3 decay change: computing, non-fixed neurons
+    for i in range(n_in, C):
+        if alive[i] and not nfix[i] and _uniform(state) < p_b:
+            bias[i] = _perturb(bias[i], s_b, lim_b, state)
+    if decay_on > 0.0:
+        for i in range(n_in, C):
+            if alive[i] and not nfix[i] and _uniform(state) < p_d:
+                decay[i] = _perturb_decay(decay[i], s_d, state)
+    # 4 insert synapses: every absent ordered pair, target not an input, neither end fixed
+    for i in range(n_in, C):
+        if alive[i] and not nfix[i]:
+            for j in range(C):
+                if alive[j] and not nfix[j] and not connected[i, j] and _uniform(state) < p_is:
+                    connected[i, j] = True
+                    weights[i, j] = s_w * _normal(state)
+    # 5 insert neurons: one trial per existing neuron while fewer than max_hidden
+    existing = 0
+    hidden = 0
+    for i in range(C):
+        if alive[i]:
+            existing += 1
+            if i >= first_hidden:
+                hidden += 1
+    for _ in range(existing):
+        if _uniform(state) >= p_in or hidden >= max_hidden:
+            continue
+        h = -1
+        for i in range(first_hidden, C):
+            if not alive[i]:
+                h = i
+                break
+        if h < 0:
+            break
+        alive[h] = True
+        for j in range(C):  # from each existing neuron, itself included
+            if alive[j] and not nfix[j] and _uniform(state) < connectivity:
+                connected[h, j] = True
+                weights[h, j] = s_w * _normal(state)
+        for i in range(n_in, C):  # to each non-input neuron
+            if i != h and alive[i] and not nfix[i] and _uniform(state) < connectivity:
+                connected[i, h] = True
+                weights[i, h] = s_w * _normal(state)
+        if _only_self(h, alive, connected):
+            _remove_neuron(h, alive, bias, decay, weights, connected)
+        else:
+            hidden += 1
+    # 6 delete synapses
+    for i in range(C):
+        for j in range(C):
+            if connected[i, j] and not sfix[i, j] and _uniform(state) < p_ds:
+                connected[i, j] = False
+                weights[i, j] = 0.0
+    # 7 delete neurons: non-fixed hidden neurons (with no fixed synapse)
+    for i in range(first_hidden, C):
+        if alive[i] and not nfix[i] and _uniform(state) < p_dn and not _has_fixed_synapse(i, connected, sfix):
+            _remove_neuron(i, alive, bias, decay, weights, connected)
+    # 8 clean up: hidden neurons left with no synapse but self-connections
+    for i in range(first_hidden, C):
+        if alive[i] and not nfix[i] and _only_self(i, alive, connected) and not _has_fixed_synapse(i, connected, sfix):
+            _remove_neuron(i, alive, bias, decay, weights, connected)
+
+
+@njit(cache=True, parallel=True)
+def _mutate_all(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out, rates, seeds):  # pragma: no cover
+    for p in prange(alive.shape[0]):
+        state = np.empty(1, dtype=np.uint64)
+        state[0] = seeds[p]
+        _mutate_one(alive[p], bias[p], decay[p], nfix[p], weights[p], connected[p], sfix[p], n_in, n_out, rates, state)
+
+
+@njit(cache=True)
+def stream_seeds(key, ids):  # pragma: no cover - compiled
+    """One stream seed per individual id, from the run's key."""
+    out = np.empty(ids.shape[0], dtype=np.uint64)
+    for k in range(ids.shape[0]):
+        out[k] = _mix(key ^ _mix(np.uint64(ids[k]) + _GOLDEN))
+    return out
+
+
+def run_key(seed: int) -> np.uint64:
+    """The run's 64-bit key for the mutation streams, derived from its seed by numpy's SeedSequence."""
+    return np.random.SeedSequence(seed).generate_state(1, np.uint64)[0]
+
+
+def mutate(offspring: Population, params, key: np.uint64) -> None:
+    """Apply V to every individual of ``offspring`` in place (their ids seed their streams)."""
+    rates = (
+        params.p_weight, params.sigma_weight, params.limit_weight,
+        params.p_bias, params.sigma_bias, params.limit_bias,
+        1.0 if params.decay else 0.0, params.p_decay, params.sigma_decay,
+        params.p_insert_synapse, params.p_insert_neuron, params.connectivity, float(params.max_hidden),
+        params.p_delete_synapse, params.p_delete_neuron,
+    )  # fmt: skip
+    o = offspring
+    _mutate_all(o.alive, o.bias, o.decay, o.neuron_fixed, o.weights, o.connected, o.synapse_fixed,
+                o.n_inputs, o.n_outputs, tuple(float(r) for r in rates), stream_seeds(key, o.ids))  # fmt: skip

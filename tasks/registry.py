@@ -1,0 +1,24 @@
+"""The evolution tasks ``ens3 evolve NAME`` knows, by name."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from ens3.errors import TaskError
+from tasks.auditory import auditory_lowpass
+from tasks.buffer_task import BufferTask
+
+_TASKS: dict[str, Callable[[], BufferTask]] = {
+    "auditory-lowpass": auditory_lowpass,
+}
+
+
+def task_names() -> list[str]:
+    return sorted(_TASKS)
+
+
+def get_task(name: str) -> BufferTask:
+    """The task called ``name``, built afresh (its signals are synthesised deterministically)."""
+    if name not in _TASKS:
+        raise TaskError(f"no task named {name!r}; `ens3 tasks` lists them: {', '.join(task_names())}")
+    return _TASKS[name]()

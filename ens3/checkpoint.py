@@ -148,7 +148,8 @@ def _check(c: Checkpoint) -> None:
         if len(column) != c.generation:
             raise ValueError(f"history column {name!r} has {len(column)} rows, expected generation = {c.generation}")
     if (c.best is None) != (c.best_generation < 0):
-        raise ValueError(f"best is {'absent' if c.best is None else 'given'} but best_generation is {c.best_generation}")
+        state = "absent" if c.best is None else "given"
+        raise ValueError(f"best is {state} but best_generation is {c.best_generation}")
     if c.best is not None and len(c.best) != 1:
         raise ValueError(f"best must hold exactly one individual, got {len(c.best)}")
 
@@ -258,6 +259,10 @@ def load_checkpoint(path: str | os.PathLike[str]) -> Checkpoint:
     try:
         f = h5py.File(path, "r", locking=False)
     except OSError:
+        if not head:
+            raise CheckpointError(
+                f"{path}: an empty file, not a checkpoint; use an intact copy (e.g. a backup) or start a new run"
+            ) from None
         if head != _HDF5_SIGNATURE:
             raise CheckpointError(
                 f"{path}: not an HDF5 file, so not an ens3 checkpoint; give the {CHECKPOINT_NAME} written by ens3"
@@ -310,7 +315,8 @@ def _read(f: h5py.File) -> Checkpoint:
     if best is not None and len(best) != 1:
         raise _Damaged(f"'best' holds {len(best)} individuals instead of 1")
     if (best is None) != (best_generation < 0):
-        raise _Damaged(f"best_generation is {best_generation} but the 'best' group is {'absent' if best is None else 'present'}")
+        state = "absent" if best is None else "present"
+        raise _Damaged(f"best_generation is {best_generation} but the 'best' group is {state}")
     return Checkpoint(
         task=_str_attr(f, "task"),
         seed=_seed(f),
@@ -468,7 +474,9 @@ def _read_param_log(g: h5py.Group) -> list[tuple[int, str, str, str]]:
     texts = [_strings(_dataset(g, name, 1)) for name in ("key", "old", "new")]
     for name, values in zip(("key", "old", "new"), texts, strict=True):
         if len(values) != len(generations):
-            raise _Damaged(f"'param_log/{name}' has {len(values)} entries but 'param_log/generation' has {len(generations)}")
+            raise _Damaged(
+                f"'param_log/{name}' has {len(values)} entries but 'param_log/generation' has {len(generations)}"
+            )
     return list(zip(generations, *texts, strict=True))
 
 

@@ -103,6 +103,213 @@ def modules(as_json: bool) -> None:
         click.echo(f"{name:<{width}}  {m.meta.get('figure', ''):<10}  {summary}")
 
 
+_SET_HELP = "Set an evolution parameter, e.g. --set selection_pressure=0.8 (repeatable; see docs/parameters.md)."
+
+
+@main.command()
+@click.argument("source")
+@click.option("--generations", type=click.IntRange(min=1), help="Stop after this many generations in total.")
+@click.option("--seed", type=click.IntRange(min=0), help="The run's seed (default: the configuration's, or 1).")
+@click.option("--population", type=click.IntRange(min=1), help="Target population size N.")
+@click.option("--out", help="Run directory (default: runs/TASK, or runs/TASK-2 … if taken).")
+@click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
+@click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings.")
+def evolve(source: str, generations: int | None, seed: int | None, population: int | None, out: str | None,
+           sets: tuple[str, ...], quiet: bool) -> None:
+    """Evolve networks for a task (SOURCE: a task name or a run configuration .toml).
+
+    The run directory gets checkpoint.h5 after every generation, params.toml (edit it to change
+    parameters while the run goes on) and best.json. Ctrl-C stops at the next generation boundary.
+
+    \b
+    Example:
+      ens3 evolve auditory-lowpass --generations 100 --seed 3
+    """
+    from ens3.config import load_config
+    from ens3.evolution import Evolution
+    from ens3.params import parse_set
+    from ens3.runner import RunDirectory, new_run_directory
+
+    config = load_config(source)
+    params = config.params.replace(population=population) if population else config.params
+    params = parse_set(sets, params)
+    generations = generations or config.generations
+    directory = RunDirectory(new_run_directory(out, config.task.name))
+    directory.path.mkdir(parents=True, exist_ok=True)
+    run = Evolution(config.task, params, config.seed if seed is None else seed, task_config=config.text)
+    directory.write_params(run)
+    if not quiet:
+        click.echo(f"evolving {config.task.name} (seed {run.seed}) in {directory.path}", err=True)
+    _drive(run, directory, generations, quiet)
+
+
+@main.command()
+@click.argument("source")
+@click.option("--generations", type=click.IntRange(min=1), help="Continue to this many generations in total.")
+@click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
+@click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings.")
+def resume(source: str, generations: int | None, sets: tuple[str, ...], quiet: bool) -> None:
+    """Continue a run (SOURCE: its directory or checkpoint) exactly where it stopped."""
+    from ens3.checkpoint import find_checkpoint, load_checkpoint
+    from ens3.evolution import Evolution
+    from ens3.params import parse_set
+    from ens3.runner import RunDirectory
+    from tasks import get_task
+
+    path = find_checkpoint(source)
+    checkpoint = load_checkpoint(path)
+    run = Evolution.from_checkpoint(checkpoint, get_task(checkpoint.task))
+    directory = RunDirectory(path.parent)
+    if path.name != directory.checkpoint.name:
+        directory.checkpoint = path
+    progress_say = (lambda m: None) if quiet else (lambda m: click.echo(m, err=True))
+    directory.reload_params(run, progress_say)  # edits made while the run was stopped
+    if sets:
+        for key, old, new in run.set_params(parse_set(sets, run.params)):
+            progress_say(f"--set: {key} {old!r} -> {new!r} from generation {run.generation + 1}")
+    directory.write_params(run)
+    if generations is not None and generations <= run.generation:
+        click.echo(f"{path}: already at generation {run.generation}; give a larger --generations", err=True)
+        return
+    if not quiet:
+        click.echo(f"resuming {checkpoint.task} at generation {run.generation} in {directory.path}", err=True)
+    _drive(run, directory, generations, quiet)
+
+
+def _drive(run: Any, directory: Any, generations: int | None, quiet: bool) -> None:
+    from ens3.progress import Progress
+    from ens3.runner import drive
+
+    progress = Progress(generations, quiet)
+    try:
+        stopped = drive(run, directory, generations, progress)
+    except KeyboardInterrupt:
+        progress.close()
+        click.echo(f"stopped at once; the checkpoint of generation {run.generation} is intact: "
+                   f"ens3 resume {directory.path}", err=True)  # fmt: skip
+        sys.exit(130)
+    progress.close()
+    if run.generation and not quiet:
+        best = run.best
+        click.echo(f"generation {run.generation}: best system fitness {best.system_fitness[0]:.4f} "
+                   f"(raw {best.raw_fitness[0]:.4f}, {int(best.n_hidden[0])} hidden, "
+                   f"{int(best.n_synapses[0])} synapses) in {directory.best}", err=True)  # fmt: skip
+    if stopped:
+        click.echo(f"stopped at generation {run.generation}; continue with: ens3 resume {directory.path}", err=True)
+
+
+@main.command()
+@click.argument("source")
+@click.option("--json", "as_json", is_flag=True, help="One JSON object (generation, params, best, history …).")
+def inspect(source: str, as_json: bool) -> None:
+    """Summarise a run (SOURCE: its directory or checkpoint)."""
+    from ens3.checkpoint import find_checkpoint, load_checkpoint
+
+    path = find_checkpoint(source)
+    c = load_checkpoint(path)
+    best = None
+    if c.best is not None:
+        best = {"raw_fitness": float(c.best.raw_fitness[0]), "system_fitness": float(c.best.system_fitness[0]),
+                "hidden": int(c.best.n_hidden[0]), "synapses": int(c.best.n_synapses[0]),
+                "id": int(c.best.ids[0]), "generation": c.best_generation}  # fmt: skip
+    summary = {
+        "checkpoint": str(path), "task": c.task, "generation": c.generation, "population_size": len(c.population),
+        "seed": c.seed, "params": c.params, "best": best,
+        "history": {column: values.tolist() for column, values in c.history.items()},
+        "param_log": [{"generation": g, "key": k, "old": o, "new": n} for g, k, o, n in c.param_log],
+    }  # fmt: skip
+    if as_json:
+        click.echo(json.dumps(summary))
+        return
+    click.echo(f"{path}: task {c.task}, seed {c.seed}, generation {c.generation}, {len(c.population)} parents")
+    if best:
+        click.echo(f"best: system fitness {best['system_fitness']:.6g} (raw {best['raw_fitness']:.6g}), "
+                   f"{best['hidden']} hidden, {best['synapses']} synapses, id {best['id']}, "
+                   f"found in generation {best['generation']}")  # fmt: skip
+    history = c.history
+    for g in range(max(0, c.generation - 5), c.generation):
+        click.echo(f"  generation {g + 1:>5}: best {history['best_system'][g]:.6g}  mean {history['mean_system'][g]:.6g}"
+                   f"  size {history['best_hidden'][g]}h/{history['best_synapses'][g]}s  "
+                   f"population {history['population'][g]}")  # fmt: skip
+    for g, key, old, new in c.param_log:
+        click.echo(f"  changed after generation {g}: {key} {old} -> {new}")
+
+
+@main.command()
+@click.argument("source")
+@click.option("--individual", default="best", show_default=True, metavar="best|rank:K|id:N",
+              help="From a checkpoint: the best ever, the K-th best current parent, or the individual with id N.")
+@click.option("--format", "fmt", type=click.Choice(["json"]), default="json", show_default=True)
+@click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False, path_type=Path))
+def export(source: str, individual: str, fmt: str, output: Path) -> None:
+    """Write a network (SOURCE: a run directory, checkpoint, network file or module name) as ens3.neuromodule/1."""
+    _check_writable(output)
+    _network_from(source, individual).save(output)
+    click.echo(str(output))
+
+
+def _network_from(source: str, individual: str) -> Any:
+    """The network SOURCE names: from a checkpoint by --individual, else a file or library module."""
+    from ens3.checkpoint import load_checkpoint
+    from ens3.selection import ranking
+    from tasks import resolve_network
+
+    path = Path(source)
+    checkpoint_path = path / "checkpoint.h5" if path.is_dir() else path
+    if not checkpoint_path.suffix == ".h5":
+        if individual != "best":
+            raise _UserError(f"--individual {individual} needs a checkpoint or run directory, not {source}")
+        return resolve_network(source)
+    c = load_checkpoint(checkpoint_path)
+    name = f"{c.task}-gen{c.generation}"
+    kind, _, value = individual.partition(":")
+    if kind == "best" and not value:
+        if c.best is None:
+            raise _UserError(f"{checkpoint_path} has no evaluated individual yet")
+        return c.best.to_module(0, name=f"{name}-best")
+    if kind in ("rank", "id") and value.isdigit():
+        number = int(value)
+        pop = c.population
+        if kind == "rank":
+            if not 1 <= number <= len(pop):
+                raise _UserError(f"--individual rank:{number}: the population has ranks 1 to {len(pop)}")
+            return pop.to_module(int(ranking(pop.system_fitness, pop.ids)[number - 1]), name=f"{name}-rank{number}")
+        for candidate in (pop, c.best):
+            if candidate is not None and number in candidate.ids:
+                return candidate.to_module(int(np.flatnonzero(candidate.ids == number)[0]), name=f"{name}-id{number}")
+        raise _UserError(f"--individual id:{number}: no individual with id {number} in {checkpoint_path} "
+                         f"(the current parents and the best ever are kept)")  # fmt: skip
+    raise _UserError(f"--individual {individual!r}: use best, rank:K or id:N")
+
+
+@main.command()
+def tasks() -> None:
+    """List the evolution tasks (`ens3 evolve NAME`)."""
+    from tasks import get_task, task_names
+
+    names = task_names()
+    width = max(map(len, names))
+    for name in names:
+        click.echo(f"{name:<{width}}  {get_task(name).summary}")
+
+
+@main.command()
+@click.argument("source")
+@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
+              help="PNG file (default: DIR/history.png).")
+def plot(source: str, output: Path | None) -> None:
+    """Draw a run's fitness and network-size history as a PNG."""
+    from ens3.checkpoint import find_checkpoint, load_checkpoint
+    from ens3.plot import plot_history
+
+    path = find_checkpoint(source)
+    c = load_checkpoint(path)
+    output = output or path.parent / "history.png"
+    _check_writable(output)
+    plot_history(c.history, output, title=f"{c.task} (seed {c.seed})")
+    click.echo(str(output))
+
+
 def _check_writable(path: Path | None) -> None:
     if path is not None and not path.resolve().parent.is_dir():
         raise _UserError(f"{path}: the folder {path.parent} does not exist; create it first")

@@ -91,7 +91,9 @@ def saved(tmp_path) -> tuple[Path, Checkpoint]:
 
 def test_round_trip_is_exact(saved):
     path, c = saved
+    before = (path.read_bytes(), path.stat().st_mtime_ns)
     r = load_checkpoint(path)
+    assert (path.read_bytes(), path.stat().st_mtime_ns) == before  # read-only
     assert (r.task, r.task_config, r.seed, r.generation, r.next_id) == (c.task, c.task_config, 7, 9, 1234)
     assert (r.best_generation, r.ens3_version) == (4, c.ens3_version)
     assert r.created and r.updated
@@ -179,6 +181,18 @@ def test_readable_with_h5py_alone(saved):
         assert seen and all(d.dtype.kind in "biufO" for d in seen)  # plain numbers and strings only
 
 
+def test_documented_h5py_example_runs(saved, capsys):
+    path, c = saved
+    doc = (ROOT / "docs" / "checkpoint-format.md").read_text(encoding="utf-8")
+    example = doc.split("```python\n")[-1].split("```")[0]
+    scope: dict = {}
+    exec(example.replace("runs/demo/checkpoint.h5", str(path)), scope)  # noqa: S102
+    assert list(scope["history"]) == list(c.history)
+    assert scope["params"] == c.params and type(scope["params"]["decay"]) is bool
+    assert scope["rng"].bit_generator.state == c.rng_state
+    assert "generation 9" in capsys.readouterr().out
+
+
 def test_find_checkpoint(saved, tmp_path):
     path, _ = saved
     assert find_checkpoint(tmp_path) == path
@@ -216,7 +230,7 @@ def test_refuses_garbage(tmp_path):
     path.write_bytes(b"this is not HDF5 at all\x00\x01\x02" * 40)
     refused(path, r"garbage\.h5: not an HDF5 file, so not an ens3 checkpoint")
     path.write_bytes(b"")
-    refused(path, r"not an HDF5 file")
+    refused(path, r"garbage\.h5: an empty file, not a checkpoint")
 
 
 def test_refuses_truncated_checkpoint(saved, tmp_path):

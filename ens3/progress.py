@@ -1,0 +1,60 @@
+"""Progress of an evolution on stderr: a live line on a terminal (rich), plain lines otherwise, or nothing."""
+
+from __future__ import annotations
+
+import sys
+
+from ens3.evolution import Evolution, Generation
+
+
+def _line(run: Evolution, done: Generation, generations: int | None) -> str:
+    r = done.row
+    total = f"/{generations}" if generations else ""
+    return (
+        f"generation {done.generation}{total}  best {r['best_system']:.4f} (raw {r['best_raw']:.4f})  "
+        f"mean {r['mean_system']:.4f}  best size {r['best_hidden']}h/{r['best_synapses']}s  "
+        f"population {r['population']}  {r['evaluations_per_s']:.0f} evaluations/s"
+    )
+
+
+class Progress:
+    """Reports each generation; ``quiet`` prints nothing but warnings and errors."""
+
+    def __init__(self, generations: int | None, quiet: bool = False) -> None:
+        self.generations = generations
+        self.quiet = quiet
+        self._live = None
+        if not quiet and sys.stderr.isatty():
+            from rich.console import Console
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress as Bar, TextColumn, TimeElapsedColumn
+
+            self._bar = Bar(TextColumn("[bold]ENS³"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                            TextColumn("{task.description}"), console=Console(stderr=True))  # fmt: skip
+            self._task = self._bar.add_task("", total=generations)
+            self._bar.start()
+            self._live = self._bar
+
+    def generation(self, run: Evolution, done: Generation) -> None:
+        if self.quiet:
+            return
+        if self._live is not None:
+            r = done.row
+            self._bar.update(self._task, completed=done.generation, description=(
+                f"best {r['best_system']:.4f}  mean {r['mean_system']:.4f}  size {r['best_hidden']}h/"
+                f"{r['best_synapses']}s  pop {r['population']}  {r['evaluations_per_s']:.0f} eval/s"))  # fmt: skip
+        else:
+            print(_line(run, done, self.generations), file=sys.stderr, flush=True)
+
+    def say(self, message: str) -> None:
+        """A message the user must see even with --quiet when it is a warning."""
+        if self.quiet and not message.startswith("warning"):
+            return
+        if self._live is not None:
+            self._bar.console.print(message, markup=False, highlight=False)
+        else:
+            print(message, file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self._live is not None:
+            self._bar.stop()
+            self._live = None

@@ -1,0 +1,119 @@
+"""Driving a run in its directory: a checkpoint after every generation, live parameters, stopping, progress.
+
+The run directory holds ``checkpoint.h5`` (everything a resume needs, written atomically after every
+generation), ``params.toml`` (re-read at every generation boundary: edit it to change a running
+evolution, as EvoSun allowed) and ``best.json`` (the best network so far). Ctrl-C or SIGTERM ends the
+run at the next generation boundary with a checkpoint; a second Ctrl-C stops at once, leaving the
+last checkpoint intact.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+from ens3.checkpoint import save_checkpoint
+from ens3.errors import ParameterError
+from ens3.evolution import Evolution, Generation
+from ens3.params import load_params, write_params
+
+CHECKPOINT = "checkpoint.h5"
+PARAMS = "params.toml"
+BEST = "best.json"
+
+
+class RunDirectory:
+    """The files of one run."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.checkpoint = self.path / CHECKPOINT
+        self.params = self.path / PARAMS
+        self.best = self.path / BEST
+        self._params_seen: tuple[int, int] | None = None
+
+    def save(self, run: Evolution) -> None:
+        save_checkpoint(self.checkpoint, run.checkpoint())
+        if run.best is not None:
+            run.best_module().save(self.best)
+
+    def write_params(self, run: Evolution) -> None:
+        write_params(run.params, self.params)
+        self._params_seen = self._stamp()
+
+    def reload_params(self, run: Evolution, say) -> None:
+        """Apply an edited ``params.toml`` from the next generation on; report and ignore a bad edit."""
+        stamp = self._stamp()
+        if stamp is None or stamp == self._params_seen:
+            return
+        self._params_seen = stamp
+        try:
+            new = load_params(self.params, base=run.params)
+        except ParameterError as exc:
+            say(f"warning: {exc}; keeping the current parameters")
+            return
+        for key, old, value in run.set_params(new):
+            say(f"{PARAMS}: {key} {old!r} -> {value!r} from generation {run.generation + 1}")
+
+    def _stamp(self) -> tuple[int, int] | None:
+        try:
+            status = self.params.stat()
+        except FileNotFoundError:
+            return None
+        return status.st_mtime_ns, status.st_size
+
+
+def new_run_directory(out: str | None, task: str) -> Path:
+    """``out`` if given (it must not hold a run already), else the first free ``runs/TASK[-k]``."""
+    if out is not None:
+        path = Path(out)
+        if (path / CHECKPOINT).exists():
+            from ens3.errors import Ens3Error
+
+            raise Ens3Error(f"{path} already holds a run; continue it with `ens3 resume {path}` or give another --out")
+        return path
+    path, k = Path("runs") / task, 1
+    while path.exists():
+        k += 1
+        path = Path("runs") / f"{task}-{k}"
+    return path
+
+
+class _Stop:
+    """First SIGINT/SIGTERM: stop at the next generation boundary; second SIGINT: stop at once."""
+
+    def __init__(self) -> None:
+        self.requested = False
+
+    def __call__(self, signum: int, frame: object) -> None:
+        if self.requested and signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        self.requested = True
+        print("\nstopping after this generation (Ctrl-C again to stop at once) …", file=sys.stderr, flush=True)
+
+
+@contextmanager
+def _stop_on_signals() -> Iterator[_Stop]:
+    stop = _Stop()
+    previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield stop
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
+def drive(run: Evolution, directory: RunDirectory, generations: int | None, progress) -> bool:
+    """Run to ``generations`` completed generations (None: until stopped); True if stopped early."""
+    with _stop_on_signals() as stop:
+        while generations is None or run.generation < generations:
+            if stop.requested:
+                return True
+            done: Generation = run.step()
+            directory.save(run)
+            progress.generation(run, done)
+            directory.reload_params(run, progress.say)
+        return stop.requested

@@ -1,0 +1,215 @@
+"""`ens3 evolve/resume/inspect/export/tasks/plot` as DESIGN.md fixes them, and stopping a run by signal."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from ens3 import NeuroModule
+from ens3.checkpoint import load_checkpoint
+from ens3.cli import main
+from ens3.evolution import Evolution
+from ens3.runner import _Stop
+
+FAST = ["--population", "12", "--set", "evaluation_steps=1200", "--quiet"]
+
+
+def invoke(*args):
+    return CliRunner().invoke(main, [str(a) for a in args])
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("runs") / "lowpass"
+    result = invoke("evolve", "auditory-lowpass", "--generations", "4", "--seed", "9", "--out", out, *FAST)
+    assert result.exit_code == 0, result.stderr
+    return out
+
+
+def test_evolve_writes_a_run_directory(run_dir):
+    assert sorted(p.name for p in run_dir.iterdir()) == ["best.json", "checkpoint.h5", "params.toml"]
+    c = load_checkpoint(run_dir / "checkpoint.h5")
+    assert (c.generation, c.seed, c.task, c.params["population"], c.params["evaluation_steps"]) == (
+        4, 9, "auditory-lowpass", 12, 1200)  # fmt: skip
+    assert all(len(v) == 4 for v in c.history.values())
+    best = NeuroModule.load(run_dir / "best.json")
+    assert best.meta["system_fitness"] == pytest.approx(float(c.best.system_fitness[0]))
+    assert "population = 12" in (run_dir / "params.toml").read_text()
+
+
+def test_inspect_json_has_the_contract_fields(run_dir):
+    result = invoke("inspect", run_dir, "--json")
+    assert result.exit_code == 0, result.stderr
+    summary = json.loads(result.stdout)
+    assert summary["generation"] == 4 and summary["seed"] == 9
+    assert summary["population_size"] == len(load_checkpoint(run_dir / "checkpoint.h5").population)
+    assert summary["params"]["population"] == 12
+    assert set(summary["best"]) >= {"raw_fitness", "system_fitness", "hidden", "synapses"}
+    assert len(summary["history"]["best_system"]) == 4
+    assert summary["best"]["system_fitness"] == max(summary["history"]["best_system"])
+    text = invoke("inspect", run_dir)
+    assert "generation 4" in text.stdout and "best: system fitness" in text.stdout
+
+
+def test_export_best_rank_and_id(run_dir, tmp_path):
+    c = load_checkpoint(run_dir / "checkpoint.h5")
+    for individual, expected_id in [("best", int(c.best.ids[0])), ("rank:1", None), (f"id:{int(c.population.ids[-1])}", int(c.population.ids[-1]))]:  # fmt: skip
+        out = tmp_path / "net.json"
+        result = invoke("export", run_dir, "--individual", individual, "--format", "json", "-o", out)
+        assert result.exit_code == 0, result.stderr
+        module = NeuroModule.load(out)
+        if expected_id is not None:
+            assert module.meta["id"] == expected_id
+        else:
+            assert module.meta["system_fitness"] == pytest.approx(float(np.max(c.population.system_fitness)))
+    result = invoke("export", run_dir, "--individual", "rank:999", "-o", tmp_path / "x.json")
+    assert result.exit_code == 2 and "ranks 1 to" in result.stderr
+    result = invoke("export", "simple-auditory", "-o", tmp_path / "simple.json")
+    assert result.exit_code == 0 and NeuroModule.load(tmp_path / "simple.json").name == "simple-auditory"
+
+
+def test_resume_continues_to_the_total_and_equals_an_uninterrupted_run(run_dir, tmp_path):
+    copy = tmp_path / "copy"
+    copy.mkdir()
+    for name in ("checkpoint.h5", "params.toml"):
+        (copy / name).write_bytes((run_dir / name).read_bytes())
+    result = invoke("resume", copy, "--generations", "6", "--quiet")
+    assert result.exit_code == 0, result.stderr
+    whole = tmp_path / "whole"
+    assert invoke("evolve", "auditory-lowpass", "--generations", "6", "--seed", "9", "--out", whole, *FAST).exit_code == 0
+    a, b = load_checkpoint(copy / "checkpoint.h5"), load_checkpoint(whole / "checkpoint.h5")
+    assert a.generation == b.generation == 6
+    np.testing.assert_array_equal(a.population.weights, b.population.weights)
+    np.testing.assert_array_equal(a.history["best_system"], b.history["best_system"])
+    np.testing.assert_array_equal(a.history["population"], b.history["population"])
+
+
+def test_resume_applies_set_and_params_toml_edits_and_logs_them(run_dir, tmp_path):
+    copy = tmp_path / "edit"
+    copy.mkdir()
+    for name in ("checkpoint.h5", "params.toml"):
+        (copy / name).write_bytes((run_dir / name).read_bytes())
+    params = copy / "params.toml"
+    params.write_text(params.read_text().replace("keep_best = 1", "keep_best = 2"))
+    result = invoke("resume", copy, "--generations", "5", "--set", "p_weight=0.5", "--quiet")
+    assert result.exit_code == 0, result.stderr
+    c = load_checkpoint(copy / "checkpoint.h5")
+    assert (c.params["keep_best"], c.params["p_weight"]) == (2, 0.5)
+    assert [(g, k) for g, k, _, _ in c.param_log] == [(4, "keep_best"), (4, "p_weight")]
+    assert "p_weight = 0.5" in params.read_text()
+
+
+def test_evolve_from_a_config_file_and_default_run_directories(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    config = tmp_path / "lowpass.toml"
+    config.write_text('task = "auditory-lowpass"\nseed = 4\ngenerations = 2\n[params]\npopulation = 10\nevaluation_steps = 600\n')
+    for expected in ("auditory-lowpass", "auditory-lowpass-2"):
+        result = invoke("evolve", config, "--quiet")
+        assert result.exit_code == 0, result.stderr
+        c = load_checkpoint(tmp_path / "runs" / expected / "checkpoint.h5")
+        assert (c.seed, c.generation, c.params["population"]) == (4, 2, 10)
+        assert 'task = "auditory-lowpass"' in c.task_config
+    result = invoke("evolve", config, "--out", tmp_path / "runs" / "auditory-lowpass", "--quiet")
+    assert result.exit_code == 2 and "already holds a run" in result.stderr
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["evolve", "no-such-task"], "no task named 'no-such-task'"),
+        (["evolve", "auditory-lowpass", "--set", "p_weight=2"], "p_weight must be a number in [0, 1], got 2"),
+        (["evolve", "auditory-lowpass", "--set", "polulation=3"], "did you mean 'population'"),
+        (["evolve", "auditory-lowpass", "--set", "novalue"], "novalue"),
+        (["evolve", "{tmp}/missing.toml"], "no such run configuration"),
+        (["evolve", "{bad_toml}"], "unknown key(s) colour"),
+        (["resume", "{tmp}"], "checkpoint"),
+        (["inspect", "{garbage}"], "garbage.h5"),
+        (["plot", "{garbage}"], "garbage.h5"),
+    ],
+    ids=["task", "range", "typo", "no-equals", "missing-config", "bad-config", "empty-dir", "garbage", "plot-garbage"],
+)
+def test_user_errors_exit_2_with_one_line(tmp_path, args, message):
+    (tmp_path / "bad.toml").write_text('task = "auditory-lowpass"\ncolour = "red"\n')
+    garbage = tmp_path / "garbage.h5"
+    garbage.write_bytes(b"not a checkpoint at all")
+    names = {"tmp": tmp_path, "bad_toml": tmp_path / "bad.toml", "garbage": garbage}
+    result = invoke(*[a.format(**names) for a in args], "--quiet") if args[0] in ("evolve", "resume") else invoke(
+        *[a.format(**names) for a in args])
+    assert result.exit_code == 2, (result.exit_code, result.stderr, result.exception)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0], lines
+    assert garbage.read_bytes() == b"not a checkpoint at all"
+
+
+def test_tasks_and_plot(run_dir, tmp_path):
+    result = invoke("tasks")
+    assert result.exit_code == 0 and result.stdout.startswith("auditory-lowpass")
+    png = tmp_path / "history.png"
+    result = invoke("plot", run_dir, "-o", png)
+    assert result.exit_code == 0 and png.read_bytes()[:4] == b"\x89PNG"
+
+
+def _start(out: Path) -> subprocess.Popen:
+    command = [sys.executable, "-m", "ens3.cli", "evolve", "auditory-lowpass", "--out", str(out), *FAST]
+    return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for_generation(out: Path, proc: subprocess.Popen, generation: int = 2) -> None:
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and proc.poll() is None:
+        try:
+            if load_checkpoint(out / "checkpoint.h5").generation >= generation:
+                return
+        except Exception:
+            pass
+        time.sleep(0.05)
+    raise AssertionError(f"no checkpoint of generation {generation}: {proc.communicate()}")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_stops_at_the_generation_boundary_with_a_checkpoint(tmp_path, signum):
+    out = tmp_path / "run"
+    proc = _start(out)
+    _wait_for_generation(out, proc)
+    proc.send_signal(signum)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 0, stderr
+    c = load_checkpoint(out / "checkpoint.h5")
+    assert f"stopped at generation {c.generation}; continue with: ens3 resume {out}" in stderr
+    assert len(c.history["best_system"]) == c.generation >= 2
+
+
+def test_a_second_ctrl_c_stops_at_once():
+    stop = _Stop()
+    stop(signal.SIGINT, None)
+    assert stop.requested
+    with pytest.raises(KeyboardInterrupt):
+        stop(signal.SIGINT, None)
+
+
+def test_stopping_at_once_leaves_the_last_checkpoint(tmp_path, monkeypatch):
+    """What a second Ctrl-C does: KeyboardInterrupt mid-generation, exit 130, the last checkpoint intact."""
+    real_step = Evolution.step
+
+    def step(self):
+        if self.generation == 2:
+            raise KeyboardInterrupt
+        return real_step(self)
+
+    monkeypatch.setattr(Evolution, "step", step)
+    out = tmp_path / "run"
+    result = invoke("evolve", "auditory-lowpass", "--out", out, *FAST)
+    assert result.exit_code == 130
+    assert f"stopped at once; the checkpoint of generation 2 is intact: ens3 resume {out}" in result.stderr
+    assert load_checkpoint(out / "checkpoint.h5").generation == 2
+    assert not [p for p in os.listdir(out) if p.endswith(".tmp")]

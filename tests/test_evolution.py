@@ -1,0 +1,114 @@
+"""The ENS³ run loop: lineage, parents kept, determinism, resume equivalence, live parameter changes."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ens3.checkpoint import load_checkpoint, save_checkpoint
+from ens3.config import task_params
+from ens3.evolution import CLOCK_COLUMNS, HISTORY_COLUMNS, Evolution
+from ens3.population import ARRAYS
+from ens3.runner import RunDirectory
+from tasks import get_task
+
+TASK = get_task("auditory-lowpass")
+
+
+def short_run(seed: int = 3, **params) -> Evolution:
+    return Evolution(TASK, task_params(TASK, {"population": 20, "evaluation_steps": 2400, **params}), seed)
+
+
+def same_run(a: Evolution, b: Evolution) -> None:
+    for name in ARRAYS:
+        np.testing.assert_array_equal(getattr(a.population, name), getattr(b.population, name), err_msg=name)
+    for column in HISTORY_COLUMNS:
+        if column not in CLOCK_COLUMNS:
+            assert a.history[column] == b.history[column], column
+    assert a.next_id == b.next_id and a.generation == b.generation
+    assert a.rng.bit_generator.state == b.rng.bit_generator.state
+    np.testing.assert_array_equal(a.best.weights, b.best.weights)
+
+
+def test_a_generation_keeps_parents_unchanged_and_traces_lineage():
+    run = short_run()
+    run.step()
+    parents = run.population.take(np.arange(len(run.population)))
+    run.step()
+    everyone_ids = set(range(run.next_id))
+    survivors = run.population
+    for k, ident in enumerate(survivors.ids):
+        assert ident in everyone_ids
+        if ident in parents.ids:  # a parent that survived is bit for bit what it was
+            p = int(np.flatnonzero(parents.ids == ident)[0])
+            np.testing.assert_array_equal(survivors.weights[k], parents.weights[p])
+            np.testing.assert_array_equal(survivors.connected[k], parents.connected[p])
+            assert survivors.ages[k] == parents.ages[p] + 1
+        else:  # a new child: its parent was one of the previous parents
+            assert survivors.parent_ids[k] in parents.ids and survivors.ages[k] == 0
+    assert (survivors.offspring >= 1).all()
+    assert len(run.history["best_system"]) == 2
+    assert run.history["population"][1] == len(parents) + parents.offspring.sum()
+
+
+def test_system_fitness_is_raw_fitness_minus_costs():
+    run = short_run(cost_neuron=0.25, cost_synapse=0.125)
+    run.run(4)
+    p = run.population
+    np.testing.assert_allclose(p.system_fitness, p.raw_fitness - 0.25 * p.n_hidden - 0.125 * p.n_synapses)
+
+
+def test_the_same_seed_gives_the_same_run_and_another_seed_another():
+    a, b, c = short_run(seed=5), short_run(seed=5), short_run(seed=6)
+    for run in (a, b, c):
+        run.run(6)
+    same_run(a, b)
+    assert a.history["mean_system"] != c.history["mean_system"]
+
+
+def test_a_resumed_run_equals_an_uninterrupted_one(tmp_path):
+    whole = short_run()
+    whole.run(7)
+    first = short_run()
+    first.run(3)
+    save_checkpoint(tmp_path / "checkpoint.h5", first.checkpoint())
+    resumed = Evolution.from_checkpoint(load_checkpoint(tmp_path / "checkpoint.h5"), TASK)
+    resumed.run(7)
+    same_run(whole, resumed)
+    assert len(resumed.history["wall_s"]) == 7
+
+
+def test_parameter_changes_apply_from_the_next_generation_and_are_logged(tmp_path):
+    run = short_run()
+    run.run(2)
+    changed = run.set_params(run.params.replace(population=35, p_weight=0.5))
+    assert changed == [("population", 20, 35), ("p_weight", 0.3, 0.5)]
+    assert run.param_log == [(2, "population", "20", "35"), (2, "p_weight", "0.3", "0.5")]
+    run.run(6)
+    assert np.mean(run.history["parents"][3:]) > 20 * 0.9  # the population now fluctuates around 35
+    save_checkpoint(tmp_path / "c.h5", run.checkpoint())
+    assert load_checkpoint(tmp_path / "c.h5").param_log == run.param_log
+
+
+def test_an_edited_params_toml_is_applied_and_a_bad_edit_ignored(tmp_path):
+    run = short_run()
+    directory = RunDirectory(tmp_path)
+    directory.write_params(run)
+    said: list[str] = []
+    directory.reload_params(run, said.append)
+    assert said == [] and run.param_log == []  # untouched: nothing to do
+    text = directory.params.read_text()
+    directory.params.write_text(text.replace("selection_pressure = 0.55", "selection_pressure = 1.5"))
+    directory.reload_params(run, said.append)
+    assert run.params.selection_pressure == 1.5
+    assert said == ["params.toml: selection_pressure 0.55 -> 1.5 from generation 1"]
+    directory.params.write_text(text.replace("p_weight = 0.3", "p_weight = 7"))
+    directory.reload_params(run, said.append)
+    assert said[-1].startswith("warning: ") and "p_weight" in said[-1] and said[-1].endswith("keeping the current parameters")
+    assert run.params.p_weight == 0.3 and run.params.selection_pressure == 1.5
+
+
+def test_auditory_lowpass_improves_on_its_first_generation():
+    run = Evolution(TASK, task_params(TASK), seed=1)
+    run.run(25)
+    assert run.history["best_system"][-1] > run.history["best_system"][0]
+    assert run.best.system_fitness[0] == max(run.history["best_system"])

@@ -1,0 +1,183 @@
+"""ENS³'s operators on small hand-made networks: variation (each operator alone) and selection."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ens3 import Neuron, NeuroModule, Synapse
+from ens3.params import Params
+from ens3.population import Population
+from ens3.selection import average_ranks, expected_offspring, offspring_counts
+from ens3.variation import _normal, _perturb, mutate, run_key
+
+NOTHING = dict(p_weight=0.0, p_bias=0.0, p_insert_synapse=0.0, p_insert_neuron=0.0, p_delete_synapse=0.0,
+               p_delete_neuron=0.0, decay=False)  # fmt: skip
+
+
+def network() -> NeuroModule:
+    """I1, I2 -> H (fixed bias) -> O, with one fixed synapse and one fixed hidden neuron."""
+    return NeuroModule(
+        (
+            Neuron(0, "input"), Neuron(1, "input"), Neuron(2, "output", bias=0.5),
+            Neuron(3, "hidden", bias=-0.2), Neuron(4, "hidden", bias=0.3, fixed=True),
+        ),
+        (
+            Synapse(0, 3, 1.0), Synapse(1, 3, -1.0, fixed=True), Synapse(3, 2, 2.0), Synapse(2, 2, 0.5),
+            Synapse(4, 2, 0.7), Synapse(0, 4, 0.4),
+        ),
+    )  # fmt: skip
+
+
+def mutated(copies: int = 20, module: NeuroModule | None = None, **rates) -> tuple[Population, Population]:
+    before = Population.from_module(module or network(), copies, max_hidden=rates.pop("max_hidden", 5))
+    after = before.take(np.arange(copies))
+    after.ids = np.arange(100, 100 + copies)
+    mutate(after, Params(**{**NOTHING, **rates}), run_key(7))
+    return before, after
+
+
+def test_nothing_happens_with_all_rates_zero():
+    before, after = mutated()
+    for name in ("alive", "bias", "decay", "weights", "connected", "neuron_fixed", "synapse_fixed"):
+        np.testing.assert_array_equal(getattr(after, name), getattr(before, name), err_msg=name)
+
+
+def test_weight_change_touches_every_non_fixed_synapse_and_no_fixed_one():
+    before, after = mutated(p_weight=1.0)
+    changed = after.weights != before.weights
+    free = before.connected & ~before.synapse_fixed
+    assert changed[:, free[0]].all()
+    assert not changed[:, before.synapse_fixed[0]].any()
+    assert not changed[:, ~before.connected[0]].any()
+    np.testing.assert_array_equal(after.connected, before.connected)
+
+
+def test_weight_change_at_the_limit_moves_toward_zero_by_delta():
+    state = np.array([12345], dtype=np.uint64)
+    for _ in range(200):
+        probe = state.copy()
+        delta = 3.0 * _normal(probe)
+        value = 1.5
+        new = _perturb(value, 3.0, 2.0, state)
+        if abs(value + delta) >= 2.0:
+            assert new == pytest.approx(min(max(value - abs(delta), -2.0), 2.0))
+        else:
+            assert new == pytest.approx(value + delta)
+        assert abs(new) <= 2.0
+
+
+def test_bias_change_skips_inputs_and_fixed_neurons():
+    before, after = mutated(p_bias=1.0)
+    changed = after.bias != before.bias
+    assert not changed[:, :2].any()  # inputs
+    assert not changed[:, 4].any()  # slot 4 is the fixed hidden neuron (hidden neurons follow in file order)
+    assert changed[:, [2, 3]].all()  # the output and the free hidden neuron
+    assert after.labels[2:5] == ["O1", "H1", "H2"] and before.neuron_fixed[0, 4]
+
+
+def test_decay_change_only_when_decay_is_on_and_stays_in_0_1():
+    _, off = mutated(p_decay=1.0, sigma_decay=5.0)
+    assert not off.decay.any()
+    before, on = mutated(decay=True, p_decay=1.0, sigma_decay=5.0)
+    assert (on.decay[:, [2, 3]] != 0).any() and not on.decay[:, [0, 1, 4]].any()
+    assert ((on.decay >= 0) & (on.decay <= 1)).all()
+
+
+def test_insert_synapses_fills_every_allowed_pair():
+    before, after = mutated(p_insert_synapse=1.0)
+    alive = before.alive[0]
+    for i in range(before.capacity):
+        for j in range(before.capacity):
+            allowed = alive[i] and alive[j] and i >= 2 and not before.neuron_fixed[0, i] and not before.neuron_fixed[0, j]
+            if allowed:
+                assert after.connected[:, i, j].all(), (i, j)
+            else:
+                np.testing.assert_array_equal(after.connected[:, i, j], before.connected[:, i, j])
+    assert not after.connected[:, :2, :].any()  # nothing into an input, self-connections included above
+
+
+def test_insert_neurons_up_to_max_hidden_and_drops_unconnected_ones():
+    _, after = mutated(p_insert_neuron=1.0, connectivity=1.0, max_hidden=4)
+    assert (after.n_hidden == 4).all()  # 2 before, 2 inserted, then max_hidden stops it
+    new = after.alive[:, 5:]
+    assert new.sum() == 2 * len(after)
+    slots = np.flatnonzero(after.alive[0, 5:]) + 5
+    for h in slots:  # connectivity 1: from every non-fixed neuron, to every non-input, non-fixed neuron
+        assert after.connected[0, h, [0, 1, 2, 3, h]].all() and not after.connected[0, h, 4]
+        assert after.connected[0, [2, 3], h].all() and not after.connected[0, 4, h]
+        assert after.bias[0, h] == 0.0
+    _, none = mutated(p_insert_neuron=1.0, connectivity=0.0)
+    assert (none.n_hidden == 2).all()  # a new neuron without connections is removed again
+
+
+def test_delete_synapses_keeps_fixed_ones():
+    before, after = mutated(p_delete_synapse=1.0)
+    np.testing.assert_array_equal(after.connected, before.connected & before.synapse_fixed)
+
+
+def test_delete_neurons_spares_fixed_neurons_and_neurons_with_fixed_synapses():
+    module = network().with_(neurons=network().neurons + (Neuron(5, "hidden"),),
+                             synapses=network().synapses + (Synapse(5, 2, 1.0), Synapse(0, 5, 1.0)))  # fmt: skip
+    before, after = mutated(module=module, p_delete_neuron=1.0)
+    assert after.alive[:, 4].all()  # the fixed neuron
+    assert after.alive[:, 3].all()  # H1: it carries the fixed synapse I2 -> H1
+    assert not after.alive[:, 5].any() and not after.connected[:, 5, :].any() and not after.connected[:, :, 5].any()
+
+
+def test_clean_up_removes_hidden_neurons_left_with_self_connections_only():
+    module = network().with_(neurons=network().neurons + (Neuron(5, "hidden", bias=1.0),),
+                             synapses=network().synapses + (Synapse(5, 5, 1.0),))  # fmt: skip
+    _, after = mutated(module=module)
+    assert not after.alive[:, 5].any() and not after.connected[:, 5, 5].any()
+    assert after.alive[:, 3:5].all()
+
+
+def test_mutation_depends_only_on_the_run_key_and_the_id():
+    _, a = mutated(p_weight=0.5, p_insert_synapse=0.3, p_insert_neuron=0.3, p_delete_synapse=0.2)
+    population = Population.from_module(network(), 20, 5)
+    population.ids = np.arange(100, 120)
+    reversed_order = population.take(np.arange(19, -1, -1))
+    mutate(reversed_order, Params(**{**NOTHING, "p_weight": 0.5, "p_insert_synapse": 0.3, "p_insert_neuron": 0.3,
+                                     "p_delete_synapse": 0.2}), run_key(7))  # fmt: skip
+    np.testing.assert_array_equal(reversed_order.take(np.arange(19, -1, -1)).weights, a.weights)
+    assert len({a.weights[k].tobytes() for k in range(20)}) == 20  # every id has its own stream
+
+
+# --- selection ---------------------------------------------------------------------------------------
+
+
+def test_expected_offspring_follows_the_isee_formula():
+    f = np.array([3.0, 2.0, 0.5])
+    sigma = np.std(f, ddof=1)
+    by_hand = [math.exp(-0.55 * (3.0 - x) / sigma) for x in f]
+    expected = [50 * v / sum(by_hand) for v in by_hand]
+    np.testing.assert_allclose(expected_offspring(f, 50, 0.55), expected, rtol=1e-15)
+    assert expected_offspring(f, 50, 0.55).sum() == pytest.approx(50)
+
+
+def test_expected_offspring_with_sigma_zero_is_n_over_n():
+    np.testing.assert_array_equal(expected_offspring(np.full(4, 1.5), 50, 0.55), np.full(4, 12.5))
+    np.testing.assert_array_equal(expected_offspring(np.array([2.0]), 50, 0.55), [50.0])
+
+
+def test_rank_mode_is_invariant_to_fitness_scale():
+    f = np.array([0.1, 5.0, 2.0, 2.0, -3.0])
+    np.testing.assert_array_equal(average_ranks(f), [3.0, 0.0, 1.5, 1.5, 4.0])
+    counts = [offspring_counts(v, np.arange(5), target_size=50, pressure=1.0, keep_best=0, mode="rank",
+                               rng=np.random.default_rng(3)) for v in (f, 100 * f + 7)]  # fmt: skip
+    np.testing.assert_array_equal(*counts)
+
+
+def test_poisson_counts_average_to_lambda_and_elitism_keeps_the_best():
+    f = np.array([1.0, 0.0, 0.0, 0.0, -10.0])
+    rng = np.random.default_rng(0)
+    draws = np.array([offspring_counts(f, np.arange(5), target_size=10, pressure=0.05, keep_best=0,
+                                       mode="poisson", rng=rng) for _ in range(4000)])  # fmt: skip
+    np.testing.assert_allclose(draws.mean(axis=0), expected_offspring(f, 10, 0.05), rtol=0.05)
+    elite = np.array([offspring_counts(f, np.arange(5), target_size=1, pressure=0.55, keep_best=2,
+                                       mode="poisson", rng=rng) for _ in range(500)])  # fmt: skip
+    assert (elite[:, 0] >= 1).all() and (elite[:, 1] >= 1).all()  # ties (0.0, 0.0, 0.0) go to the lowest id
+    assert (elite[:, 4] == 0).mean() > 0.9

@@ -14,12 +14,13 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 import ens3
 from ens3.checkpoint import Checkpoint
 from ens3.neuromodule import NeuroModule
 from ens3.params import Params, changes
-from ens3.population import Population, concatenate
+from ens3.population import Population
 from ens3.selection import offspring_counts, ranking
 from ens3.variation import mutate, run_key
 from hinton.compiled import pack_dense
@@ -33,6 +34,16 @@ HISTORY_COLUMNS = (
 #: columns that measure the clock: the only ones a resumed run may differ in
 CLOCK_COLUMNS = ("evaluations_per_s", "evaluation_s", "wall_s")
 _INT_COLUMNS = ("best_hidden", "best_synapses", "population", "parents")
+
+
+@njit(cache=True)
+def _mean_median(values):  # pragma: no cover - compiled
+    return values.mean(), np.median(values)
+
+
+def _center(kind: str, values: np.ndarray, best: int) -> dict[str, float]:
+    mean, median = _mean_median(values)
+    return {f"best_{kind}": float(values[best]), f"mean_{kind}": float(mean), f"median_{kind}": float(median)}
 
 
 @dataclass(frozen=True)
@@ -67,28 +78,41 @@ class Evolution:
         """R, V, E, S once; returns the generation's history row."""
         start = time.perf_counter()
         p = self.params
-        parents = self._room_for(self.population, p.max_hidden)
-        parents.ages += 1
-        children = self._reproduce(parents)
+        everyone, children = self._reproduce(self._room_for(self.population, p.max_hidden))
         mutate(children, p, self._key)
-        everyone = concatenate([parents, children])
         packed = pack_dense(everyone.alive, everyone.bias, everyone.decay, everyone.weights, everyone.connected,
                             everyone.n_inputs, everyone.n_outputs)  # fmt: skip
         evaluation_start = time.perf_counter()
         raw = self.task.evaluate(packed, p.evaluation_steps)
         evaluation_s = time.perf_counter() - evaluation_start
+        hidden, synapses = everyone.sizes()
         everyone.raw_fitness = raw
-        everyone.system_fitness = raw - p.cost_neuron * everyone.n_hidden - p.cost_synapse * everyone.n_synapses
+        everyone.system_fitness = raw - p.cost_neuron * hidden - p.cost_synapse * synapses
         counts = offspring_counts(
             everyone.system_fitness, everyone.ids, target_size=p.population, pressure=p.selection_pressure,
             keep_best=p.keep_best, mode=p.selection, rng=self.rng,
         )  # fmt: skip
-        self._remember_best(everyone)
+        best = int(ranking(everyone.system_fitness, everyone.ids)[0])
+        if self.best is None or everyone.system_fitness[best] > self.best.system_fitness[0]:
+            self.best = everyone.take([best])
+            self.best_generation = self.generation + 1
         survivors = np.flatnonzero(counts >= 1)
         self.population = everyone.take(survivors)
         self.population.offspring = counts[survivors]
         self.generation += 1
-        row = self._record(everyone, len(survivors), evaluation_s, time.perf_counter() - start)
+        row = {
+            **_center("system", everyone.system_fitness, best),
+            **_center("raw", everyone.raw_fitness, best),
+            "best_hidden": int(hidden[best]),
+            "best_synapses": int(synapses[best]),
+            "population": len(everyone),
+            "parents": len(survivors),
+            "evaluations_per_s": len(everyone) / evaluation_s if evaluation_s > 0 else 0.0,
+            "evaluation_s": evaluation_s,
+            "wall_s": time.perf_counter() - start,
+        }
+        for column, value in row.items():
+            self.history[column].append(value)
         return Generation(self.generation, row)
 
     def run(self, generations: int, on_generation: Callable[[Generation], bool | None] | None = None) -> None:
@@ -98,50 +122,26 @@ class Evolution:
             if on_generation is not None and on_generation(done):
                 return
 
-    def _reproduce(self, parents: Population) -> Population:
-        """R: each parent's copies, with new ids, its id as parent id, age 0, not yet evaluated."""
-        source = np.repeat(np.arange(len(parents)), parents.offspring)
-        children = parents.take(source)
-        children.ids = self.next_id + np.arange(len(source), dtype=np.int64)
-        children.parent_ids = parents.ids[source]
-        children.ages[:] = 0
-        children.offspring[:] = 0
-        children.raw_fitness[:] = np.nan
-        children.system_fitness[:] = np.nan
-        self.next_id += len(source)
-        return children
+    def _reproduce(self, parents: Population) -> tuple[Population, Population]:
+        """R: the parents, one generation older, followed by their copies (new ids, the parent's id as
+        parent id, age 0, not yet evaluated); returns everyone and a view of the copies."""
+        source = np.concatenate([np.arange(len(parents)), np.repeat(np.arange(len(parents)), parents.offspring)])
+        everyone = parents.take(source)
+        everyone.ages[: len(parents)] += 1
+        n = len(parents)
+        everyone.ids[n:] = self.next_id + np.arange(len(source) - n, dtype=np.int64)
+        everyone.parent_ids[n:] = parents.ids[source[n:]]
+        everyone.ages[n:] = 0
+        everyone.offspring[:] = 0
+        everyone.raw_fitness[:] = np.nan
+        everyone.system_fitness[:] = np.nan
+        self.next_id += len(source) - n
+        return everyone, everyone.view(slice(n, None))
 
     @staticmethod
     def _room_for(population: Population, max_hidden: int) -> Population:
         needed = population.n_inputs + population.n_outputs + max_hidden
         return population.with_capacity(needed) if needed > population.capacity else population
-
-    def _remember_best(self, everyone: Population) -> None:
-        k = int(ranking(everyone.system_fitness, everyone.ids)[0])
-        if self.best is None or everyone.system_fitness[k] > self.best.system_fitness[0]:
-            self.best = everyone.take([k])
-            self.best_generation = self.generation + 1
-
-    def _record(self, everyone: Population, parents: int, evaluation_s: float, wall_s: float) -> dict:
-        k = int(ranking(everyone.system_fitness, everyone.ids)[0])
-        row = {
-            "best_system": float(everyone.system_fitness[k]),
-            "mean_system": float(np.mean(everyone.system_fitness)),
-            "median_system": float(np.median(everyone.system_fitness)),
-            "best_raw": float(everyone.raw_fitness[k]),
-            "mean_raw": float(np.mean(everyone.raw_fitness)),
-            "median_raw": float(np.median(everyone.raw_fitness)),
-            "best_hidden": int(everyone.n_hidden[k]),
-            "best_synapses": int(everyone.n_synapses[k]),
-            "population": len(everyone),
-            "parents": parents,
-            "evaluations_per_s": len(everyone) / evaluation_s if evaluation_s > 0 else 0.0,
-            "evaluation_s": evaluation_s,
-            "wall_s": wall_s,
-        }
-        for column, value in row.items():
-            self.history[column].append(value)
-        return row
 
     # --- parameters during a run ---------------------------------------------------------------
 

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, fields
 
 import numpy as np
+from numba import njit
 
 from ens3.errors import NetworkError
 from ens3.neuromodule import Neuron, NeuroModule, Synapse
@@ -52,21 +53,28 @@ class Population:
     def capacity(self) -> int:
         return self.alive.shape[1]
 
+    def sizes(self) -> tuple[np.ndarray, np.ndarray]:
+        """Hidden neurons and synapses per individual, each (P,)."""
+        return _sizes(self.alive, self.connected, self.n_inputs + self.n_outputs)
+
     @property
     def n_hidden(self) -> np.ndarray:
-        """Hidden neurons per individual (P,)."""
-        return self.alive[:, self.n_inputs + self.n_outputs :].sum(axis=1)
+        return self.sizes()[0]
 
     @property
     def n_synapses(self) -> np.ndarray:
-        """Synapses per individual (P,)."""
-        return self.connected.sum(axis=(1, 2))
+        return self.sizes()[1]
 
     def take(self, index: np.ndarray | Sequence[int]) -> Population:
         """The individuals at ``index`` (copies), in that order."""
         index = np.asarray(index, dtype=np.int64)
         return Population(self.n_inputs, self.n_outputs, list(self.labels),
                           **{name: getattr(self, name)[index].copy() for name in ARRAYS})  # fmt: skip
+
+    def view(self, index: slice) -> Population:
+        """The individuals in ``index`` without copying: changes to the view change this population."""
+        return Population(self.n_inputs, self.n_outputs, self.labels,
+                          **{name: getattr(self, name)[index] for name in ARRAYS})  # fmt: skip
 
     def to_module(self, k: int, name: str = "") -> NeuroModule:
         """Individual k as a neuro-module, neurons in slot order (ids are slot indices)."""
@@ -140,6 +148,20 @@ def concatenate(parts: Sequence[Population]) -> Population:
     first = parts[0]
     return Population(first.n_inputs, first.n_outputs, list(first.labels),
                       **{name: np.concatenate([getattr(p, name) for p in parts]) for name in ARRAYS})  # fmt: skip
+
+
+@njit(cache=True)
+def _sizes(alive, connected, first_hidden):  # pragma: no cover - compiled
+    P, C = alive.shape
+    hidden = np.zeros(P, dtype=np.int64)
+    synapses = np.zeros(P, dtype=np.int64)
+    for p in range(P):
+        for c in range(first_hidden, C):
+            hidden[p] += alive[p, c]
+        for i in range(C):
+            for j in range(C):
+                synapses[p] += connected[p, i, j]
+    return hidden, synapses
 
 
 def _empty(P: int, C: int) -> dict[str, np.ndarray]:

@@ -3,16 +3,17 @@
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 
-def expected_offspring(values: np.ndarray, target_size: int, pressure: float) -> np.ndarray:
+@njit(cache=True)
+def expected_offspring(values: np.ndarray, target_size: int, pressure: float) -> np.ndarray:  # pragma: no cover
     """λ_i = N · exp(−γ (P_max − P_i)/σ) / Σ_j exp(−γ (P_max − P_j)/σ), σ the sample standard deviation.
 
     When σ is 0 (or undefined, one individual) every λ_i is N/n.
     """
-    values = np.asarray(values, dtype=np.float64)
     n = values.shape[0]
-    sigma = float(np.std(values, ddof=1)) if n > 1 else 0.0
+    sigma = np.std(values) * np.sqrt(n / (n - 1)) if n > 1 else 0.0
     if not sigma > 0.0 or not np.isfinite(sigma):
         return np.full(n, target_size / n)
     weights = np.exp(-pressure * (values.max() - values) / sigma)
@@ -47,7 +48,7 @@ def offspring_counts(
     scale). Everyone with n_i ≥ 1 becomes a parent of the next generation.
     """
     values = -average_ranks(system_fitness) if mode == "rank" else system_fitness
-    counts = rng.poisson(expected_offspring(values, target_size, pressure)).astype(np.int64)
+    counts = rng.poisson(expected_offspring(np.asarray(values, dtype=np.float64), target_size, pressure))
     elite = ranking(system_fitness, ids)[:keep_best]
     counts[elite] = np.maximum(counts[elite], 1)
     return counts

@@ -44,5 +44,5 @@ def auditory_lowpass() -> BufferTask:
         buffer=lowpass_signal(),
         fitness="inverse-mse",
         start=empty(1, 1, name="auditory-lowpass"),
-        defaults={"cost_neuron": 0.05, "cost_synapse": 0.02},
+        defaults={"cost_neuron": 0.05, "cost_synapse": 0.02, "selection_pressure": 2.0},
     )

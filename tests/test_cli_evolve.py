@@ -213,3 +213,13 @@ def test_stopping_at_once_leaves_the_last_checkpoint(tmp_path, monkeypatch):
     assert f"stopped at once; the checkpoint of generation 2 is intact: ens3 resume {out}" in result.stderr
     assert load_checkpoint(out / "checkpoint.h5").generation == 2
     assert not [p for p in os.listdir(out) if p.endswith(".tmp")]
+
+
+def test_every_shipped_run_configuration_loads():
+    from ens3.config import load_config
+
+    configs = sorted((Path(__file__).resolve().parent.parent / "runs").glob("*.toml"))
+    assert configs
+    for path in configs:
+        config = load_config(str(path))
+        assert config.task.name == path.stem and config.generations

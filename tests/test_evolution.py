@@ -97,10 +97,10 @@ def test_an_edited_params_toml_is_applied_and_a_bad_edit_ignored(tmp_path):
     directory.reload_params(run, said.append)
     assert said == [] and run.param_log == []  # untouched: nothing to do
     text = directory.params.read_text()
-    directory.params.write_text(text.replace("selection_pressure = 0.55", "selection_pressure = 1.5"))
+    directory.params.write_text(text.replace("selection_pressure = 2.0", "selection_pressure = 1.5"))
     directory.reload_params(run, said.append)
     assert run.params.selection_pressure == 1.5
-    assert said == ["params.toml: selection_pressure 0.55 -> 1.5 from generation 1"]
+    assert said == ["params.toml: selection_pressure 2.0 -> 1.5 from generation 1"]
     directory.params.write_text(text.replace("p_weight = 0.3", "p_weight = 7"))
     directory.reload_params(run, said.append)
     assert said[-1].startswith("warning: ") and "p_weight" in said[-1] and said[-1].endswith("keeping the current parameters")

@@ -134,9 +134,9 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
     params = config.params.replace(population=population) if population else config.params
     params = parse_set(sets, params)
     generations = generations or config.generations
+    run = Evolution(config.task, params, config.seed if seed is None else seed, task_config=config.text)
     directory = RunDirectory(new_run_directory(out, config.task.name))
     directory.path.mkdir(parents=True, exist_ok=True)
-    run = Evolution(config.task, params, config.seed if seed is None else seed, task_config=config.text)
     directory.write_params(run)
     if not quiet:
         click.echo(f"evolving {config.task.name} (seed {run.seed}) in {directory.path}", err=True)

@@ -58,6 +58,7 @@ class Evolution:
     """An ENS³ run on a task: ``step()`` one generation, ``run(n)`` up to n completed generations."""
 
     def __init__(self, task: BufferTask, params: Params, seed: int, *, task_config: str = "") -> None:
+        task.check(params)
         self.task = task
         self.task_config = task_config
         self.params = params
@@ -147,6 +148,7 @@ class Evolution:
 
     def set_params(self, params: Params) -> list[tuple[str, object, object]]:
         """Apply new parameters from the next generation on; the changes are logged (and returned)."""
+        self.task.check(params)
         changed = changes(self.params, params)
         for key, old, new in changed:
             self.param_log.append((self.generation, key, json.dumps(old), json.dumps(new)))

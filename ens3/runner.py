@@ -51,11 +51,11 @@ class RunDirectory:
             return
         self._params_seen = stamp
         try:
-            new = load_params(self.params, base=run.params)
+            changed = run.set_params(load_params(self.params, base=run.params))
         except ParameterError as exc:
             say(f"warning: {exc}; keeping the current parameters")
             return
-        for key, old, value in run.set_params(new):
+        for key, old, value in changed:
             say(f"{PARAMS}: {key} {old!r} -> {value!r} from generation {run.generation + 1}")
 
     def _stamp(self) -> tuple[int, int] | None:

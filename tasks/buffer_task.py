@@ -15,6 +15,7 @@ from numba import njit, prange
 
 import hinton
 from datareader import SignalBuffer
+from ens3.errors import ParameterError
 from ens3.neuromodule import NeuroModule
 from hinton.compiled import PackedPopulation
 
@@ -72,6 +73,14 @@ class BufferTask:
     @property
     def n_outputs(self) -> int:
         return self.buffer.n_targets
+
+    def check(self, params: Any) -> None:
+        """Refuse parameters this task cannot run with."""
+        if params.evaluation_steps > len(self.buffer):
+            raise ParameterError(
+                f"evaluation_steps = {params.evaluation_steps}, but task {self.name!r} has {len(self.buffer)} "
+                "samples; use at most that many (0 means all)"
+            )
 
     def evaluate(self, population: PackedPopulation, steps: int = 0) -> np.ndarray:
         """Raw fitness of every packed network over the first ``steps`` samples (0: all of them)."""

@@ -129,15 +129,17 @@ def test_evolve_from_a_config_file_and_default_run_directories(tmp_path, monkeyp
         (["evolve", "auditory-lowpass", "--set", "p_weight=2"], "p_weight must be a number in [0, 1], got 2"),
         (["evolve", "auditory-lowpass", "--set", "polulation=3"], "did you mean 'population'"),
         (["evolve", "auditory-lowpass", "--set", "novalue"], "novalue"),
+        (["evolve", "auditory-lowpass", "--set", "evaluation_steps=99999"], "has 9600 samples"),
         (["evolve", "{tmp}/missing.toml"], "no such run configuration"),
         (["evolve", "{bad_toml}"], "unknown key(s) colour"),
         (["resume", "{tmp}"], "checkpoint"),
         (["inspect", "{garbage}"], "garbage.h5"),
         (["plot", "{garbage}"], "garbage.h5"),
     ],
-    ids=["task", "range", "typo", "no-equals", "missing-config", "bad-config", "empty-dir", "garbage", "plot-garbage"],
+    ids=["task", "range", "typo", "no-equals", "too-many-steps", "missing-config", "bad-config", "empty-dir", "garbage", "plot-garbage"],
 )
-def test_user_errors_exit_2_with_one_line(tmp_path, args, message):
+def test_user_errors_exit_2_with_one_line(tmp_path, args, message, monkeypatch):
+    monkeypatch.chdir(tmp_path)
     (tmp_path / "bad.toml").write_text('task = "auditory-lowpass"\ncolour = "red"\n')
     garbage = tmp_path / "garbage.h5"
     garbage.write_bytes(b"not a checkpoint at all")
@@ -148,6 +150,7 @@ def test_user_errors_exit_2_with_one_line(tmp_path, args, message):
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0], lines
     assert garbage.read_bytes() == b"not a checkpoint at all"
+    assert not (tmp_path / "runs").exists()  # a refused run leaves no run directory behind
 
 
 def test_tasks_and_plot(run_dir, tmp_path):

@@ -105,6 +105,10 @@ def test_an_edited_params_toml_is_applied_and_a_bad_edit_ignored(tmp_path):
     directory.reload_params(run, said.append)
     assert said[-1].startswith("warning: ") and "p_weight" in said[-1] and said[-1].endswith("keeping the current parameters")
     assert run.params.p_weight == 0.3 and run.params.selection_pressure == 1.5
+    directory.params.write_text(text.replace("evaluation_steps = 2400", "evaluation_steps = 99999"))
+    directory.reload_params(run, said.append)
+    assert "evaluation_steps = 99999, but task 'auditory-lowpass' has 9600 samples" in said[-1]
+    assert run.params.evaluation_steps == 2400 and len(run.param_log) == 1
 
 
 def test_auditory_lowpass_improves_on_its_first_generation():

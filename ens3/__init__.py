@@ -1,8 +1,8 @@
 """ens3 — evolve and run small recurrent neuro-modules (ENS³, after Manoonpong 2007).
 
-The public surface: :class:`NeuroModule` (with :class:`Neuron`, :class:`Synapse`) and the
-user-error family in :mod:`ens3.errors`. Execution lives in :mod:`hinton`, signals in
-:mod:`datareader`.
+The public surface: :class:`NeuroModule` (with :class:`Neuron`, :class:`Synapse`), the run loop
+:class:`Evolution` (imported on first use: it pulls in numba) and the user-error family in
+:mod:`ens3.errors`. Execution lives in :mod:`hinton`, signals in :mod:`datareader`.
 """
 
 from ens3.errors import Ens3Error
@@ -10,4 +10,12 @@ from ens3.neuromodule import FORMAT, Neuron, NeuroModule, Synapse
 
 __version__ = "0.1.0"
 
-__all__ = ["FORMAT", "Ens3Error", "Neuron", "NeuroModule", "Synapse", "__version__"]
+__all__ = ["FORMAT", "Ens3Error", "Evolution", "Neuron", "NeuroModule", "Synapse", "__version__"]
+
+
+def __getattr__(name: str):
+    if name == "Evolution":
+        from ens3.evolution import Evolution
+
+        return Evolution
+    raise AttributeError(f"module 'ens3' has no attribute {name!r}")

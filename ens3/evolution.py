@@ -9,6 +9,7 @@ never stopped.
 from __future__ import annotations
 
 import json
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -17,7 +18,7 @@ import numpy as np
 from numba import njit
 
 import ens3
-from ens3.checkpoint import Checkpoint
+from ens3.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
 from ens3.neuromodule import NeuroModule
 from ens3.params import Params, changes
 from ens3.population import Population
@@ -25,6 +26,7 @@ from ens3.selection import offspring_counts, ranking
 from ens3.variation import mutate, run_key
 from hinton.compiled import pack_dense
 from tasks.buffer_task import BufferTask
+from tasks.registry import get_task
 
 #: one value per completed generation; evaluated = parents ∪ offspring of that generation
 HISTORY_COLUMNS = (
@@ -177,6 +179,16 @@ class Evolution:
             population=self.population, history=history, best=self.best, best_generation=self.best_generation,
             param_log=list(self.param_log), ens3_version=ens3.__version__,
         )  # fmt: skip
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the run's checkpoint (HDF5, atomically) to ``path``."""
+        save_checkpoint(path, self.checkpoint())
+
+    @classmethod
+    def resume(cls, path: str | os.PathLike[str]) -> Evolution:
+        """The run a checkpoint (or run directory) holds, ready to continue."""
+        checkpoint = load_checkpoint(path)
+        return cls.from_checkpoint(checkpoint, get_task(checkpoint.task))
 
     @classmethod
     def from_checkpoint(cls, checkpoint: Checkpoint, task: BufferTask) -> Evolution:

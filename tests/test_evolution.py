@@ -116,3 +116,16 @@ def test_auditory_lowpass_improves_on_its_first_generation():
     run.run(25)
     assert run.history["best_system"][-1] > run.history["best_system"][0]
     assert run.best.system_fitness[0] == max(run.history["best_system"])
+
+
+def test_save_and_resume_through_the_public_api(tmp_path):
+    import ens3
+
+    run = ens3.Evolution(TASK, task_params(TASK, {"population": 10, "evaluation_steps": 600}), seed=2)
+    run.run(2)
+    run.save(tmp_path / "run.h5")
+    again = ens3.Evolution.resume(tmp_path / "run.h5")
+    assert again.generation == 2 and again.task.name == "auditory-lowpass"
+    run.run(4)
+    again.run(4)
+    same_run(run, again)

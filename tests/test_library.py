@@ -1,0 +1,81 @@
+"""The shipped neuro-modules behave as the book says (SPEC §5)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import hinton
+from ens3 import Synapse
+from tasks import load_module, module_names
+
+
+@pytest.mark.parametrize("name", module_names())
+def test_every_module_loads_with_its_figure_and_description(name):
+    module = load_module(name)
+    assert module.name == name
+    assert module.meta["figure"].startswith("Fig. ") and len(module.meta["description"]) > 40
+    assert module.meta["rate_hz"] > 0
+    assert all(n.label for n in module.neurons)
+
+
+def test_antenna_6_hidden_neurons_read_the_book_values():
+    """Fig. 5.21: hidden output ≈ −0.245 with no obstacle, ≈ 0.572 when all three sensors of a side see one."""
+    module = load_module("antenna-6")
+    x = np.array([[-1.0] * 6, [-1.0] * 6, [1.0, 1.0, 1.0, -1.0, -1.0, -1.0], [1.0, 1.0, 1.0, -1.0, -1.0, -1.0]])
+    out = hinton.execute(module, x)
+    h1, h2 = module.index_of(8), module.index_of(9)
+    assert out[1, h1] == pytest.approx(-0.245, abs=0.005) and out[1, h2] == pytest.approx(-0.245, abs=0.005)
+    assert out[3, h1] == pytest.approx(0.572, abs=0.005) and out[3, h2] == pytest.approx(-0.245, abs=0.005)
+
+
+def test_vrn_approximates_the_product():
+    """Fig. 5.30: mean squared error ≈ 0.0047 against x·y over [−1, 1]² (here ≤ 0.006)."""
+    grid = np.linspace(-1, 1, 101)
+    x, y = (a.reshape(-1) for a in np.meshgrid(grid, grid))
+    out = hinton.execute(load_module("vrn"), np.column_stack([x, y]))[:, 2]
+    # no recurrence: the output at step t is the product of the inputs of step t−1 (one hidden layer)
+    error = np.mean((out[1:] - x[:-1] * y[:-1]) ** 2)
+    assert error <= 0.006
+
+
+def test_vrn_shifts_an_oscillation_by_180_degrees_and_y_0_stops_it():
+    t = np.arange(256)
+    x = 0.9 * np.sin(2 * np.pi * 0.8 * t / 25.6)
+    outputs = {}
+    for y in (1.0, -1.0, 0.0, 0.2):
+        outputs[y] = hinton.execute(load_module("vrn"), np.column_stack([x, np.full_like(x, y)]))[8:, 2]
+    assert np.corrcoef(outputs[1.0], outputs[-1.0])[0, 1] < -0.999
+    np.testing.assert_allclose(outputs[1.0], -outputs[-1.0], atol=1e-12)
+    assert np.abs(outputs[0.0]).max() < 1e-12
+    assert 0.05 < np.abs(outputs[0.2]).max() < 0.5 * np.abs(outputs[1.0]).max()
+
+
+def _holding_time(module, self_weight: float) -> int:
+    """Steps O1 stays positive after an obstacle on the right (I1 = +1) disappears (I1 = −1)."""
+    module = module.with_(synapses=tuple(
+        Synapse(s.source, s.target, self_weight) if s.source == s.target else s for s in module.synapses))  # fmt: skip
+    i1 = np.concatenate([np.ones(30), -np.ones(300)])
+    out = hinton.execute(module, np.column_stack([i1, -np.ones_like(i1)]))[30:, 2]
+    return int(np.argmax(out < 0))
+
+
+def test_antenna_2_holds_its_output_longer_for_a_larger_self_connection():
+    """Fig. 5.22: after the input falls back to ≈ −1 the output stays high longer, the stronger the self-connection
+    (the turning angle); with the book's 5.4 it still lets go."""
+    module = load_module("antenna-2")
+    times = [_holding_time(module, w) for w in (2.0, 4.0, 5.0, 5.4)]
+    assert times == sorted(times) and times[0] < times[-1]
+    assert 0 < times[-1] < 300
+
+
+def test_antenna_2_even_loop_keeps_one_output_positive():
+    """Fig. 5.23: with both sensors active, the output that was active first stays the only positive one."""
+    steps = 60
+    i1 = np.concatenate([np.ones(steps), np.ones(steps), -np.ones(steps)])
+    i2 = np.concatenate([-np.ones(steps), np.full(steps, 0.9), np.full(steps, 0.9)])  # a near, not saturated, reading
+    out = hinton.execute(load_module("antenna-2"), np.column_stack([i1, i2]))[:, 2:]
+    assert out[steps - 1, 0] > 0 > out[steps - 1, 1]  # right obstacle: O1
+    assert out[2 * steps - 1, 0] > 0 > out[2 * steps - 1, 1]  # both: O1 keeps it
+    assert out[3 * steps - 1, 1] > 0 > out[3 * steps - 1, 0]  # right clears: O2 takes over (the corner escape)
+    assert ((out > 0).sum(axis=1) <= 1).all()

@@ -134,9 +134,12 @@ def test_evolve_from_a_config_file_and_default_run_directories(tmp_path, monkeyp
         (["evolve", "{bad_toml}"], "unknown key(s) colour"),
         (["resume", "{tmp}"], "checkpoint"),
         (["inspect", "{garbage}"], "garbage.h5"),
+        (["resume", "{garbage}"], "garbage.h5"),
+        (["export", "{garbage}", "-o", "{tmp}/x.json"], "garbage.h5"),
         (["plot", "{garbage}"], "garbage.h5"),
     ],
-    ids=["task", "range", "typo", "no-equals", "too-many-steps", "missing-config", "bad-config", "empty-dir", "garbage", "plot-garbage"],
+    ids=["task", "range", "typo", "no-equals", "too-many-steps", "missing-config", "bad-config", "empty-dir", "garbage", "resume-garbage", "export-garbage",
+         "plot-garbage"],
 )
 def test_user_errors_exit_2_with_one_line(tmp_path, args, message, monkeypatch):
     monkeypatch.chdir(tmp_path)

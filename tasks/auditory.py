@@ -4,15 +4,25 @@ from __future__ import annotations
 
 import numpy as np
 
-from datareader import SignalBuffer, synth
+from datareader import SignalBuffer, mix, quantize, synth
 from ens3.neuromodule import empty
 from tasks.buffer_task import BufferTask
+from tasks.library import load_module
 
 #: frequencies of the auditory-lowpass signal's segments, in order: the book's 100 and 1000 Hz
 #: (Fig. 5.1a) and frequencies between them (Fig. 5.3a)
 LOWPASS_FREQUENCIES_HZ = (100.0, 1000.0, 200.0, 600.0, 150.0, 800.0, 250.0, 400.0)
 #: frequencies up to this pass (the simple auditory network's cutoff is about 300 Hz at 48 kHz)
 LOWPASS_CUTOFF_HZ = 300.0
+
+
+def _schmitt_target(signal: SignalBuffer, cutoff_hz: float) -> np.ndarray:
+    """+1/−1 with the sign of the input a quarter period earlier while the frequency is at most
+    ``cutoff_hz``, −1 otherwise (see :func:`lowpass_signal`)."""
+    frequency = signal.labels["frequency_hz"]
+    n = np.arange(len(signal))
+    earlier = signal.inputs[np.maximum(n - np.rint(signal.rate_hz / (4 * frequency)).astype(np.int64), 0), 0]
+    return np.where(frequency <= cutoff_hz, np.where(earlier >= 0.0, 1.0, -1.0), -1.0)
 
 
 def lowpass_signal(rate_hz: float = 48000.0, segment_s: float = 0.025) -> SignalBuffer:
@@ -27,11 +37,7 @@ def lowpass_signal(rate_hz: float = 48000.0, segment_s: float = 0.025) -> Signal
     """
     signal = synth.alternating(LOWPASS_FREQUENCIES_HZ, segment_s=segment_s,
                                duration_s=segment_s * len(LOWPASS_FREQUENCIES_HZ), rate_hz=rate_hz)  # fmt: skip
-    frequency = signal.labels["frequency_hz"]
-    n = np.arange(len(signal))
-    earlier = signal.inputs[np.maximum(n - np.rint(rate_hz / (4 * frequency)).astype(np.int64), 0), 0]
-    target = np.where(frequency <= LOWPASS_CUTOFF_HZ, np.where(earlier >= 0.0, 1.0, -1.0), -1.0)
-    return SignalBuffer(signal.inputs, target, rate_hz=rate_hz, labels=signal.labels,
+    return SignalBuffer(signal.inputs, _schmitt_target(signal, LOWPASS_CUTOFF_HZ), rate_hz=rate_hz, labels=signal.labels,
                         description=f"{signal.description}; target: the input's sign a quarter period late up to "
                         f"{LOWPASS_CUTOFF_HZ:g} Hz, else -1")
 
@@ -45,4 +51,36 @@ def auditory_lowpass() -> BufferTask:
         fitness="inverse-mse",
         start=empty(1, 1, name="auditory-lowpass"),
         defaults={"cost_neuron": 0.05, "cost_synapse": 0.02, "selection_pressure": 2.0},
+    )
+
+
+#: the evolved advanced auditory network passes up to this frequency (§5.1.1, the spider's range)
+MOBILE_CUTOFF_HZ = 400.0
+
+
+def mobile_sensor_signal(seed: int = 58, rate_hz: float = 2000.0, seconds: float = 3.0) -> SignalBuffer:
+    """A stand-in for Fig. 5.8b: the stereo auditory sensor's channel through the MBoard at ≈ 2 kHz.
+
+    A 100 → 1000 Hz sweep in ten stages of 0.3 s (N = 6000 samples), its loudness varying between
+    0.6 and 1.0, the walking machine's high-frequency motor noise added, read by the 7-bit ADC. The
+    target follows :func:`_schmitt_target` with the 400 Hz cutoff of SPEC §5.
+    """
+    tone = synth.sweep(100.0, 1000.0, duration_s=seconds, rate_hz=rate_hz, steps=10)
+    loud = synth.vary_amplitude(tone, seed=seed, low=0.6, high=1.0, segment_s=0.15)
+    noise = synth.motor_noise(seconds, rate_hz, seed=seed + 1, amplitude=0.15, low_cut_hz=700.0)
+    signal = quantize(mix(loud, noise, gains=(0.85, 1.0)), bits=7)
+    target = _schmitt_target(SignalBuffer(loud.inputs, rate_hz=rate_hz, labels=tone.labels), MOBILE_CUTOFF_HZ)
+    return SignalBuffer(signal.inputs, target, rate_hz=rate_hz, labels={"frequency_hz": tone.labels["frequency_hz"]},
+                        description=f"{signal.description}; target up to {MOBILE_CUTOFF_HZ:g} Hz")
+
+
+def evolved_advanced_auditory() -> BufferTask:
+    """§5.1.1, Fig. 5.8–5.9: re-optimise the principal advanced network for the ≈ 2 kHz mobile system."""
+    return BufferTask(
+        name="evolved-advanced-auditory",
+        summary="re-optimise the advanced auditory network (Fig. 5.8a) for 2 kHz sensor data (Fig. 5.9, fitness 5.1)",
+        buffer=mobile_sensor_signal(),
+        fitness="inverse-mse",
+        start=load_module("advanced-auditory").with_(name="evolved-advanced-auditory"),
+        defaults={"cost_neuron": 0.05, "cost_synapse": 0.02},
     )

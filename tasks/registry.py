@@ -5,11 +5,14 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from ens3.errors import TaskError
-from tasks.auditory import auditory_lowpass
+from tasks.auditory import auditory_lowpass, evolved_advanced_auditory
 from tasks.buffer_task import BufferTask
+from tasks.tactile import tactile
 
 _TASKS: dict[str, Callable[[], BufferTask]] = {
     "auditory-lowpass": auditory_lowpass,
+    "evolved-advanced-auditory": evolved_advanced_auditory,
+    "tactile": tactile,
 }
 
 

@@ -129,3 +129,25 @@ def test_save_and_resume_through_the_public_api(tmp_path):
     run.run(4)
     again.run(4)
     same_run(run, again)
+
+
+def test_the_book_experiments_improve_on_their_first_generation():
+    for name, generations in (("evolved-advanced-auditory", 12), ("tactile", 12)):
+        task = get_task(name)
+        run = Evolution(task, task_params(task, {"population": 20}), seed=1)
+        run.run(generations)
+        assert run.history["best_raw"][-1] > run.history["best_raw"][0], name
+
+
+def test_task_signals_carry_the_book_set_up():
+    eaa, tactile = get_task("evolved-advanced-auditory"), get_task("tactile")
+    assert (len(eaa.buffer), eaa.buffer.rate_hz, eaa.fitness) == (6000, 2000.0, "inverse-mse")
+    assert len(eaa.start.hidden) == 1 and len(eaa.start.synapses) == 4  # the principal advanced network
+    levels = np.unique(eaa.buffer.inputs)
+    assert len(levels) <= 128  # read by the 7-bit ADC
+    f = eaa.buffer.labels["frequency_hz"]
+    assert (eaa.buffer.targets[f > 400] == -1).all() and (eaa.buffer.targets[f <= 400] == 1).any()
+    assert (len(tactile.buffer), tactile.buffer.rate_hz, tactile.fitness) == (25000, 48000.0, "tactile")
+    touch = tactile.buffer.labels["touch"]
+    np.testing.assert_array_equal(tactile.buffer.targets[:, 0], np.where(touch, 1.0, -1.0))
+    assert 0.05 < touch.mean() < 0.4

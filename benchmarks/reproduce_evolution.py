@@ -1,0 +1,50 @@
+"""Evolution results against the book: best fitness and network size after the book's number of generations.
+
+    python benchmarks/reproduce_evolution.py evolved-advanced-auditory --generations 55 --seeds 1 2 3
+    python benchmarks/reproduce_evolution.py tactile --generations 800 --seeds 1 2 3
+
+Each seed runs the task with its defaults (``ens3 evolve TASK --generations G --seed S`` gives the same run);
+the median over the seeds is what docs/reproduction.md reports.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from ens3.config import task_params
+from ens3.evolution import Evolution
+from tasks import get_task
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("task")
+    parser.add_argument("--generations", type=int, required=True)
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    parser.add_argument("--save", help="write the median seed's best network to this JSON file")
+    args = parser.parse_args()
+    task = get_task(args.task)
+    rows = []
+    for seed in args.seeds:
+        start = time.perf_counter()
+        run = Evolution(task, task_params(task), seed)
+        run.run(args.generations)
+        b = run.best
+        rows.append((float(b.raw_fitness[0]), int(b.n_hidden[0]), int(b.n_synapses[0]), seed, run))
+        print(f"seed {seed}: F = {b.raw_fitness[0]:.4f} (system {b.system_fitness[0]:.4f}), {int(b.n_hidden[0])} hidden, "
+              f"{int(b.n_synapses[0])} synapses, found in generation {run.best_generation}; "
+              f"{time.perf_counter() - start:.1f} s", flush=True)
+    rows.sort(key=lambda r: r[0])
+    median = rows[len(rows) // 2]
+    print(f"{args.task} after {args.generations} generations: median F = {np.median([r[0] for r in rows]):.4f} "
+          f"(seed {median[3]}: {median[1]} hidden, {median[2]} synapses)")
+    if args.save:
+        median[4].best_module().with_(name=args.task).save(args.save)
+        print(f"saved seed {median[3]}'s best network to {args.save}")
+
+
+if __name__ == "__main__":
+    main()

@@ -10,7 +10,8 @@ the script checks that before it prints a ratio.
 
 Cases: (a) networks of the advanced-auditory size (1 input, 1 hidden, 1 output; 4 synapses),
 (b) random recurrent networks of 10 neurons (2 inputs, 6 hidden, 2 outputs). Also reported: one
-thread against all cores, the cold start of ``ens3 run`` with the kernel cache, and peak memory.
+thread against all cores, the time ``pack_dense`` takes for a population as the ENS³ engine keeps
+it, the cold start of ``ens3 run`` with the kernel cache, and peak memory.
 """
 
 from __future__ import annotations
@@ -74,7 +75,7 @@ def run_neat(modules: list[NeuroModule], x: np.ndarray) -> tuple[np.ndarray, flo
     return out, time.perf_counter() - start
 
 
-def time_hinton(modules: list[NeuroModule], x: np.ndarray, threads: int, repeats: int = 5) -> tuple[np.ndarray, float]:
+def time_hinton(modules: list[NeuroModule], x: np.ndarray, threads: int, repeats: int = 10) -> tuple[np.ndarray, float]:
     numba.set_num_threads(threads)
     packed = hinton.pack(modules)
     out = hinton.execute_population(packed, x)  # warm: compiled (or loaded from cache) already
@@ -97,12 +98,30 @@ def case(name: str, modules: list[NeuroModule], x: np.ndarray) -> float:
     steps = len(modules) * len(x)
     print(f"\n({name}) {len(modules)} networks x {len(x)} samples, max |hinton - neat| = {diff:.1e}")
     print(f"  neat-python RecurrentNetwork : {t_neat:9.4f} s  ({steps / t_neat / 1e6:8.3f} M network-steps/s)")
-    print(f"  hinton, 1 thread             : {t_one:9.4f} s  ({steps / t_one / 1e6:8.3f} M network-steps/s)")
+    print(f"  hinton, 1 thread             : {t_one:9.4f} s  ({steps / t_one / 1e6:8.3f} M network-steps/s, "
+          f"{t_one / steps * 1e9:.2f} ns each)")
     print(f"  hinton, {numba.config.NUMBA_NUM_THREADS} threads            : {t_all:9.4f} s  "
-          f"({steps / t_all / 1e6:8.3f} M network-steps/s)")
+          f"({steps / t_all / 1e6:8.3f} M network-steps/s, {t_all / steps * 1e9:.2f} ns each)")
     print(f"  ratio neat / hinton          : {t_neat / t_all:9.0f}x (1 thread: {t_neat / t_one:.0f}x); "
           f"threads speed-up {t_one / t_all:.2f}x")
     return t_neat / t_all
+
+
+def pack_timing(rng: np.random.Generator, P: int = 100, C: int = 7, repeats: int = 200) -> None:
+    """Best time of ``hinton.pack_dense`` for P random networks in C slots (1 input, 1 output, 5 hidden)."""
+    alive = np.ones((P, C), dtype=bool)
+    alive[:, 2:] = rng.random((P, C - 2)) < 0.6
+    connected = (rng.random((P, C, C)) < 0.4) & alive[:, :, None] & alive[:, None, :]
+    connected[:, :1, :] = False
+    weights = np.where(connected, rng.normal(0, 1, (P, C, C)), 0.0)
+    bias = np.where(alive, rng.normal(0, 0.5, (P, C)), 0.0)
+    decay = np.zeros((P, C))
+    best = math.inf
+    for _ in range(repeats):
+        start = time.perf_counter()
+        hinton.pack_dense(alive, bias, decay, weights, connected, 1, 1)
+        best = min(best, time.perf_counter() - start)
+    print(f"\npack_dense of {P} networks in {C} slots: best {best * 1e6:.0f} µs of {repeats}")
 
 
 def cold_start() -> None:
@@ -133,6 +152,7 @@ def main() -> None:
     ratio_a = case("a", [auditory_sized(rng) for _ in range(args.networks)], x1)
     case("b", [random_recurrent(rng) for _ in range(args.networks)], x2)
     print(f"\ngoal: >= 200x for (a); measured {ratio_a:.0f}x")
+    pack_timing(rng)
     cold_start()
     print(f"peak memory of this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
 

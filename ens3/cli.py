@@ -15,27 +15,10 @@ from typing import Any
 import click
 import numpy as np
 
-from ens3.errors import Ens3Error
+from ens3.cli_common import ErrorGroup, UserError
 
 
-class _UserError(click.ClickException):
-    exit_code = 2
-
-    def show(self, file: Any = None) -> None:
-        click.echo(f"error: {self.message}", err=True)
-
-
-class _Group(click.Group):
-    """Turns every :class:`Ens3Error` raised by a command into a one-line error, exit 2."""
-
-    def invoke(self, ctx: click.Context) -> Any:
-        try:
-            return super().invoke(ctx)
-        except Ens3Error as exc:
-            raise _UserError(str(exc)) from None
-
-
-@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(cls=ErrorGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="ens3")
 def main() -> None:
     """Evolve, run and analyse small recurrent neuro-modules (ENS³, Hinton, Data Reader)."""
@@ -68,7 +51,7 @@ def run(network: str, inputs_path: Path, out_path: Path | None, plot_path: Path 
         _check_writable(target)
     buffer = datareader.load(inputs_path, rate_hz=rate_hz)
     if buffer.n_inputs != module.n_inputs:
-        raise _UserError(
+        raise UserError(
             f"{inputs_path} has {buffer.n_inputs} column(s) but network {module.name or network!r} has "
             f"{module.n_inputs} input neuron(s); give one column per input neuron"
         )
@@ -235,21 +218,53 @@ def inspect(source: str, as_json: bool) -> None:
         click.echo(f"  changed after generation {g}: {key} {old} -> {new}")
 
 
+_EXPORT_FORMATS = ["json", "evosun-xml", "nerd-onn", "c", "python", "dot", "svg", "png"]
+
+
 @main.command()
 @click.argument("source")
 @click.option("--individual", default="best", show_default=True, metavar="best|rank:K|id:N",
-              help="From a checkpoint: the best ever, the K-th best current parent, or the individual with id N.")
-@click.option("--format", "fmt", type=click.Choice(["json"]), default="json", show_default=True)
-@click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False, path_type=Path))
-def export(source: str, individual: str, fmt: str, output: Path) -> None:
-    """Write a network (SOURCE: a run directory, checkpoint, network file or module name) as ens3.neuromodule/1."""
+              help="From a checkpoint: the best ever, the K-th best current parent, or the individual with id N; "
+                   "from an ISEE <Evolution> file: the highest SysPerf, the K-th of the last generation, or PIN N.")
+@click.option("--format", "fmt", type=click.Choice(_EXPORT_FORMATS),
+              help="Output format (default: from the -o suffix: .json .xml .onn .c .py .dot .svg .png; else json).")
+@click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False, path_type=Path),
+              help="File to write; for --format c, FILE.c and FILE.h are written side by side.")
+@click.option("--prefix", default="ens3_net", show_default=True, metavar="NAME",
+              help="Names of the C code: NAME_step, NAME_reset, NAME_state, NAME_N_INPUTS … (a C identifier).")
+def export(source: str, individual: str, fmt: str | None, output: Path, prefix: str) -> None:
+    """Write a network (SOURCE: a run directory, checkpoint, network file or module name) in another format.
+
+    Formats: json (ens3.neuromodule/1), evosun-xml (ISEE/EvoSun <Net>), nerd-onn (NERD .onn),
+    c (C99 FILE.c + FILE.h), python (dependency-free module), dot, svg, png (drawings).
+    Prints the files written; what a format cannot hold is reported as a warning (docs/export.md).
+
+    \b
+    Examples:
+      ens3 export simple-auditory --format c -o out/net.c
+      ens3 export runs/auditory-lowpass --individual rank:2 -o best.xml
+      ens3 export net.onn --format png -o net.png
+    """
+    import warnings
+
+    from ens3.formats import LossWarning, export as write_format, format_for_suffix
+
     _check_writable(output)
-    _network_from(source, individual).save(output)
-    click.echo(str(output))
+    module = _network_from(source, individual)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", LossWarning)
+        written = write_format(module, fmt or format_for_suffix(output) or "json", output, prefix=prefix)
+    for warning in caught:
+        if issubclass(warning.category, LossWarning):
+            click.echo(f"warning: {warning.message}", err=True)
+        else:
+            warnings.warn_explicit(warning.message, warning.category, warning.filename, warning.lineno)
+    for path in written:
+        click.echo(str(path))
 
 
 def _network_from(source: str, individual: str) -> Any:
-    """The network SOURCE names: from a checkpoint by --individual, else a file or library module."""
+    """The network SOURCE names: from a checkpoint (or ISEE <Evolution> file) by --individual, else a file or module."""
     from ens3.checkpoint import load_checkpoint
     from ens3.selection import ranking
     from tasks import resolve_network
@@ -258,28 +273,33 @@ def _network_from(source: str, individual: str) -> Any:
     checkpoint_path = path / "checkpoint.h5" if path.is_dir() else path
     if not checkpoint_path.suffix == ".h5":
         if individual != "best":
-            raise _UserError(f"--individual {individual} needs a checkpoint or run directory, not {source}")
+            if path.is_file() and path.suffix.lower() == ".xml":
+                from ens3.formats import load_network
+
+                return load_network(path, individual)
+            raise UserError(f"--individual {individual} needs a checkpoint, a run directory or an ISEE <Evolution> "
+                             f"file, not {source}")  # fmt: skip
         return resolve_network(source)
     c = load_checkpoint(checkpoint_path)
     name = f"{c.task}-gen{c.generation}"
     kind, _, value = individual.partition(":")
     if kind == "best" and not value:
         if c.best is None:
-            raise _UserError(f"{checkpoint_path} has no evaluated individual yet")
+            raise UserError(f"{checkpoint_path} has no evaluated individual yet")
         return c.best.to_module(0, name=f"{name}-best")
     if kind in ("rank", "id") and value.isdigit():
         number = int(value)
         pop = c.population
         if kind == "rank":
             if not 1 <= number <= len(pop):
-                raise _UserError(f"--individual rank:{number}: the population has ranks 1 to {len(pop)}")
+                raise UserError(f"--individual rank:{number}: the population has ranks 1 to {len(pop)}")
             return pop.to_module(int(ranking(pop.system_fitness, pop.ids)[number - 1]), name=f"{name}-rank{number}")
         for candidate in (pop, c.best):
             if candidate is not None and number in candidate.ids:
                 return candidate.to_module(int(np.flatnonzero(candidate.ids == number)[0]), name=f"{name}-id{number}")
-        raise _UserError(f"--individual id:{number}: no individual with id {number} in {checkpoint_path} "
+        raise UserError(f"--individual id:{number}: no individual with id {number} in {checkpoint_path} "
                          f"(the current parents and the best ever are kept)")  # fmt: skip
-    raise _UserError(f"--individual {individual!r}: use best, rank:K or id:N")
+    raise UserError(f"--individual {individual!r}: use best, rank:K or id:N")
 
 
 @main.command()
@@ -312,7 +332,7 @@ def plot(source: str, output: Path | None) -> None:
 
 def _check_writable(path: Path | None) -> None:
     if path is not None and not path.resolve().parent.is_dir():
-        raise _UserError(f"{path}: the folder {path.parent} does not exist; create it first")
+        raise UserError(f"{path}: the folder {path.parent} does not exist; create it first")
 
 
 def _save_npy(array: np.ndarray, path: Path) -> None:
@@ -337,6 +357,14 @@ def _print_summary(module: Any, signals: np.ndarray, rate_hz: float | None) -> N
         s = signals[:, k]
         click.echo(f"  {label:<{width}}  {neuron.role:<6}  {s.min():9.4f}  {s.max():9.4f}  {s.mean():9.4f}  {s[-1]:9.4f}")
 
+
+def _register_analyze() -> None:
+    from ens3.cli_analyze import analyze
+
+    main.add_command(analyze)
+
+
+_register_analyze()
 
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())

@@ -16,14 +16,7 @@ from typing import Any
 import click
 import numpy as np
 
-from ens3.errors import Ens3Error
-
-
-class _UserError(click.ClickException):
-    exit_code = 2
-
-    def show(self, file: Any = None) -> None:
-        click.echo(f"error: {self.message}", err=True)
+from ens3.cli_common import ErrorGroup, UserError
 
 
 class _Command(click.Command):
@@ -33,10 +26,10 @@ class _Command(click.Command):
         try:
             return super().parse_args(ctx, args)
         except click.UsageError as exc:
-            raise _UserError(f"{ctx.command_path}: {exc.format_message()}") from None
+            raise UserError(f"{ctx.command_path}: {exc.format_message()}") from None
 
 
-class _Group(click.Group):
+class _Group(ErrorGroup):
     command_class = _Command
 
     def list_commands(self, ctx: click.Context) -> list[str]:
@@ -46,13 +39,8 @@ class _Group(click.Group):
         try:
             return super().resolve_command(ctx, args)
         except click.UsageError as exc:
-            raise _UserError(f"{exc.format_message()} Kinds: {', '.join(self.list_commands(ctx))}") from None
+            raise UserError(f"{exc.format_message()} Kinds: {', '.join(self.list_commands(ctx))}") from None
 
-    def invoke(self, ctx: click.Context) -> Any:
-        try:
-            return super().invoke(ctx)
-        except Ens3Error as exc:
-            raise _UserError(str(exc)) from None
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
@@ -127,21 +115,21 @@ def _rate(module: Any, rate_hz: float | None, required: bool = True) -> float | 
         rate_hz = module.meta.get("rate_hz") if isinstance(module.meta.get("rate_hz"), (int, float)) else None
     if rate_hz is None:
         if required:
-            raise _UserError(f"network {module.name or 'network'!r} has no update rate; give --rate HZ")
+            raise UserError(f"network {module.name or 'network'!r} has no update rate; give --rate HZ")
         return None
     if not (math.isfinite(rate_hz) and rate_hz > 0):
-        raise _UserError(f"--rate {rate_hz:g}: the update rate must be a positive number of Hz")
+        raise UserError(f"--rate {rate_hz:g}: the update rate must be a positive number of Hz")
     return float(rate_hz)
 
 
 def _check_plot(path: Path | None) -> None:
     if path is not None and not path.resolve().parent.is_dir():
-        raise _UserError(f"--plot {path}: the folder {path.parent} does not exist; create it first")
+        raise UserError(f"--plot {path}: the folder {path.parent} does not exist; create it first")
 
 
 def _positive(name: str, value: float) -> None:
     if not (math.isfinite(value) and value > 0):
-        raise _UserError(f"{name} {value:g}: must be a positive number")
+        raise UserError(f"{name} {value:g}: must be a positive number")
 
 
 def _parameters(module: Any, weights: Sequence[str], biases: Sequence[str]) -> list[Any]:
@@ -149,15 +137,15 @@ def _parameters(module: Any, weights: Sequence[str], biases: Sequence[str]) -> l
 
     params = [parse_weight(module, w) for w in weights] + [parse_bias(module, b) for b in biases]
     if not params:
-        raise _UserError("name the parameter to vary: --weight SRC:TGT (e.g. O1:O1) or --bias NEURON")
+        raise UserError("name the parameter to vary: --weight SRC:TGT (e.g. O1:O1) or --bias NEURON")
     return params
 
 
 def _values(start: float, stop: float, steps: int) -> np.ndarray:
     if not (math.isfinite(start) and math.isfinite(stop)) or stop <= start:
-        raise _UserError(f"--from {start:g} --to {stop:g}: --to must be above --from")
+        raise UserError(f"--from {start:g} --to {stop:g}: --to must be above --from")
     if steps < 2:
-        raise _UserError(f"--steps {steps}: need at least 2 values")
+        raise UserError(f"--steps {steps}: need at least 2 values")
     return np.linspace(start, stop, steps)
 
 
@@ -165,9 +153,9 @@ def _samples(seconds: float | None, rate: float | None, default: int, name: str)
     if seconds is None:
         return default
     if not (math.isfinite(seconds) and seconds >= 0):
-        raise _UserError(f"{name} {seconds:g}: must be a non-negative number of seconds")
+        raise UserError(f"{name} {seconds:g}: must be a non-negative number of seconds")
     if rate is None:
-        raise _UserError(f"{name} is in seconds; give --rate HZ as well")
+        raise UserError(f"{name} is in seconds; give --rate HZ as well")
     return int(round(seconds * rate))
 
 
@@ -180,24 +168,24 @@ def _signal(module: Any, *, tones: Sequence[float], inputs_path: Path | None, ra
     positions = driven_inputs(module, driven)
     if inputs_path is not None:
         if tones:
-            raise _UserError("give either --inputs FILE or --tone HZ, not both")
+            raise UserError("give either --inputs FILE or --tone HZ, not both")
         buffer = datareader.load(inputs_path, rate_hz=rate)
         x = buffer.inputs
         if positions is not None or x.shape[1] != module.n_inputs:
             if x.shape[1] != 1:
-                raise _UserError(f"{inputs_path} has {x.shape[1]} columns but network "
+                raise UserError(f"{inputs_path} has {x.shape[1]} columns but network "
                                  f"{module.name or 'network'!r} has {module.n_inputs} input neuron(s); give one "
                                  f"column per input neuron, or one column and --input")  # fmt: skip
             x = drive(module, x[:, 0], positions, input_value)
         return x, buffer.rate_hz if buffer.rate_hz else rate, inputs_path.name
     if tones:
         if module.n_inputs == 0:
-            raise _UserError(f"network {module.name or 'network'!r} has no input neurons to play --tone into")
+            raise UserError(f"network {module.name or 'network'!r} has no input neurons to play --tone into")
         if rate is None:
-            raise _UserError("--tone needs an update rate; give --rate HZ")
+            raise UserError("--tone needs an update rate; give --rate HZ")
         for f in tones:
             if not (math.isfinite(f) and 0 < f < rate / 2):
-                raise _UserError(f"--tone {f:g}: frequencies must lie between 0 and the Nyquist frequency "
+                raise UserError(f"--tone {f:g}: frequencies must lie between 0 and the Nyquist frequency "
                                  f"{rate / 2:g} Hz")  # fmt: skip
         segment = np.minimum(np.arange(samples) * len(tones) // samples, len(tones) - 1)
         freq = np.asarray(tones, dtype=np.float64)[segment]
@@ -273,7 +261,7 @@ def freq_response_cmd(network: str, as_json: bool, plot_path: Path | None, neuro
     _positive("--amplitude", amplitude)
     _positive("--periods", periods)
     if not (math.isfinite(settle) and settle >= 0):
-        raise _UserError(f"--settle {settle:g}: must be a non-negative number of periods")
+        raise UserError(f"--settle {settle:g}: must be a non-negative number of periods")
     freqs = analysis.frequency_grid(start, stop, steps, rate, log_spaced)
     result = analysis.freq_response(
         module, freqs, rate_hz=rate, threshold=threshold, measure=measure,
@@ -327,22 +315,22 @@ def hysteresis_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: 
     module = _load(network)
     _check_plot(plot_path)
     if sweep_input and sweep_bias:
-        raise _UserError("sweep either --input or --bias, not both")
+        raise UserError("sweep either --input or --bias, not both")
     if sweep_input is None and sweep_bias is None:
         if module.n_inputs == 0:
-            raise _UserError(f"network {module.name or 'network'!r} has no inputs; sweep a bias with --bias NEURON")
+            raise UserError(f"network {module.name or 'network'!r} has no inputs; sweep a bias with --bias NEURON")
         sweep_input = module.labels()[[n.role for n in module.neurons].index("input")]
     family = None
     if vary:
         spec, _, listed = vary.rpartition("=")
         if not spec or not listed:
-            raise _UserError(f"--vary {vary!r}: write PARAM=V1,V2,… e.g. O1:O1=2,4,6")
+            raise UserError(f"--vary {vary!r}: write PARAM=V1,V2,… e.g. O1:O1=2,4,6")
         try:
             values = [float(v) for v in listed.split(",") if v.strip()]
         except ValueError:
-            raise _UserError(f"--vary {vary!r}: the values must be numbers separated by commas") from None
+            raise UserError(f"--vary {vary!r}: the values must be numbers separated by commas") from None
         if not values:
-            raise _UserError(f"--vary {vary!r}: give at least one value")
+            raise UserError(f"--vary {vary!r}: give at least one value")
         weight = ":" in spec or "->" in spec
         param = analysis.parse_weight(module, spec) if weight else analysis.parse_bias(module, spec)
         family = ([param], values)
@@ -405,9 +393,9 @@ def sweep_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str |
     signals = []
     if tones:
         if module.n_inputs == 0:
-            raise _UserError(f"network {module.name or 'network'!r} has no input neurons to play --tone into")
+            raise UserError(f"network {module.name or 'network'!r} has no input neurons to play --tone into")
         if inputs_path is not None:
-            raise _UserError("give either --inputs FILE or --tone HZ, not both")
+            raise UserError("give either --inputs FILE or --tone HZ, not both")
         rate = _rate(module, rate_hz)
         for f in tones:
             sig = analysis.tone_signal(module, f, rate_hz=rate, amplitude=amplitude, driven=positions,
@@ -420,23 +408,23 @@ def sweep_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str |
                                 amplitude=amplitude, driven=driven, input_value=input_value)  # fmt: skip
         skip = _samples(transient, rate, 0, "--transient")
         if skip >= len(x) - 1:
-            raise _UserError(f"--transient {transient:g} s leaves nothing of {inputs_path.name} ({len(x)} samples)")
+            raise UserError(f"--transient {transient:g} s leaves nothing of {inputs_path.name} ({len(x)} samples)")
         signals.append(analysis.Signal(text, x, rate, skip))
     elif module.n_inputs == 0:
         rate = _rate(module, rate_hz, required=False)
         samples = _samples(duration, rate, 4096, "--duration")
         skip = _samples(transient, rate, samples // 4, "--transient")
         if samples < 4 or skip >= samples - 1:
-            raise _UserError("--duration must be longer than --transient")
+            raise UserError("--duration must be longer than --transient")
         signals.append(analysis.Signal("autonomous", np.empty((samples, 0)), rate, skip))
     else:
-        raise _UserError(f"network {module.name or 'network'!r} has inputs: give the signal, "
+        raise UserError(f"network {module.name or 'network'!r} has inputs: give the signal, "
                          f"--tone HZ or --inputs FILE")
     if show:
         try:
             shown = [float(v) for v in show.split(",") if v.strip()]
         except ValueError:
-            raise _UserError(f"--show {show!r}: give numbers separated by commas") from None
+            raise UserError(f"--show {show!r}: give numbers separated by commas") from None
     else:
         shown = [values[0], values[len(values) // 2], values[-1]]
     if module.n_inputs == 0:
@@ -527,7 +515,7 @@ def phase_cmd(network: str, as_json: bool, plot_path: Path | None, x_neuron: str
     module = _load(network)
     _check_plot(plot_path)
     if steps < 4 or transient < 0:
-        raise _UserError(f"--steps {steps} / --transient {transient}: need steps >= 4 and transient >= 0")
+        raise UserError(f"--steps {steps} / --transient {transient}: need steps >= 4 and transient >= 0")
     rate = _rate(module, rate_hz, required=bool(tones))
     x, rate, _ = _signal(module, tones=tones, inputs_path=inputs_path, rate=rate, samples=steps, amplitude=amplitude,
                          driven=driven, input_value=input_value)  # fmt: skip
@@ -577,11 +565,11 @@ def spectrum_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: st
     skip = _samples(transient, rate, 256, "--transient")
     n = _samples(duration, rate, 4096, "--duration")
     if n < 16:
-        raise _UserError(f"--duration {duration:g} s gives {n} samples; the spectrum needs at least 16")
+        raise UserError(f"--duration {duration:g} s gives {n} samples; the spectrum needs at least 16")
     x, rate, _ = _signal(module, tones=tones, inputs_path=inputs_path, rate=rate, samples=skip + n,
                          amplitude=amplitude, driven=driven, input_value=input_value)  # fmt: skip
     if rate is None:
-        raise _UserError(f"{inputs_path} carries no sample rate; give --rate HZ")
+        raise UserError(f"{inputs_path} carries no sample rate; give --rate HZ")
     result = analysis.spectrum(module, x, rate_hz=rate, transient=min(skip, max(0, len(x) - 16)),
                                neuron=None if neuron is None else analysis.find_neuron(module, neuron))  # fmt: skip
 
@@ -624,14 +612,14 @@ def traces_cmd(network: str, as_json: bool, plot_path: Path | None, tones: tuple
     rate = _rate(module, rate_hz, required=bool(tones or chirp))
     samples = _samples(duration, rate, int(round(0.4 * rate)) if tones or chirp else 1000, "--duration")
     if samples < 1:
-        raise _UserError("--duration gives no samples; make it longer")
+        raise UserError("--duration gives no samples; make it longer")
     if chirp:
         if tones or inputs_path:
-            raise _UserError("give one signal: --chirp, --tone or --inputs")
+            raise UserError("give one signal: --chirp, --tone or --inputs")
         try:
             f0, f1 = (float(v) for v in chirp.split(":"))
         except ValueError:
-            raise _UserError(f"--chirp {chirp!r}: write F0:F1 in Hz, e.g. 100:1000") from None
+            raise UserError(f"--chirp {chirp!r}: write F0:F1 in Hz, e.g. 100:1000") from None
         buffer = datareader.synth.sweep(f0, f1, duration_s=samples / rate, rate_hz=rate, amplitude=min(amplitude, 1.0))
         x = analysis.drive(module, buffer.inputs[:, 0], analysis.driven_inputs(module, driven), input_value)
         text = f"{f0:g}-{f1:g} Hz chirp"

@@ -10,6 +10,7 @@ import numpy as np
 from datareader.buffer import SignalBuffer
 from ens3.errors import NetworkError, SignalError
 from ens3.neuromodule import NeuroModule
+from hinton._kernels import LANES
 
 _INT = np.int64
 
@@ -84,37 +85,62 @@ def compile_module(module: NeuroModule | CompiledNetwork) -> CompiledNetwork:
 
 @dataclass(frozen=True, eq=False)
 class PackedPopulation:
-    """P compiled networks as one block-diagonal network of all their neurons.
+    """P networks of one interface laid out for the SIMD population kernel (``hinton._kernels``).
 
-    Positions are absolute (into the concatenated ``bias``/``decay``); network p owns the input
-    entries ``[inp_ptr[p], inp_ptr[p+1])``, the computing neurons ``[upd_ptr[p], upd_ptr[p+1])``
-    and the outputs ``[out_ptr[p], out_ptr[p+1])``. Input entry k reads input column
-    ``inp_col[k]``; output entry q is column ``out_col[q]`` of network ``out_net[q]``.
+    Networks go ``LANES`` to a block, network ``lane_net[b·LANES + l]`` in lane l of block b (−1:
+    an empty lane); arrays with a last axis of LANES hold one value per lane. A network's neurons
+    keep their positions (slots ``0…n_slots−1``). The rows of a block are the slots that compute
+    in any of its lanes, in ascending order, taken two by two: block b has the groups
+    ``[group_ptr[b], group_ptr[b+1])``, group g the ``group_rows[g]`` (2, or 1 for an odd last
+    row) rows ``group_slot[g]`` with ``bias``/``decay`` (G, 2, LANES) and the entries
+    ``[entry_ptr[g], entry_ptr[g+1])``: source slot ``entry_src[e]`` (ascending), weights ``w[e]``
+    (E, 2, LANES), present where bit ``h·LANES + l`` of ``entry_lanes[e]`` is set (row h, lane l).
+    Inputs: slot ``in_slot[j]`` of every lane reads column ``in_col[j]`` (entries
+    ``[in_ptr[b], in_ptr[b+1])``), and slot ``lane_in_slot[j]`` of lane ``lane_in_lane[j]`` alone
+    reads ``lane_in_col[j]`` (where lanes disagree about a slot). Output c of the network in lane l
+    is slot ``out_slot[b·LANES + l, c]``; ``out_same[b]`` says all lanes of block b agree.
     """
 
-    inp: np.ndarray
-    inp_col: np.ndarray
-    inp_ptr: np.ndarray
-    upd: np.ndarray
-    upd_ptr: np.ndarray
-    row: np.ndarray
-    src: np.ndarray
+    n_networks: int
+    n_slots: int
+    group_ptr: np.ndarray
+    group_rows: np.ndarray
+    group_slot: np.ndarray
+    entry_ptr: np.ndarray
+    entry_src: np.ndarray
+    entry_lanes: np.ndarray
     w: np.ndarray
     bias: np.ndarray
     decay: np.ndarray
-    outs: np.ndarray
-    out_net: np.ndarray
-    out_col: np.ndarray
-    out_ptr: np.ndarray
+    in_ptr: np.ndarray
+    in_slot: np.ndarray
+    in_col: np.ndarray
+    lane_in_ptr: np.ndarray
+    lane_in_slot: np.ndarray
+    lane_in_lane: np.ndarray
+    lane_in_col: np.ndarray
+    out_slot: np.ndarray
+    out_same: np.ndarray
+    lane_net: np.ndarray
     n_inputs: int
     n_outputs: int
 
     def __len__(self) -> int:
-        return self.inp_ptr.shape[0] - 1
+        return self.n_networks
+
+    @property
+    def kernel_args(self) -> tuple:
+        """The arrays in the order ``run_population`` takes them (after the inputs and the output array)."""
+        return (
+            self.group_ptr, self.group_rows, self.group_slot, self.entry_ptr, self.entry_src, self.entry_lanes,
+            self.w, self.bias, self.decay, self.in_ptr, self.in_slot, self.in_col, self.lane_in_ptr,
+            self.lane_in_slot, self.lane_in_lane, self.lane_in_col, self.out_slot, self.out_same, self.lane_net,
+            self.n_slots,
+        )  # fmt: skip
 
 
 def pack(networks: Sequence[NeuroModule | CompiledNetwork]) -> PackedPopulation:
-    """Concatenate networks of one interface (same numbers of inputs and outputs)."""
+    """Pack networks of one interface (same numbers of inputs and outputs) for ``execute_population``."""
     compiled = [compile_module(m) for m in networks]
     if not compiled:
         raise NetworkError("the population is empty; give at least one network")
@@ -126,26 +152,31 @@ def pack(networks: Sequence[NeuroModule | CompiledNetwork]) -> PackedPopulation:
                 f"{n_inputs} and {n_outputs}; a population shares one interface"
             )
     P = len(compiled)
-    n_base = _offsets([c.n_neurons for c in compiled])
-    syn_base = _offsets([c.src.shape[0] for c in compiled])
-    return PackedPopulation(
-        inp=np.concatenate([c.inp + n_base[p] for p, c in enumerate(compiled)]),
-        inp_col=np.tile(np.arange(n_inputs, dtype=_INT), P),
-        inp_ptr=np.arange(P + 1, dtype=_INT) * n_inputs,
-        upd=np.concatenate([c.upd + n_base[p] for p, c in enumerate(compiled)]),
-        upd_ptr=_offsets([c.upd.shape[0] for c in compiled]),
-        row=np.concatenate([c.row[:-1] + syn_base[p] for p, c in enumerate(compiled)] + [syn_base[-1:]]),
-        src=np.concatenate([c.src + n_base[p] for p, c in enumerate(compiled)]),
-        w=np.concatenate([c.w for c in compiled]),
-        bias=np.concatenate([c.bias for c in compiled]),
-        decay=np.concatenate([c.decay for c in compiled]),
-        outs=np.concatenate([c.outs + n_base[p] for p, c in enumerate(compiled)]),
-        out_net=np.repeat(np.arange(P, dtype=_INT), n_outputs),
-        out_col=np.tile(np.arange(n_outputs, dtype=_INT), P),
-        out_ptr=np.arange(P + 1, dtype=_INT) * n_outputs,
-        n_inputs=n_inputs,
-        n_outputs=n_outputs,
-    )
+    C = max(c.n_neurons for c in compiled)
+    net = np.arange(P, dtype=_INT)
+    n_neurons = np.array([c.n_neurons for c in compiled], dtype=_INT)
+    neuron_net = np.repeat(net, n_neurons)
+    neuron_pos = np.arange(neuron_net.shape[0], dtype=_INT) - np.repeat(_offsets(n_neurons)[:-1], n_neurons)
+    bias = np.zeros((P, C))
+    decay = np.zeros((P, C))
+    bias[neuron_net, neuron_pos] = np.concatenate([c.bias for c in compiled])
+    decay[neuron_net, neuron_pos] = np.concatenate([c.decay for c in compiled])
+    computing = np.zeros((P, C), dtype=bool)
+    upd = np.concatenate([c.upd for c in compiled])
+    upd_net = np.repeat(net, [c.upd.shape[0] for c in compiled])
+    computing[upd_net, upd] = True
+    in_col = np.full((P, C), -1, dtype=_INT)
+    input_slots = np.concatenate([c.inp for c in compiled])
+    in_col[np.repeat(net, n_inputs), input_slots] = np.tile(np.arange(n_inputs, dtype=_INT), P)
+    targets = np.concatenate([np.repeat(c.upd, np.diff(c.row)) for c in compiled])
+    synapse_net = np.repeat(net, [c.src.shape[0] for c in compiled])
+    sources = np.concatenate([c.src for c in compiled])
+    connected = np.zeros((P, C, C), dtype=bool)
+    weights = np.zeros((P, C, C))
+    connected[synapse_net, targets, sources] = True
+    weights[synapse_net, targets, sources] = np.concatenate([c.w for c in compiled])
+    out_slot = np.stack([c.outs for c in compiled]).reshape(P, n_outputs)
+    return _pack_lanes(computing, bias, decay, weights, connected, n_inputs, n_outputs, in_col, out_slot)
 
 
 def pack_dense(
@@ -164,34 +195,132 @@ def pack_dense(
     indexed ``[network, target, source]``. A slot's position is its index, so results equal those
     of the same networks written with their neurons in slot order.
     """
-    P, C = alive.shape
-    computing = alive.copy()
+    computing = np.array(alive, dtype=bool)
     computing[:, :n_inputs] = False
-    net, target, source = np.nonzero(connected & computing[:, :, None])
-    base = np.arange(P, dtype=_INT) * C
-    upd_net, upd_slot = np.nonzero(computing)
-    counts = np.zeros((P, C), dtype=_INT)
-    np.add.at(counts, (net, target), 1)
-    row = np.zeros(upd_net.shape[0] + 1, dtype=_INT)
-    np.cumsum(counts[upd_net, upd_slot], out=row[1:])
+    connected = np.asarray(connected, dtype=bool) & computing[:, :, None]
+    return _pack_lanes(computing, bias, decay, weights, connected, n_inputs, n_outputs)
+
+
+def _pack_lanes(
+    computing: np.ndarray,
+    bias: np.ndarray,
+    decay: np.ndarray,
+    weights: np.ndarray,
+    connected: np.ndarray,
+    n_inputs: int,
+    n_outputs: int,
+    in_col: np.ndarray | None = None,
+    out_slot: np.ndarray | None = None,
+) -> PackedPopulation:
+    """Lay out P networks given densely by slot: ``computing`` (P, C), ``bias``/``decay`` (P, C),
+    ``weights``/``connected`` (P, C, C) [network, target, source] with only computing targets,
+    ``in_col`` (P, C; the input column a slot reads, −1 if none) and ``out_slot`` (P, n_outputs);
+    None for these two means ENS³'s layout: inputs in slots 0…n_inputs−1, outputs next."""
+    P, C = computing.shape
+    L = LANES
+    B = -(-P // L)
+    pad = B * L - P
+
+    def blocks(a: np.ndarray, fill=0) -> np.ndarray:
+        """(P, …) as (B, L, …), the networks padded with empty ones to whole blocks."""
+        a = np.asarray(a)
+        if pad:
+            a = np.concatenate([a, np.full((pad,) + a.shape[1:], fill, dtype=a.dtype)])
+        return a.reshape((B, L) + a.shape[1:])
+
+    # (B, target, source): the lanes that have that synapse, as the bits of an integer
+    packed_bits = np.packbits(blocks(connected), axis=1, bitorder="little")  # (B, L/8, C, C)
+    synapse_lanes = np.ascontiguousarray(packed_bits.transpose(0, 2, 3, 1)).view(f"<u{L // 8}")[..., 0].astype(_INT)
+    rows = blocks(computing).any(axis=1)  # (B, C): the slots a block computes
+    row_block, row_slot = np.nonzero(rows)
+    rows_per_block = rows.sum(axis=1)
+    groups_per_block = (rows_per_block + 1) // 2
+    group_ptr = _offsets(groups_per_block)
+    in_block = np.arange(row_block.shape[0], dtype=_INT) - _offsets(rows_per_block)[row_block]
+    row_group = group_ptr[row_block] + in_block // 2
+    row_half = in_block % 2
+    G = int(group_ptr[-1])
+    group_rows = np.bincount(row_group, minlength=G).astype(_INT)
+    group_block = np.repeat(np.arange(B, dtype=_INT), groups_per_block)
+    group_slot = np.zeros((G, 2), dtype=_INT)
+    group_slot[row_group, row_half] = row_slot
+    group_slot[group_rows == 1, 1] = group_slot[group_rows == 1, 0]
+    group_lanes = np.zeros((G, 2, C), dtype=_INT)
+    group_lanes[row_group, row_half] = synapse_lanes[row_block, row_slot]
+    entry_group, entry_src = np.nonzero(group_lanes.any(axis=1))
+    entry_lanes = group_lanes[entry_group, 0, entry_src] | (group_lanes[entry_group, 1, entry_src] << L)
+    entry_block = group_block[entry_group]
+
+    lanes_last = blocks(weights).transpose(0, 2, 3, 1)  # (B, target, source, lane)
+    w = _aligned_empty((entry_group.shape[0], 2, L))
+    bias_lanes = blocks(np.where(computing, bias, 0.0)).transpose(0, 2, 1)  # (B, slot, lane)
+    decay_lanes = blocks(np.where(computing, decay, 0.0)).transpose(0, 2, 1)
+    group_bias, group_decay = _aligned_empty((G, 2, L)), _aligned_empty((G, 2, L))
+    for h in (0, 1):
+        w[:, h] = lanes_last[entry_block, group_slot[entry_group, h], entry_src]
+        group_bias[:, h] = bias_lanes[group_block, group_slot[:, h]]
+        group_decay[:, h] = decay_lanes[group_block, group_slot[:, h]]
+
+    if in_col is None:  # every lane reads column j into slot j
+        in_ptr = np.arange(B + 1, dtype=_INT) * n_inputs
+        in_slot = np.tile(np.arange(n_inputs, dtype=_INT), B)
+        uniform_col = in_slot
+        lane_block = lane_lane = lane_slot = lane_col = np.zeros(0, dtype=_INT)
+    else:
+        inputs = blocks(in_col, fill=-1)  # (B, L, C)
+        has_input = inputs >= 0
+        col_max = inputs.max(axis=1)
+        col_min = np.where(has_input, inputs, np.iinfo(_INT).max).min(axis=1)
+        same = has_input.any(axis=1) & ~rows & (col_min == col_max)
+        input_block, in_slot = np.nonzero(same)
+        in_ptr = np.searchsorted(input_block, np.arange(B + 1))
+        uniform_col = col_max[input_block, in_slot]
+        lane_block, lane_lane, lane_slot = np.nonzero(has_input & ~same[:, None, :])
+        lane_col = inputs[lane_block, lane_lane, lane_slot]
+
+    if out_slot is None:
+        out_lanes = np.tile(n_inputs + np.arange(n_outputs, dtype=_INT), (B * L, 1))
+        out_same = np.ones(B, dtype=bool)
+    else:
+        out_lanes = np.concatenate([out_slot, np.repeat(out_slot[-1:], pad, axis=0)]) if pad else out_slot
+        out_blocks = out_lanes.reshape(B, L, n_outputs)
+        out_same = (out_blocks == out_blocks[:, :1]).all(axis=(1, 2))
+    lane_net = np.full(B * L, -1, dtype=_INT)
+    lane_net[:P] = np.arange(P, dtype=_INT)
     return PackedPopulation(
-        inp=(base[:, None] + np.arange(n_inputs, dtype=_INT)).reshape(-1),
-        inp_col=np.tile(np.arange(n_inputs, dtype=_INT), P),
-        inp_ptr=np.arange(P + 1, dtype=_INT) * n_inputs,
-        upd=base[upd_net] + upd_slot,
-        upd_ptr=np.searchsorted(upd_net, np.arange(P + 1)).astype(_INT),
-        row=row,
-        src=base[net] + source,
-        w=weights[net, target, source].astype(np.float64),
-        bias=np.ascontiguousarray(bias, dtype=np.float64).reshape(-1),
-        decay=np.ascontiguousarray(decay, dtype=np.float64).reshape(-1),
-        outs=(base[:, None] + n_inputs + np.arange(n_outputs, dtype=_INT)).reshape(-1),
-        out_net=np.repeat(np.arange(P, dtype=_INT), n_outputs),
-        out_col=np.tile(np.arange(n_outputs, dtype=_INT), P),
-        out_ptr=np.arange(P + 1, dtype=_INT) * n_outputs,
+        n_networks=P,
+        n_slots=C,
+        group_ptr=group_ptr,
+        group_rows=group_rows,
+        group_slot=group_slot,
+        entry_ptr=np.searchsorted(entry_group, np.arange(G + 1)).astype(_INT),
+        entry_src=entry_src.astype(_INT),
+        entry_lanes=entry_lanes,
+        w=w,
+        bias=group_bias,
+        decay=group_decay,
+        in_ptr=in_ptr.astype(_INT),
+        in_slot=in_slot.astype(_INT),
+        in_col=uniform_col.astype(_INT),
+        lane_in_ptr=np.searchsorted(lane_block, np.arange(B + 1)).astype(_INT),
+        lane_in_slot=lane_slot.astype(_INT),
+        lane_in_lane=lane_lane.astype(_INT),
+        lane_in_col=lane_col.astype(_INT),
+        out_slot=np.ascontiguousarray(out_lanes, dtype=_INT),
+        out_same=out_same,
+        lane_net=lane_net,
         n_inputs=n_inputs,
         n_outputs=n_outputs,
     )
+
+
+def _aligned_empty(shape: tuple[int, ...]) -> np.ndarray:
+    """An uninitialised C-contiguous float64 array starting on a 64-byte boundary (vectors then
+    never straddle cache lines)."""
+    size = int(np.prod(shape))
+    buffer = np.empty(size + 8)
+    start = (-buffer.ctypes.data % 64) // 8
+    return buffer[start : start + size].reshape(shape)
 
 
 def _offsets(sizes: list[int]) -> np.ndarray:

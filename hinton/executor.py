@@ -29,21 +29,20 @@ def execute_population(
 ) -> np.ndarray:
     """Run P networks of one interface over the same inputs; their outputs, (P, T, n_outputs).
 
-    The networks may differ in size and wiring; they run in parallel, one per thread, with no
-    Python loop over time.
+    The networks may differ in size and wiring. They run in SIMD lanes, ``hinton._kernels.LANES``
+    networks per block, blocks in parallel on all threads (one or two networks, too few to fill a
+    block, run alone, in parallel), with no Python loop over time; each network's signals are the
+    same as :func:`execute` gives for it alone, bit for bit.
     """
     p = modules if isinstance(modules, PackedPopulation) else pack(modules)
     x = as_input_array(inputs, p.n_inputs)
-    return _kernels.run_population(
-        x, _chunks(len(p)), p.inp, p.inp_col, p.inp_ptr, p.upd, p.upd_ptr, p.row, p.src, p.w, p.bias, p.decay,
-        p.outs, p.out_net, p.out_col, p.out_ptr, p.n_outputs,
-    )  # fmt: skip
-
-
-def _chunks(P: int, per_thread: int = 4) -> np.ndarray:
-    """Split P networks into about ``per_thread`` chunks per thread (each chunk runs interleaved)."""
-    n_chunks = min(P, per_thread * numba.get_num_threads())
-    return np.linspace(0, P, n_chunks + 1).round().astype(np.int64)
+    out = np.empty((len(p), x.shape[0], p.n_outputs))
+    threads = numba.get_num_threads()
+    blocks = p.group_ptr.shape[0] - 1
+    # a block costs about as much as two networks alone: a population too small to share blocks runs alone
+    alone = -(-len(p) // threads) < 2 * -(-blocks // threads)
+    _kernels.run_population(x, out, alone, *p.kernel_args)
+    return out
 
 
 class Executor:

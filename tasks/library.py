@@ -30,12 +30,18 @@ def load_module(name: str) -> NeuroModule:
 
 
 def resolve_network(source: str | os.PathLike[str]) -> NeuroModule:
-    """A network from a file path or, when no such file exists, a library module name."""
+    """A network from a file path or, when no such file exists, a library module name.
+
+    Files may be ens3 JSON, EvoSun XML (ISEE ``<Net>``, or the best of an ``<Evolution>``) or NERD
+    ``.onn`` (see :func:`ens3.formats.load_network`).
+    """
+    from ens3.formats import load_network
+
     path = Path(source)
     if path.exists() or path.suffix or os.sep in str(source):
         if not path.exists():
             raise NetworkError(f"{path}: no such network file (nor a library module; see `ens3 modules`)")
-        return NeuroModule.load(path)
+        return load_network(path)
     if str(source) not in module_names():
         raise NetworkError(
             f"{source!r} is neither a network file nor a library module; the library has: {', '.join(module_names())}"

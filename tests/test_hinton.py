@@ -326,3 +326,148 @@ def test_pack_dense_equals_the_same_networks_in_slot_order(seed, P, k, m, h):
     x = _inputs(seed, 80, k)
     dense = hinton.pack_dense(alive, bias, decay, weights, connected, k, m)
     np.testing.assert_array_equal(hinton.execute_population(dense, x), hinton.execute_population(modules, x))
+
+
+# --- the SIMD population kernel and its transfer function -----------------------------------------
+
+
+def _bits(a: np.ndarray) -> np.ndarray:
+    """The float64s as their bit patterns, so that comparisons also see the sign of zero."""
+    return np.ascontiguousarray(a, dtype=np.float64).view(np.int64)
+
+
+def _kernel_tanh(values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """tanh as the kernels compute it: on floats, on vectors of LANES and on vectors of two rows."""
+    from numba import njit
+
+    lanes, pair = _kernels.LANES, _kernels._PAIR
+
+    @njit(error_model="numpy")
+    def scalar(a, out):
+        for i in range(a.shape[0]):
+            out[i] = _kernels.tanh(a[i])
+
+    @njit(error_model="numpy")
+    def vector(a, out):
+        for i in range(0, a.shape[0], lanes):
+            _kernels.vstore(out, i, _kernels.tanh(_kernels.vload(a, i, lanes)))
+
+    @njit(error_model="numpy")
+    def vector2(a, out):
+        for i in range(0, a.shape[0], pair):
+            _kernels.vstore(out, i, _kernels.tanh(_kernels.vload(a, i, pair)))
+
+    a = np.concatenate([values, np.zeros(-len(values) % pair)])
+    outs = []
+    for f in (scalar, vector, vector2):
+        out = np.empty_like(a)
+        f(a, out)
+        outs.append(out[: len(values)])
+    return tuple(outs)
+
+
+def test_transfer_function_is_the_same_in_python_on_floats_and_in_simd_lanes():
+    rng = np.random.default_rng(4)
+    x = np.concatenate([rng.uniform(-1, 1, 3000), rng.uniform(-30, 30, 3000), rng.normal(0, 1e-8, 300),
+                        rng.uniform(0.6, 0.65, 300), [0.0, -0.0, 0.625, -0.625, np.nextafter(0.625, 0), 19.06, 20.0,
+                        -20.0, 1e300, -1e300, 5e-324, np.inf, -np.inf, np.nan]])  # fmt: skip
+    scalar, vector, vector2 = _kernel_tanh(x)
+    python = np.array([_tanh(float(v)) for v in x])
+    for other in (vector, vector2, python):
+        np.testing.assert_array_equal(_bits(other), _bits(scalar))
+    assert scalar[-3] == 1.0 and scalar[-2] == -1.0 and np.isnan(scalar[-1])
+    finite = np.isfinite(x)
+    exact = np.array([math.tanh(v) for v in x[finite]])
+    assert np.all(np.abs(scalar[finite] - exact) <= 2 * np.spacing(np.abs(exact)))
+
+
+def test_fused_multiply_add_twin_rounds_once():
+    from fractions import Fraction
+
+    from numba import njit
+
+    @njit
+    def compiled(a, b, c):
+        return _kernels._fma(a, b, c)
+
+    rng = np.random.default_rng(5)
+    pool = np.concatenate([rng.normal(0, 1, 200), rng.normal(0, 1e-300, 20), rng.normal(0, 1e200, 20), [0.0, -0.0, 1.0]])
+    for a, b, c in rng.choice(pool, (3000, 3)):
+        ours = _kernels._fma(a, b, c)
+        assert ours == compiled(a, b, c) and math.copysign(1, ours) == math.copysign(1, compiled(a, b, c))
+        exact = Fraction(a) * Fraction(b) + Fraction(c)
+        if exact != 0 and abs(exact) < Fraction(2**1023):
+            assert ours == float(exact)  # Fraction → float rounds to nearest
+    assert _kernels._fma(1e200, 1e200, 0.0) == math.inf and _kernels._fma(-0.0, 1.0, -0.0) == -0.0
+
+
+@st.composite
+def populations(draw, max_size=40):
+    k, m = draw(st.integers(0, 3)), draw(st.integers(1, 3))
+    return draw(st.lists(networks(k, m), min_size=1, max_size=max_size))
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(population=populations(), seed=st.integers(0, 2**32 - 1), T=st.integers(0, 200))
+def test_every_lane_computes_exactly_what_the_network_computes_alone(population, seed, T):
+    """Bit for bit (the sign of zero included), whatever the population's mix of sizes, wirings and
+    neuron orders, the number of threads, and whether the networks run in lanes or alone."""
+    import numba
+
+    x = _inputs(seed, T, population[0].n_inputs)
+    out = hinton.execute_population(population, x)
+    assert out.shape == (len(population), T, population[0].n_outputs)
+    for p, module in enumerate(population):
+        alone = hinton.execute(module, x)[:, [k for k, n in enumerate(module.neurons) if n.role == "output"]]
+        np.testing.assert_array_equal(_bits(out[p]), _bits(alone))
+    threads = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        np.testing.assert_array_equal(_bits(hinton.execute_population(population, x)), _bits(out))
+    finally:
+        numba.set_num_threads(threads)
+    packed = hinton.pack(population)
+    for alone in (False, True):  # in lanes, and each network by itself
+        direct = np.empty_like(out)
+        _kernels.run_population(np.ascontiguousarray(x), direct, alone, *packed.kernel_args)
+        np.testing.assert_array_equal(_bits(direct), _bits(out))
+
+
+def test_a_large_dense_population_runs_block_by_block_like_its_networks_alone():
+    rng = np.random.default_rng(11)
+    P, k, m, C = 3 * _kernels.LANES + 5, 2, 2, 9  # several blocks, the last one partly empty
+    alive = np.ones((P, C), dtype=bool)
+    alive[:, k + m :] = rng.random((P, C - k - m)) < 0.6
+    connected = (rng.random((P, C, C)) < 0.35) & alive[:, :, None] & alive[:, None, :]
+    connected[:, :k, :] = False
+    weights = np.where(connected, rng.normal(0, 1.5, (P, C, C)), 0.0)
+    bias = np.where(alive, rng.normal(0, 0.5, (P, C)), 0.0)
+    decay = np.where(rng.random((P, C)) < 0.3, rng.random((P, C)), 0.0) * alive
+    bias[:, :k] = decay[:, :k] = 0.0
+    x = _inputs(3, 3 * 64 + 17, k)  # not a whole number of output stages
+    dense = hinton.pack_dense(alive, bias, decay, weights, connected, k, m)
+    assert len(dense) == P
+    out = hinton.execute_population(dense, x)
+    roles = ["input"] * k + ["output"] * m + ["hidden"] * (C - k - m)
+    for p in range(P):
+        neurons = tuple(Neuron(c, roles[c], bias=bias[p, c], decay=decay[p, c]) for c in range(C) if alive[p, c])
+        synapses = tuple(Synapse(int(j), int(i), weights[p, i, j]) for i, j in zip(*np.nonzero(connected[p])))
+        alone = hinton.execute(NeuroModule(neurons, synapses), x)[:, k : k + m]
+        np.testing.assert_array_equal(_bits(out[p]), _bits(alone))
+
+
+def test_lanes_may_disagree_about_which_slot_is_an_input_or_an_output():
+    """Networks whose neurons come in different orders share a block: an input slot of one lane computes
+    in another, and the output slots differ."""
+    a = chain(w1=0.9, w2=-1.3, bias=0.2)  # input, hidden, output
+    b = NeuroModule(
+        (Neuron(7, "output", bias=-0.1, decay=0.4), Neuron(3, "input"), Neuron(5, "hidden", bias=0.3)),
+        (Synapse(3, 5, 1.1), Synapse(5, 7, 0.8), Synapse(7, 7, -0.6), Synapse(5, 5, 0.5)),
+    )
+    packed = hinton.pack([a, b, b, a])
+    assert packed.lane_in_slot.size and not packed.out_same.all()
+    x = _inputs(8, 150, 1)
+    out = hinton.execute_population(packed, x)
+    for p, module in enumerate([a, b, b, a]):
+        alone = hinton.execute(module, x)[:, [k for k, n in enumerate(module.neurons) if n.role == "output"]]
+        np.testing.assert_array_equal(_bits(out[p]), _bits(alone))

@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from datareader.buffer import SignalBuffer
 from ens3.errors import NetworkError, SignalError
@@ -195,10 +196,110 @@ def pack_dense(
     indexed ``[network, target, source]``. A slot's position is its index, so results equal those
     of the same networks written with their neurons in slot order.
     """
-    computing = np.array(alive, dtype=bool)
-    computing[:, :n_inputs] = False
-    connected = np.asarray(connected, dtype=bool) & computing[:, :, None]
-    return _pack_lanes(computing, bias, decay, weights, connected, n_inputs, n_outputs)
+    P, C = alive.shape
+    L = LANES
+    B = -(-P // L)
+    alive, connected = np.ascontiguousarray(alive, dtype=bool), np.ascontiguousarray(connected, dtype=bool)
+    bias, decay = np.ascontiguousarray(bias, dtype=np.float64), np.ascontiguousarray(decay, dtype=np.float64)
+    weights = np.ascontiguousarray(weights, dtype=np.float64)
+    G, E = _count_dense(alive, connected, n_inputs, L)
+    packed = PackedPopulation(
+        n_networks=P, n_slots=C,
+        group_ptr=np.empty(B + 1, dtype=_INT), group_rows=np.empty(G, dtype=_INT), group_slot=np.empty((G, 2), dtype=_INT),
+        entry_ptr=np.empty(G + 1, dtype=_INT), entry_src=np.empty(E, dtype=_INT), entry_lanes=np.empty(E, dtype=_INT),
+        w=_aligned_empty((E, 2, L)), bias=_aligned_empty((G, 2, L)), decay=_aligned_empty((G, 2, L)),
+        in_ptr=np.arange(B + 1, dtype=_INT) * n_inputs, in_slot=np.tile(np.arange(n_inputs, dtype=_INT), B),
+        in_col=np.tile(np.arange(n_inputs, dtype=_INT), B),
+        lane_in_ptr=np.zeros(B + 1, dtype=_INT), lane_in_slot=np.zeros(0, dtype=_INT),
+        lane_in_lane=np.zeros(0, dtype=_INT), lane_in_col=np.zeros(0, dtype=_INT),
+        out_slot=np.tile(n_inputs + np.arange(n_outputs, dtype=_INT), (B * L, 1)), out_same=np.ones(B, dtype=bool),
+        lane_net=np.concatenate([np.arange(P, dtype=_INT), np.full(B * L - P, -1, dtype=_INT)]),
+        n_inputs=n_inputs, n_outputs=n_outputs,
+    )  # fmt: skip
+    _fill_dense(alive, bias, decay, weights, connected, n_inputs, L, packed.group_ptr, packed.group_rows,
+                packed.group_slot, packed.entry_ptr, packed.entry_src, packed.entry_lanes, packed.w, packed.bias,
+                packed.decay)  # fmt: skip
+    return packed
+
+
+@njit(cache=True)
+def _block_rows(alive, n_inputs, b, L):  # pragma: no cover - compiled
+    """The slots that compute in any lane of block b, ascending."""
+    P, C = alive.shape
+    rows = np.empty(C, dtype=np.int64)
+    n = 0
+    for c in range(n_inputs, C):
+        for p in range(b * L, min(P, (b + 1) * L)):
+            if alive[p, c]:
+                rows[n] = c
+                n += 1
+                break
+    return rows[:n]
+
+
+@njit(cache=True)
+def _group_has(connected, alive, P, b, L, r0, r1, j):  # pragma: no cover - compiled
+    for p in range(b * L, min(P, (b + 1) * L)):
+        if (alive[p, r0] and connected[p, r0, j]) or (r1 >= 0 and alive[p, r1] and connected[p, r1, j]):
+            return True
+    return False
+
+
+@njit(cache=True)
+def _count_dense(alive, connected, n_inputs, L):  # pragma: no cover - compiled
+    """How many groups (row pairs) and entries (group, source) the packed population has."""
+    P, C = alive.shape
+    groups = entries = 0
+    for b in range((P + L - 1) // L):
+        rows = _block_rows(alive, n_inputs, b, L)
+        for k in range(0, rows.shape[0], 2):
+            groups += 1
+            r1 = rows[k + 1] if k + 1 < rows.shape[0] else -1
+            for j in range(C):
+                entries += _group_has(connected, alive, P, b, L, rows[k], r1, j)
+    return groups, entries
+
+
+@njit(cache=True)
+def _fill_dense(alive, bias, decay, weights, connected, n_inputs, L, group_ptr, group_rows, group_slot, entry_ptr,
+                entry_src, entry_lanes, w, group_bias, group_decay):  # pragma: no cover - compiled
+    """The groups and entries of :class:`PackedPopulation` for a dense ENS³ population (see its docstring)."""
+    P, C = alive.shape
+    g = e = 0
+    group_ptr[0] = 0
+    entry_ptr[0] = 0
+    for b in range((P + L - 1) // L):
+        rows = _block_rows(alive, n_inputs, b, L)
+        for k in range(0, rows.shape[0], 2):
+            pair = k + 1 < rows.shape[0]
+            slots = (rows[k], rows[k + 1] if pair else rows[k])
+            group_rows[g] = 2 if pair else 1
+            for h in range(2):
+                group_slot[g, h] = slots[h]
+                for l in range(L):
+                    p = b * L + l
+                    on = p < P and alive[p, slots[h]]
+                    group_bias[g, h, l] = bias[p, slots[h]] if on else 0.0
+                    group_decay[g, h, l] = decay[p, slots[h]] if on else 0.0
+            for j in range(C):
+                if not _group_has(connected, alive, P, b, L, slots[0], slots[1] if pair else -1, j):
+                    continue
+                bits = 0
+                for h in range(2 if pair else 1):
+                    for l in range(L):
+                        p = b * L + l
+                        if p < P and alive[p, slots[h]] and connected[p, slots[h], j]:
+                            bits |= 1 << (h * L + l)
+                for h in range(2):
+                    for l in range(L):
+                        p = b * L + l
+                        w[e, h, l] = weights[p, slots[h], j] if p < P else 0.0
+                entry_src[e] = j
+                entry_lanes[e] = bits
+                e += 1
+            g += 1
+            entry_ptr[g] = e
+        group_ptr[b + 1] = g
 
 
 def _pack_lanes(

@@ -79,3 +79,26 @@ def test_antenna_2_even_loop_keeps_one_output_positive():
     assert out[2 * steps - 1, 0] > 0 > out[2 * steps - 1, 1]  # both: O1 keeps it
     assert out[3 * steps - 1, 1] > 0 > out[3 * steps - 1, 0]  # right clears: O2 takes over (the corner escape)
     assert ((out > 0).sum(axis=1) <= 1).all()
+
+
+def test_tactile_rests_near_the_book_value_and_reacts_to_touch():
+    """Fig. 5.18d: output ≈ −0.78 without touch (ours, evolved here: ≈ −0.77)."""
+    from tasks import get_task
+
+    task = get_task("tactile")
+    module = load_module("tactile")
+    out = hinton.execute(module, task.buffer)[:, module.index_of(module.outputs[0].id)]
+    touch = task.buffer.labels["touch"]
+    assert np.median(out[~touch]) == pytest.approx(-0.78, abs=0.03)
+    assert out[touch].mean() > out[~touch].mean() + 0.3
+
+
+def test_auditory_tactile_is_the_two_networks_side_by_side():
+    from tasks import get_task
+
+    x = get_task("tactile").buffer.inputs
+    both = hinton.execute(load_module("auditory-tactile"), x)
+    auditory = hinton.execute(load_module("advanced-auditory"), x)
+    tactile = hinton.execute(load_module("tactile"), x)
+    np.testing.assert_array_equal(both[:, 2], auditory[:, 2])  # O1 = the advanced network's output
+    np.testing.assert_array_equal(both[:, 4], tactile[:, 1])  # O2 = the tactile network's output

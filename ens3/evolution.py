@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import time
+from datetime import datetime
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -73,6 +74,7 @@ class Evolution:
         self.best: Population | None = None
         self.best_generation = -1
         self.param_log: list[tuple[int, str, str, str]] = []
+        self.created = datetime.now().astimezone().isoformat(timespec="seconds")
         self._key = run_key(self.seed)
 
     # --- one generation ----------------------------------------------------------------------
@@ -177,7 +179,7 @@ class Evolution:
             task=self.task.name, task_config=self.task_config, seed=self.seed, generation=self.generation,
             next_id=self.next_id, rng_state=self.rng.bit_generator.state, params=self.params.to_dict(),
             population=self.population, history=history, best=self.best, best_generation=self.best_generation,
-            param_log=list(self.param_log), ens3_version=ens3.__version__,
+            param_log=list(self.param_log), ens3_version=ens3.__version__, created=self.created,
         )  # fmt: skip
 
     def save(self, path: str | os.PathLike[str]) -> None:
@@ -207,5 +209,6 @@ class Evolution:
         run.best = checkpoint.best
         run.best_generation = checkpoint.best_generation
         run.param_log = list(checkpoint.param_log)
+        run.created = checkpoint.created
         run._key = run_key(run.seed)
         return run

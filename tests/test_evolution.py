@@ -75,6 +75,7 @@ def test_a_resumed_run_equals_an_uninterrupted_one(tmp_path):
     resumed.run(7)
     same_run(whole, resumed)
     assert len(resumed.history["wall_s"]) == 7
+    assert resumed.checkpoint().created == first.created  # the run keeps its birth date across resumes
 
 
 def test_parameter_changes_apply_from_the_next_generation_and_are_logged(tmp_path):

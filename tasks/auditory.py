@@ -62,13 +62,14 @@ def mobile_sensor_signal(seed: int = 58, rate_hz: float = 2000.0, seconds: float
     """A stand-in for Fig. 5.8b: the stereo auditory sensor's channel through the MBoard at ≈ 2 kHz.
 
     A 100 → 1000 Hz sweep in ten stages of 0.3 s (N = 6000 samples), its loudness varying between
-    0.6 and 1.0, the walking machine's high-frequency motor noise added, read by the 7-bit ADC. The
-    target follows :func:`_schmitt_target` with the 400 Hz cutoff of SPEC §5.
+    0.6 and 1.0, the walking machine's high-frequency motor noise (amplitude 0.1) added, read by the
+    7-bit ADC (sums beyond full scale saturate). The target follows :func:`_schmitt_target` with the
+    400 Hz cutoff of SPEC §5.
     """
     tone = synth.sweep(100.0, 1000.0, duration_s=seconds, rate_hz=rate_hz, steps=10)
     loud = synth.vary_amplitude(tone, seed=seed, low=0.6, high=1.0, segment_s=0.15)
-    noise = synth.motor_noise(seconds, rate_hz, seed=seed + 1, amplitude=0.15, low_cut_hz=700.0)
-    signal = quantize(mix(loud, noise, gains=(0.85, 1.0)), bits=7)
+    noise = synth.motor_noise(seconds, rate_hz, seed=seed + 1, amplitude=0.1, low_cut_hz=700.0)
+    signal = quantize(mix(loud, noise), bits=7)
     target = _schmitt_target(SignalBuffer(loud.inputs, rate_hz=rate_hz, labels=tone.labels), MOBILE_CUTOFF_HZ)
     return SignalBuffer(signal.inputs, target, rate_hz=rate_hz, labels={"frequency_hz": tone.labels["frequency_hz"]},
                         description=f"{signal.description}; target up to {MOBILE_CUTOFF_HZ:g} Hz")

@@ -102,3 +102,15 @@ def test_auditory_tactile_is_the_two_networks_side_by_side():
     tactile = hinton.execute(load_module("tactile"), x)
     np.testing.assert_array_equal(both[:, 2], auditory[:, 2])  # O1 = the advanced network's output
     np.testing.assert_array_equal(both[:, 4], tactile[:, 1])  # O2 = the tactile network's output
+
+
+def test_evolved_advanced_auditory_is_a_400_hz_low_pass_at_2_khz():
+    """Fig. 5.9c: cutoff ≈ 400 Hz at threshold 0.6 (ours: 389 Hz for inputs of amplitude 0.6)."""
+    module = load_module("evolved-advanced-auditory")
+    swing = {}
+    for f in (100, 200, 300, 500, 600, 800):
+        x = 0.6 * np.sin(2 * np.pi * f * np.arange(4000) / 2000.0)
+        out = hinton.execute(module, x)[2000:, module.index_of(module.outputs[0].id)]
+        swing[f] = out.max() - out.min()
+    assert min(swing[100], swing[200], swing[300]) > 1.5
+    assert max(swing[500], swing[600], swing[800]) < 0.1

@@ -7,11 +7,13 @@ from collections.abc import Callable
 from ens3.errors import TaskError
 from tasks.auditory import auditory_lowpass, evolved_advanced_auditory
 from tasks.buffer_task import BufferTask
+from tasks.direction import sound_direction
 from tasks.tactile import tactile
 
 _TASKS: dict[str, Callable[[], BufferTask]] = {
     "auditory-lowpass": auditory_lowpass,
     "evolved-advanced-auditory": evolved_advanced_auditory,
+    "sound-direction": sound_direction,
     "tactile": tactile,
 }
 

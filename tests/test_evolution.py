@@ -133,7 +133,7 @@ def test_save_and_resume_through_the_public_api(tmp_path):
 
 
 def test_the_book_experiments_improve_on_their_first_generation():
-    for name, generations in (("evolved-advanced-auditory", 12), ("tactile", 12)):
+    for name, generations in (("evolved-advanced-auditory", 12), ("tactile", 12), ("sound-direction", 30)):
         task = get_task(name)
         run = Evolution(task, task_params(task, {"population": 20}), seed=1)
         run.run(generations)
@@ -152,3 +152,13 @@ def test_task_signals_carry_the_book_set_up():
     touch = tactile.buffer.labels["touch"]
     np.testing.assert_array_equal(tactile.buffer.targets[:, 0], np.where(touch, 1.0, -1.0))
     assert 0.05 < touch.mean() < 0.4
+
+
+def test_sound_direction_targets_follow_the_source_side():
+    task = get_task("sound-direction")
+    side = task.buffer.labels["side"]
+    assert (len(task.buffer), task.n_inputs, task.n_outputs) == (7000, 2, 2)
+    np.testing.assert_array_equal(task.buffer.targets, np.column_stack([np.where(side > 0, 1.0, -1.0),
+                                                                          np.where(side < 0, 1.0, -1.0)]))
+    assert {-1, 0, 1} <= set(side.tolist())
+    assert np.median(task.buffer.inputs[side == 0]) < -0.99  # filtered silence is low (after a short tail)

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from ens3.population import Population
 
@@ -163,9 +163,10 @@ def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out,
             _remove_neuron(i, alive, bias, decay, weights, connected)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _mutate_all(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out, rates, seeds):  # pragma: no cover
-    for p in prange(alive.shape[0]):
+    # one thread: mutating ~50 small networks takes microseconds, less than waking a thread pool
+    for p in range(alive.shape[0]):
         state = np.empty(1, dtype=np.uint64)
         state[0] = seeds[p]
         _mutate_one(alive[p], bias[p], decay[p], nfix[p], weights[p], connected[p], sfix[p], n_in, n_out, rates, state)

@@ -354,7 +354,6 @@ def stereo(
         _amplitude(value)
     segment_n, _ = _samples(segment_s, rate, "segment_s")
     segment = np.arange(k * segment_n) // segment_n
-    t = np.arange(k * segment_n) / rate
     side = side_seq[segment].astype(np.int8)
     cycles = frequency_hz * np.arange(k * segment_n) / rate
     near = level[segment] * _wave(cycles, waveform)

@@ -229,3 +229,19 @@ def test_every_shipped_run_configuration_loads():
     for path in configs:
         config = load_config(str(path))
         assert config.task.name == path.stem and config.generations
+
+
+@pytest.mark.slow
+def test_kill_9_leaves_a_run_that_resumes(tmp_path):
+    """SIGKILL at any moment leaves the last checkpoint loadable, and the run continues from it."""
+    out = tmp_path / "run"
+    proc = _start(out)
+    _wait_for_generation(out, proc, 3)
+    proc.kill()
+    proc.communicate(timeout=60)
+    killed_at = load_checkpoint(out / "checkpoint.h5").generation
+    assert killed_at >= 3
+    result = invoke("resume", out, "--generations", str(killed_at + 2), "--quiet")
+    assert result.exit_code == 0, result.stderr
+    c = load_checkpoint(out / "checkpoint.h5")
+    assert c.generation == killed_at + 2 and len(c.history["best_system"]) == killed_at + 2

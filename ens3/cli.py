@@ -145,12 +145,16 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], quiet: b
     directory = RunDirectory(path.parent)
     if path.name != directory.checkpoint.name:
         directory.checkpoint = path
-    progress_say = (lambda m: None) if quiet else (lambda m: click.echo(m, err=True))
+    def progress_say(message: str) -> None:
+        if not quiet or message.startswith("warning"):
+            click.echo(message, err=True)
+
     directory.reload_params(run, progress_say)  # edits made while the run was stopped
     if sets:
         for key, old, new in run.set_params(parse_set(sets, run.params)):
             progress_say(f"--set: {key} {old!r} -> {new!r} from generation {run.generation + 1}")
-    directory.write_params(run)
+    if sets or not directory.params.exists():  # otherwise the user's file stays as they left it
+        directory.write_params(run)
     if generations is not None and generations <= run.generation:
         click.echo(f"{path}: already at generation {run.generation}; give a larger --generations", err=True)
         return

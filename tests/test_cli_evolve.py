@@ -245,3 +245,18 @@ def test_kill_9_leaves_a_run_that_resumes(tmp_path):
     assert result.exit_code == 0, result.stderr
     c = load_checkpoint(out / "checkpoint.h5")
     assert c.generation == killed_at + 2 and len(c.history["best_system"]) == killed_at + 2
+
+
+def test_resume_keeps_an_invalid_params_edit_for_the_user_to_fix(run_dir, tmp_path):
+    copy = tmp_path / "bad-edit"
+    copy.mkdir()
+    for name in ("checkpoint.h5", "params.toml"):
+        (copy / name).write_bytes((run_dir / name).read_bytes())
+    params = copy / "params.toml"
+    params.write_text(params.read_text().replace("p_weight = 0.3", "p_weight = 3"))
+    edited = params.read_text()
+    result = invoke("resume", copy, "--generations", "5", "--quiet")
+    assert result.exit_code == 0
+    assert "warning: " in result.stderr and "keeping the current parameters" in result.stderr
+    assert params.read_text() == edited  # not overwritten
+    assert load_checkpoint(copy / "checkpoint.h5").params["p_weight"] == 0.3

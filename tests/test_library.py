@@ -114,3 +114,46 @@ def test_evolved_advanced_auditory_is_a_400_hz_low_pass_at_2_khz():
         swing[f] = out.max() - out.min()
     assert min(swing[100], swing[200], swing[300]) > 1.5
     assert max(swing[500], swing[600], swing[800]) < 0.1
+
+
+def _motor_signals(name: str, i1: float, i2: float, steps: int = 512) -> np.ndarray:
+    module = load_module(name)
+    x = np.column_stack([np.full(steps, i1), np.full(steps, i2)])
+    out = hinton.execute(module, x)[128:]  # past the oscillator's transient (25.6 Hz)
+    return out[:, [module.index_of(n.id) for n in module.outputs]]
+
+
+def _phase_groups(signals: np.ndarray) -> np.ndarray:
+    """+1/−1 per motor: in phase with motor 0 or in antiphase (|correlation| > 0.99 required)."""
+    corr = np.corrcoef(signals.T)[0]
+    assert np.all(np.abs(corr) > 0.99), corr
+    return np.sign(corr)
+
+
+def test_wd02_controller_trots_turns_and_stops():
+    """Fig. 5.34: diagonal legs in phase; I2 (left) reverses the right thoracic motors; y = 0 stops them."""
+    forward = _motor_signals("modular-controller-wd02", -1.0, -1.0)
+    thoracic, basal = forward[:, :4], forward[:, 4:8]  # front-right, hind-right, front-left, hind-left
+    np.testing.assert_array_equal(_phase_groups(thoracic), [1, -1, -1, 1])
+    np.testing.assert_array_equal(_phase_groups(basal), [1, -1, -1, 1])
+    assert np.ptp(thoracic, axis=0).min() > 1.0 and np.ptp(basal, axis=0).min() > 1.0
+    left_obstacle = _motor_signals("modular-controller-wd02", -1.0, 1.0)[:, :4]
+    turned = [np.corrcoef(forward[:, k], left_obstacle[:, k])[0, 1] for k in range(4)]
+    np.testing.assert_allclose(turned, [-1, -1, 1, 1], atol=1e-9)  # right side reversed: it turns right
+    stopped = _motor_signals("modular-controller-wd02", 0.0, 0.0)
+    assert np.abs(stopped[:, :4]).max() < 1e-12 and np.ptp(stopped[:, 4:8], axis=0).min() > 1.0
+
+
+def test_wd06_controller_is_the_same_core_with_a_tripod_gait():
+    """Fig. 5.35: only motor neurons are added; (R1, L2, R3) against (L1, R2, L3)."""
+    wd02, wd06 = load_module("modular-controller-wd02"), load_module("modular-controller-wd06")
+    core = lambda m: sorted((s.weight, m.labels()[m.index_of(s.source)], m.labels()[m.index_of(s.target)])
+                            for s in m.synapses if not m.labels()[m.index_of(s.target)].startswith("M"))  # fmt: skip
+    assert core(wd02) == core(wd06)
+    forward = _motor_signals("modular-controller-wd06", -1.0, -1.0)
+    tripod = [1, -1, 1, -1, 1, -1]  # right front, middle, hind, left front, middle, hind
+    for joints in (forward[:, :6], forward[:, 6:12], forward[:, 12:18]):
+        np.testing.assert_array_equal(_phase_groups(joints), tripod)
+    right_obstacle = _motor_signals("modular-controller-wd06", 1.0, -1.0)[:, :6]
+    turned = [np.corrcoef(forward[:, k], right_obstacle[:, k])[0, 1] for k in range(6)]
+    np.testing.assert_allclose(turned, [1, 1, 1, -1, -1, -1], atol=1e-9)  # left side reversed: it turns left

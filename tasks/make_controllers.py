@@ -1,0 +1,65 @@
+"""Regenerate the modular neural controllers (Fig. 5.34-5.35) from so2-oscillator and vrn: python tasks/make_controllers.py"""
+from pathlib import Path
+
+from ens3 import Neuron, NeuroModule, Synapse
+from tasks import load_module
+
+def build(name, thoracic_signs, leg_joint_groups, backbone, figure, description):
+    so2, vrn = load_module("so2-oscillator"), load_module("vrn")
+    neurons, synapses = [], []
+    nid = iter(range(1000))
+    I1, I2 = next(nid), next(nid)
+    neurons += [Neuron(I1, "input", label="I1"), Neuron(I2, "input", label="I2")]
+    # the oscillator, its outputs now hidden neurons
+    osc = {}
+    for n in so2.neurons:
+        osc[n.id] = next(nid); neurons.append(Neuron(osc[n.id], "hidden", bias=n.bias, label=n.label))
+    for s in so2.synapses:
+        synapses.append(Synapse(osc[s.source], osc[s.target], s.weight))
+    O1, O2 = osc[so2.outputs[0].id], osc[so2.outputs[1].id]
+    # two VRNs: the left one (y = I1, an obstacle or sound on the right) drives the left thoracic motors,
+    # the right one (y = I2) the right ones; x = oscillator output O1
+    vrn_out = {}
+    for side, y in (("R", I2), ("L", I1)):
+        ids = {}
+        for n in vrn.neurons:
+            if n.role == "input":
+                ids[n.id] = O1 if n.label == "x" else y
+            else:
+                ids[n.id] = next(nid)
+                label = f"V{side}" if n.role == "output" else f"{n.label}{side}"
+                neurons.append(Neuron(ids[n.id], "hidden", bias=n.bias, label=label))
+        for s in vrn.synapses:
+            synapses.append(Synapse(ids[s.source], ids[s.target], s.weight))
+        vrn_out[side] = ids[vrn.outputs[0].id]
+    motors = []
+    for k, (side, sign) in enumerate(thoracic_signs):
+        m = next(nid); motors.append(Neuron(m, "output", label=f"M{k}"))
+        synapses.append(Synapse(vrn_out[side], m, sign * 1.0))
+    k = len(thoracic_signs)
+    for group in leg_joint_groups:
+        for sign in group:
+            m = next(nid); motors.append(Neuron(m, "output", label=f"M{k}")); k += 1
+            synapses.append(Synapse(O2, m, sign * 1.0))
+    if backbone:
+        m = next(nid); motors.append(Neuron(m, "output", label=f"M{k}"))
+        synapses.append(Synapse(O1, m, 1.0))
+    module = NeuroModule(tuple(neurons + motors), tuple(synapses), name=name,
+                         meta={"figure": figure, "section": "5.2.3", "rate_hz": 25.6, "description": description})
+    module.save(Path(__file__).resolve().parent / "modules" / f"{name}.json")
+
+def main() -> None:
+    # AMOS-WD02, trot: diagonal legs in phase. Thoracic M0 front-right, M1 hind-right, M2 front-left, M3 hind-left;
+    # basal M4..M7 in the same leg order; backbone M8.
+    build("modular-controller-wd02", [("R", 1), ("R", -1), ("L", -1), ("L", 1)], [(1, -1, -1, 1)], True, "Fig. 5.34",
+          "Modular neural controller of AMOS-WD02 (trot): the SO(2) oscillator (O1, O2), two VRNs (x = O1; y = I1 for the left, y = I2 for the right thoracic motors) and motor neurons. Thoracic M0 front-right, M1 hind-right, M2 front-left, M3 hind-left (from the VRNs, signs +, -, -, +: diagonal legs in phase); basal M4-M7 in the same leg order (from O2, signs +, -, -, +); backbone M8 (from O1). Inputs I1, I2 are the preprocessing outputs (right, left): -1 walks forward, +1 reverses the opposite side's thoracic motors (turning away), 0 stops them.")
+    # AMOS-WD06, tripod: (front-right, middle-left, hind-right) against (front-left, middle-right, hind-left).
+    # Thoracic M0-M2 right front/middle/hind, M3-M5 left; basal M6-M11 and distal M12-M17 in the same leg order.
+    tripod = (1, -1, 1, -1, 1, -1)
+    build("modular-controller-wd06", [("R", 1), ("R", -1), ("R", 1), ("L", -1), ("L", 1), ("L", -1)], [tripod, tripod], False,
+          "Fig. 5.35",
+          "Modular neural controller of AMOS-WD06 (tripod): the same oscillator and VRNs as the AMOS-WD02 controller; thoracic M0-M2 right front/middle/hind and M3-M5 left (from the VRNs, signs +, -, +, -, +, -: front-right, middle-left and hind-right in phase); basal M6-M11 and distal M12-M17 in the same leg order (from O2, same signs). No backbone motor: it is held fixed while walking.")
+
+
+if __name__ == "__main__":
+    main()

@@ -5,36 +5,41 @@ from __future__ import annotations
 import numpy as np
 
 import hinton
-from datareader import SignalBuffer, synth
+from datareader import SignalBuffer, concatenate, synth
 from ens3.neuromodule import Neuron, NeuroModule, Synapse
 from tasks.buffer_task import BufferTask
 from tasks.library import load_module
-
-SEGMENT_S = 0.0375  # 75 samples at 2 kHz, as the side changes of Fig. 5.10b
-
 
 def stereo_signal(seed: int = 260, rate_hz: float = 2000.0, samples: int = 7000) -> SignalBuffer:
     """A stand-in for Fig. 5.10b: the stereo sensor's channels (right, left) at 2 kHz, each filtered by
     the evolved advanced auditory network, as the sound-direction network receives them.
 
-    Segments of 37.5 ms with the source on a random side (or silent, one in six); the near
-    microphone hears 200 Hz at loudness 0.6–1.0 and leads; the far one hears it delayed by up to a
-    quarter period and 0–100 % as loud (0: only the near one detects it, as when the machine is far).
-    Then filtered (not quantised: the 7-bit ADC has no level at exactly 0, and the filter's critical
-    integrator, self-weight 1, would integrate that offset through every silence). Targets (right,
-    left): +1 for the side the source is on.
+    Episodes as in the figure: when the source has moved to a side, at first only the near
+    microphone hears it (40–75 samples), then both (75–150 samples), the far one later by up to a
+    quarter period and 50–100 % as loud. The source is always somewhere, as in the figure (a latch
+    that holds through the half periods of the tone also holds through silence). The near loudness
+    is 0.6–1.0. The channels are filtered but not quantised: the 7-bit
+    ADC has no level at exactly 0, and the filter's critical integrator (self-weight 1) would
+    integrate that offset through every silence. Targets (right, left): +1 for the side the source
+    is on, −1 for the other.
     """
     rng = np.random.default_rng(seed)
-    k = -(-samples // int(round(SEGMENT_S * rate_hz)))
-    sides = rng.choice([1, -1, 1, -1, 1, -1, 0], size=k)
     quarter = 1.0 / (4 * 200.0)
-    raw = synth.stereo(200.0, rate_hz, segment_s=SEGMENT_S, sides=sides, delays_s=rng.uniform(0.2, 1.0, k) * quarter,
-                       level_ratio=rng.choice([0.0, 0.5, 0.7, 0.9, 1.0], size=k), amplitude=rng.uniform(0.6, 1.0, k))
+    pieces, total, side = [], 0, int(rng.choice([1, -1]))
+    while total < samples:
+        loud = rng.uniform(0.6, 1.0)
+        for n, ratio, delay in ((int(rng.integers(40, 76)), 0.0, quarter),
+                                (int(rng.integers(75, 151)), rng.uniform(0.5, 1.0), rng.uniform(0.2, 1.0) * quarter)):
+            pieces.append(synth.stereo(200.0, rate_hz, segment_s=n / rate_hz, sides=(side,), delays_s=delay,
+                                       level_ratio=ratio, amplitude=loud))  # fmt: skip
+            total += n
+        side = -side if rng.random() < 0.7 else side
+    raw = concatenate(pieces)
     filtered = _filter_each_channel(raw.inputs[:samples])
-    side = raw.labels["side"][:samples]
-    targets = np.column_stack([np.where(side > 0, 1.0, -1.0), np.where(side < 0, 1.0, -1.0)])
-    return SignalBuffer(filtered, targets, rate_hz=rate_hz, labels={"side": side},
-                        description=f"{raw.description}; filtered by the evolved advanced auditory network")
+    heard = raw.labels["side"][:samples]
+    targets = np.column_stack([np.where(heard > 0, 1.0, -1.0), np.where(heard < 0, 1.0, -1.0)])
+    return SignalBuffer(filtered, targets, rate_hz=rate_hz, labels={"side": heard},
+                        description="stereo 200 Hz episodes (right, left); filtered by the evolved advanced auditory network")
 
 
 def _filter_each_channel(channels: np.ndarray) -> np.ndarray:

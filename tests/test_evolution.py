@@ -160,5 +160,9 @@ def test_sound_direction_targets_follow_the_source_side():
     assert (len(task.buffer), task.n_inputs, task.n_outputs) == (7000, 2, 2)
     np.testing.assert_array_equal(task.buffer.targets, np.column_stack([np.where(side > 0, 1.0, -1.0),
                                                                           np.where(side < 0, 1.0, -1.0)]))
-    assert {-1, 0, 1} <= set(side.tolist())
-    assert np.median(task.buffer.inputs[side == 0]) < -0.99  # filtered silence is low (after a short tail)
+    assert set(side.tolist()) == {-1, 1}  # the source is always somewhere, as in Fig. 5.10b
+    changes = np.flatnonzero(np.diff(side) != 0) + 1
+    assert len(changes) > 10
+    for c in changes:  # the channel on the new side is active right after the change
+        near = 0 if side[c] > 0 else 1
+        assert task.buffer.inputs[c + 10 : c + 40, near].max() > 0.9

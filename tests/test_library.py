@@ -157,3 +157,31 @@ def test_wd06_controller_is_the_same_core_with_a_tripod_gait():
     right_obstacle = _motor_signals("modular-controller-wd06", 1.0, -1.0)[:, :6]
     turned = [np.corrcoef(forward[:, k], right_obstacle[:, k])[0, 1] for k in range(6)]
     np.testing.assert_allclose(turned, [1, 1, 1, -1, -1, -1], atol=1e-9)  # left side reversed: it turns left
+
+
+def test_sound_direction_follows_the_side_and_keeps_one_output_positive():
+    """Fig. 5.11: O1 active for a source on the right, O2 on the left; an even loop (one positive at a time)."""
+    from tasks import get_task
+
+    task = get_task("sound-direction")
+    out = hinton.execute(load_module("sound-direction"), task.buffer)[:, 2:]
+    side = task.buffer.labels["side"]
+    settled = np.ones(len(side), dtype=bool)
+    for change in np.flatnonzero(np.diff(side) != 0) + 1:
+        settled[change : change + 30] = False  # the latch needs a few periods to switch
+    assert ((out[settled, 0] > 0) == (side[settled] > 0)).mean() > 0.9
+    assert ((out[settled, 1] > 0) == (side[settled] < 0)).mean() > 0.9
+    assert ((out > 0).sum(axis=1) <= 1).mean() > 0.98  # both positive only for a step while O2 crosses 0
+
+
+def test_auditory_signal_processing_chains_the_filters_and_the_direction_network():
+    """Fig. 5.14: equal to running the filters, then (one step later) the direction network."""
+    rng = np.random.default_rng(5)
+    x = np.clip(0.8 * np.sin(2 * np.pi * 200 * np.arange(600) / 2000)[:, None] + rng.normal(0, 0.1, (600, 2)), -1, 1)
+    whole = hinton.execute(load_module("auditory-signal-processing"), x)
+    whole_out = whole[:, [whole.shape[1] - 2, whole.shape[1] - 1]]
+    f = load_module("evolved-advanced-auditory")
+    filtered = np.column_stack([hinton.execute(f, x[:, [c]])[:, f.index_of(f.outputs[0].id)] for c in range(2)])
+    delayed = np.vstack([np.zeros((1, 2)), filtered[:-1]])  # inside one network: one update later
+    staged = hinton.execute(load_module("sound-direction"), delayed)[:, 2:]
+    np.testing.assert_allclose(whole_out, staged, atol=1e-12)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import hinton
-from ens3 import Synapse
+from ens3 import Neuron, Synapse
 from tasks import load_module, module_names
 
 
@@ -185,3 +185,26 @@ def test_auditory_signal_processing_chains_the_filters_and_the_direction_network
     delayed = np.vstack([np.zeros((1, 2)), filtered[:-1]])  # inside one network: one update later
     staged = hinton.execute(load_module("sound-direction"), delayed)[:, 2:]
     np.testing.assert_allclose(whole_out, staged, atol=1e-12)
+
+
+def _so2_variant(bias: float = 0.01, self_weight: float = 1.5, cross: float = 0.4) -> tuple[float, float]:
+    """Frequency (Hz at 25.6 Hz) and peak-to-peak amplitude of O1 for an SO(2) variant of Fig. 5.25."""
+    base = load_module("so2-oscillator")
+    module = base.with_(
+        neurons=tuple(Neuron(n.id, n.role, bias=bias, label=n.label) for n in base.neurons),
+        synapses=(Synapse(0, 0, self_weight), Synapse(1, 1, self_weight), Synapse(0, 1, -cross), Synapse(1, 0, cross)),
+    )
+    late = hinton.execute(module, np.empty((4096, 0)))[2048:, 0]
+    spectrum = np.abs(np.fft.rfft((late - late.mean()) * np.hanning(len(late))))
+    return float(np.fft.rfftfreq(len(late), 1 / 25.6)[spectrum.argmax()]), float(np.ptp(late))
+
+
+def test_so2_variants_change_frequency_and_amplitude_as_fig_5_25():
+    """Fig. 5.25: larger cross weights oscillate faster, larger self-connections swing wider."""
+    slow, _ = _so2_variant(cross=0.25)
+    book, book_swing = _so2_variant()
+    fast, _ = _so2_variant(cross=0.8)
+    assert slow < book < fast and book == pytest.approx(0.8, abs=0.05)
+    _, narrow = _so2_variant(self_weight=1.0)
+    _, wide = _so2_variant(self_weight=1.7)
+    assert narrow < book_swing < wide

@@ -1,0 +1,281 @@
+"""The walking machines in PyBullet (SPEC §7): the generated model, servos, standing, determinism, reset."""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import sys
+import subprocess
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pybullet")
+
+import hinton
+from ens3.errors import SimulatorError
+from tasks import load_module
+from yars_compat import Robot, load_model
+
+DEG = math.pi / 180.0
+
+WD02_JOINTS = {
+    # name: (axis, lower, upper, effort)
+    "thoracic_fr": ((0, 0, 1), -70, 70, 0.8),
+    "thoracic_hr": ((0, 0, 1), -70, 70, 0.8),
+    "thoracic_fl": ((0, 0, -1), -70, 70, 0.8),
+    "thoracic_hl": ((0, 0, -1), -70, 70, 0.8),
+    "basal_fr": ((-1, 0, 0), -75, 75, 0.8),
+    "basal_hr": ((-1, 0, 0), -75, 75, 0.8),
+    "basal_fl": ((1, 0, 0), -75, 75, 0.8),
+    "basal_hl": ((1, 0, 0), -75, 75, 0.8),
+    "backbone": ((0, 0, 1), -45, 45, 2.1),
+    "tail_pan": ((0, 0, 1), -45, 45, 0.2),
+    "tail_tilt": ((0, 1, 0), -45, 45, 0.2),
+}
+
+
+def _wd06_joints() -> dict:
+    joints = {}
+    for kind in ("thoracic", "basal", "distal"):
+        for leg in ("fr", "mr", "hr", "fl", "ml", "hl"):
+            side = 1 if leg[1] == "l" else -1
+            if kind == "thoracic":
+                limit = 60 if leg[0] == "m" else 70
+                joints[f"thoracic_{leg}"] = ((0, 0, -side), -limit, limit, 0.9)
+            elif kind == "basal":
+                joints[f"basal_{leg}"] = ((side, 0, 0), -75, 75, 0.9)
+            else:
+                joints[f"distal_{leg}"] = ((-side, 0, 0), 20, 130, 0.9)
+    joints["backbone"] = ((0, -1, 0), -45, 45, 2.1)
+    joints["tail_pan"] = WD02_JOINTS["tail_pan"]
+    joints["tail_tilt"] = WD02_JOINTS["tail_tilt"]
+    return joints
+
+
+JOINTS = {"amos-wd02": WD02_JOINTS, "amos-wd06": _wd06_joints()}
+# SPEC §7: mass (kg), size without the tail (m), standing height of the body's middle (m), controller outputs
+FIGURES = {"amos-wd02": (3.3, (0.28, 0.30, 0.14), 0.105, 9), "amos-wd06": (4.2, (0.40, 0.30, 0.12), 0.09, 18)}
+
+
+@pytest.fixture(scope="module", params=sorted(JOINTS))
+def robot(request):
+    with Robot(request.param) as r:
+        yield r
+
+
+def settle(robot: Robot, motors: np.ndarray, seconds: float) -> np.ndarray:
+    sensors = robot.reset()
+    for _ in range(int(seconds * robot.rate_hz)):
+        sensors = robot.step(motors)
+    return sensors
+
+
+def test_importing_the_package_does_not_load_pybullet():
+    code = "import sys, yars_compat; assert 'pybullet' not in sys.modules"
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+@pytest.mark.parametrize("name", sorted(JOINTS))
+def test_the_urdf_states_the_joints_of_spec_7(name):
+    model = load_model(name)
+    root = ET.fromstring(model.urdf)
+    revolute = {j.get("name"): j for j in root.iter("joint") if j.get("type") == "revolute"}
+    assert set(revolute) == set(JOINTS[name]) == {spec.name for spec in model.joints}
+    assert len(revolute) == {"amos-wd02": 11, "amos-wd06": 21}[name]  # SPEC §7: active DOF
+    for name, (axis, lower, upper, effort) in JOINTS[name].items():
+        joint = revolute[name]
+        assert tuple(float(v) for v in joint.find("axis").get("xyz").split()) == axis
+        limit = joint.find("limit")
+        assert float(limit.get("lower")) == pytest.approx(lower * DEG)
+        assert float(limit.get("upper")) == pytest.approx(upper * DEG)
+        assert float(limit.get("effort")) == effort
+    parents = {name: (j.find("parent").get("link"), j.find("child").get("link")) for name, j in revolute.items()}
+    assert parents["backbone"] == ("trunk", "head")
+    assert parents["thoracic_fr"][0] == parents["thoracic_fl"][0] == "head"
+    assert parents["thoracic_hr"][0] == parents["thoracic_hl"][0] == "trunk"
+
+
+def test_the_loaded_body_has_the_joints_mass_and_size_of_spec_7(robot):
+    import pybullet as p
+
+    c = robot._client
+    info = {p.getJointInfo(robot.body, j, physicsClientId=c)[1].decode(): p.getJointInfo(robot.body, j, physicsClientId=c)
+            for j in range(p.getNumJoints(robot.body, physicsClientId=c))}
+    mass_kg, size, _, _ = FIGURES[robot.model.name]
+    for name, (axis, lower, upper, effort) in JOINTS[robot.model.name].items():
+        joint = info[name]
+        assert joint[2] == p.JOINT_REVOLUTE
+        assert joint[8] == pytest.approx(lower * DEG) and joint[9] == pytest.approx(upper * DEG)
+        assert joint[10] == pytest.approx(effort)
+        assert np.allclose(joint[13], axis)
+    mass = sum(p.getDynamicsInfo(robot.body, j, physicsClientId=c)[0] for j in range(-1, len(info)))
+    assert mass == pytest.approx(mass_kg, rel=0.02)
+    n = len(JOINTS[robot.model.name])
+    assert robot.n_motors == n and robot.n_sensors == n + 1 and robot.rate_hz == 75.0
+    # the size without the tail, measured on the standing body's bounding boxes
+    robot.reset()
+    tail = {info["tail_pan"][0], info["tail_tilt"][0]}
+    boxes = [p.getAABB(robot.body, j, physicsClientId=c) for j in range(-1, len(info)) if j not in tail]
+    low = np.min([b[0] for b in boxes], axis=0)
+    high = np.max([b[1] for b in boxes], axis=0)
+    assert np.allclose(high - low, size, atol=0.005)
+    assert low[2] == pytest.approx(0.0, abs=0.002)  # the feet stand on the ground
+
+
+def test_it_is_a_hinton_simulator(robot):
+    assert isinstance(robot, hinton.Simulator)
+
+
+@contextlib.contextmanager
+def held_in_the_air(robot: Robot):
+    """The trunk fixed 30 cm above the ground, so that the ground does not stand in the servos' way."""
+    import pybullet as p
+
+    c = robot._client
+    robot.reset()
+    com, orientation = p.getBasePositionAndOrientation(robot.body, physicsClientId=c)
+    lifted = (com[0], com[1], 0.3)
+    p.resetBasePositionAndOrientation(robot.body, lifted, orientation, physicsClientId=c)
+    hold = p.createConstraint(robot.body, -1, -1, -1, p.JOINT_FIXED, (0, 0, 0), (0, 0, 0), lifted, (0, 0, 0, 1),
+                              orientation, physicsClientId=c)
+    try:
+        yield
+    finally:
+        p.removeConstraint(hold, physicsClientId=c)
+
+
+@pytest.mark.parametrize("value", [1.0, -1.0, 0.0])
+def test_motor_values_drive_the_joints_to_their_range_ends_and_middle(robot, value):
+    lower = np.array([spec.lower for spec in robot.model.joints])
+    upper = np.array([spec.upper for spec in robot.model.joints])
+    expected = lower + (value + 1) / 2 * (upper - lower)
+    with held_in_the_air(robot):
+        sensors = settle_without_reset(robot, 1.0, np.full(robot.n_motors, value))
+    assert np.all(np.abs(robot.joint_angles() - expected) < 1.0 * DEG), np.degrees(robot.joint_angles())
+    assert np.allclose(sensors[:-1], value, atol=0.02)
+
+
+def test_positive_thoracic_moves_every_foot_forward_and_positive_basal_lifts_it(robot):
+    import pybullet as p
+
+    def feet(kind: str, value: float) -> np.ndarray:
+        motors = np.array([value if spec.name.startswith(kind) else 0.0 for spec in robot.model.joints])
+        with held_in_the_air(robot):
+            settle_without_reset(robot, 0.5, motors)
+            return np.array([p.getLinkState(robot.body, link, physicsClientId=robot._client)[0]
+                             for link in robot.foot_links])
+
+    rest = feet("thoracic", 0.0)
+    assert np.all(feet("thoracic", 0.5)[:, 0] > rest[:, 0] + 0.01)
+    assert np.all(feet("basal", 0.5)[:, 2] > rest[:, 2] + 0.01)
+
+
+def test_it_stands_on_flat_ground(robot):
+    start = robot.reset()
+    x0 = robot.base_position()
+    sensors = settle(robot, np.zeros(robot.n_motors), 2.0)
+    assert start[-1] == -1.0 and sensors[-1] == -1.0
+    assert np.allclose(sensors[:-1], 0.0, atol=0.01)
+    assert np.linalg.norm(robot.base_position() - x0) < 0.005
+    assert robot.base_position()[2] == pytest.approx(FIGURES[robot.model.name][2], abs=0.005)
+    assert robot.foot_contacts().all()
+
+
+def test_the_upside_down_detector(robot):
+    import pybullet as p
+
+    robot.reset()
+    com, _ = p.getBasePositionAndOrientation(robot.body, physicsClientId=robot._client)
+    flipped = p.getQuaternionFromEuler((math.pi, 0.0, 0.0))
+    p.resetBasePositionAndOrientation(robot.body, (com[0], com[1], 0.2), flipped, physicsClientId=robot._client)
+    sensors = settle_without_reset(robot, 1.0)
+    assert sensors[-1] == 1.0 and robot.upside_down()
+    assert robot.reset()[-1] == -1.0
+
+
+def settle_without_reset(robot: Robot, seconds: float, motors: np.ndarray | None = None) -> np.ndarray:
+    motors = np.zeros(robot.n_motors) if motors is None else motors
+    sensors = robot.sensors()
+    for _ in range(int(seconds * robot.rate_hz)):
+        sensors = robot.step(motors)
+    return sensors
+
+
+def trajectory(robot: Robot, seed: int, steps: int = 150) -> np.ndarray:
+    motors = np.random.default_rng(7).uniform(-1.0, 1.0, (steps, robot.n_motors))
+    rows = [np.concatenate([robot.reset(seed), robot.base_position(), robot.base_orientation()])]
+    for m in motors:
+        rows.append(np.concatenate([robot.step(m), robot.base_position(), robot.base_orientation()]))
+    return np.array(rows)
+
+
+def test_runs_are_deterministic_bit_for_bit(robot):
+    first = trajectory(robot, seed=3)
+    again = trajectory(robot, seed=3)
+    with Robot(robot.model.name, seed=3) as other:
+        fresh = trajectory(other, seed=3)
+    assert np.array_equal(first, again)
+    assert np.array_equal(first, fresh)
+    assert np.ptp(first[:, 12], axis=0) > 0.005  # the random motors did move the body
+
+
+def test_reset_restores_the_initial_state_exactly(robot):
+    initial = robot.reset()
+    pose = robot.base_pose()
+    trajectory(robot, seed=1, steps=75)
+    assert not np.array_equal(robot.sensors(), initial)
+    assert np.array_equal(robot.reset(), initial)
+    assert all(np.array_equal(a, b) for a, b in zip(robot.base_pose(), pose))
+    assert robot.time == 0.0
+
+
+def test_bad_motor_values_and_a_closed_robot_are_refused():
+    r = Robot("amos-wd02")
+    r.reset()
+    with pytest.raises(SimulatorError, match="11 motor values"):
+        r.step(np.zeros(9))
+    with pytest.raises(SimulatorError, match="finite"):
+        r.step(np.full(11, np.nan))
+    r.close()
+    r.close()
+    with pytest.raises(SimulatorError, match="closed"):
+        r.reset()
+    with pytest.raises(SimulatorError, match="no robot model named 'amos-wd99'"):
+        Robot("amos-wd99")
+    with pytest.raises(SimulatorError, match="rate_hz must be a positive number"):
+        Robot("amos-wd02", rate_hz=0.0)
+    with pytest.raises(SimulatorError, match="substeps must be a positive integer"):
+        Robot("amos-wd02", substeps=0)
+
+
+class ConstantInputs:
+    """The modular controller with its preprocessing inputs I1 = I2 = −1 (walk forward); the joints it has no
+    output for (WD02: tail; WD06: backbone and tail) are held in the middle."""
+
+    n_sensors = 2
+
+    def __init__(self, robot: Robot, n_motors: int) -> None:
+        self.robot = robot
+        self.n_motors = n_motors
+        self.rate_hz = robot.rate_hz
+
+    def reset(self, seed=None):
+        self.robot.reset(seed)
+        return np.full(2, -1.0)
+
+    def step(self, motors):
+        self.robot.step(np.concatenate([motors, np.zeros(self.robot.n_motors - self.n_motors)]))
+        return np.full(2, -1.0)
+
+
+def test_the_modular_controller_makes_the_machine_walk(robot):
+    walker = ConstantInputs(robot, FIGURES[robot.model.name][3])
+    assert isinstance(walker, hinton.Simulator)
+    module = load_module(f"modular-controller-{robot.model.name.removeprefix('amos-')}")
+    trace = hinton.run(module, walker, steps=int(10 * robot.rate_hz))
+    assert np.ptp(trace.motors, axis=0).min() > 0.5  # every motor oscillates
+    moved = robot.base_position()[:2]
+    assert np.linalg.norm(moved) > 0.05
+    assert not robot.upside_down()

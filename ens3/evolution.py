@@ -12,7 +12,6 @@ import json
 import os
 import time
 from datetime import datetime
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -120,12 +119,10 @@ class Evolution:
             self.history[column].append(value)
         return Generation(self.generation, row)
 
-    def run(self, generations: int, on_generation: Callable[[Generation], bool | None] | None = None) -> None:
-        """Step until ``generations`` generations are complete; ``on_generation`` may return True to stop."""
+    def run(self, generations: int) -> None:
+        """Step until ``generations`` generations are complete (a total, as ``ens3 evolve --generations``)."""
         while self.generation < generations:
-            done = self.step()
-            if on_generation is not None and on_generation(done):
-                return
+            self.step()
 
     def _reproduce(self, parents: Population) -> tuple[Population, Population]:
         """R: the parents, one generation older, followed by their copies (new ids, the parent's id as

@@ -56,6 +56,7 @@ def _wd06_joints() -> dict:
 
 JOINTS = {"amos-wd02": WD02_JOINTS, "amos-wd06": _wd06_joints()}
 # SPEC §7: mass (kg), size without the tail (m), standing height of the body's middle (m), controller outputs
+IR_COUNT = {"amos-wd02": 2, "amos-wd06": 6}
 FIGURES = {"amos-wd02": (3.3, (0.28, 0.30, 0.14), 0.105, 9), "amos-wd06": (4.2, (0.40, 0.30, 0.12), 0.09, 18)}
 
 
@@ -113,7 +114,8 @@ def test_the_loaded_body_has_the_joints_mass_and_size_of_spec_7(robot):
     mass = sum(p.getDynamicsInfo(robot.body, j, physicsClientId=c)[0] for j in range(-1, len(info)))
     assert mass == pytest.approx(mass_kg, rel=0.02)
     n = len(JOINTS[robot.model.name])
-    assert robot.n_motors == n and robot.n_sensors == n + 1 and robot.rate_hz == 75.0
+    assert robot.n_motors == n and robot.n_sensors == robot.n_ir + n + 1 and robot.rate_hz == 75.0
+    assert robot.n_ir == IR_COUNT[robot.model.name] and len(robot.sensor_names) == robot.n_sensors
     # the size without the tail, measured on the standing body's bounding boxes
     robot.reset()
     tail = {info["tail_pan"][0], info["tail_tilt"][0]}
@@ -154,7 +156,7 @@ def test_motor_values_drive_the_joints_to_their_range_ends_and_middle(robot, val
     with held_in_the_air(robot):
         sensors = settle_without_reset(robot, 1.0, np.full(robot.n_motors, value))
     assert np.all(np.abs(robot.joint_angles() - expected) < 1.0 * DEG), np.degrees(robot.joint_angles())
-    assert np.allclose(sensors[:-1], value, atol=0.02)
+    assert np.allclose(sensors[robot.n_ir:-1], value, atol=0.02)
 
 
 def test_positive_thoracic_moves_every_foot_forward_and_positive_basal_lifts_it(robot):
@@ -177,7 +179,8 @@ def test_it_stands_on_flat_ground(robot):
     x0 = robot.base_position()
     sensors = settle(robot, np.zeros(robot.n_motors), 2.0)
     assert start[-1] == -1.0 and sensors[-1] == -1.0
-    assert np.allclose(sensors[:-1], 0.0, atol=0.01)
+    assert np.allclose(sensors[robot.n_ir:-1], 0.0, atol=0.01)
+    assert np.all(sensors[:robot.n_ir] == -1.0)  # nothing in sight on bare ground
     assert np.linalg.norm(robot.base_position() - x0) < 0.005
     assert robot.base_position()[2] == pytest.approx(FIGURES[robot.model.name][2], abs=0.005)
     assert robot.foot_contacts().all()
@@ -279,3 +282,195 @@ def test_the_modular_controller_makes_the_machine_walk(robot):
     moved = robot.base_position()[:2]
     assert np.linalg.norm(moved) > 0.05
     assert not robot.upside_down()
+
+
+# -- arenas (ens3.arena/1) ------------------------------------------------------------------------------------------
+
+import json
+
+from yars_compat.arenas import ArenaError, arena_names, load_arena, parse_arena
+from ens3.errors import Ens3Error
+
+BUILTIN_ARENAS = {"open", "obstacles", "corner", "deadlock", "chair-legs", "sound-source"}
+
+
+def arena_dict(obstacles=(), start=(0.0, 0.0), yaw=0.0, walls=True, size=(3.0, 3.0), sources=()) -> dict:
+    return {"format": "ens3.arena/1", "size": list(size), "walls": walls, "obstacles": list(obstacles),
+            "sound_sources": list(sources), "start": {"position": list(start), "yaw_deg": yaw}}
+
+
+def wall_ahead(x_face: float, width: float = 2.0) -> dict:
+    """A wide box whose near face is the plane x = x_face."""
+    return {"type": "box", "center": [x_face + 0.05, 0.0], "size": [0.1, width, 0.3], "yaw_deg": 0.0}
+
+
+def test_every_builtin_arena_loads_and_the_robot_stands_at_its_start():
+    assert set(arena_names()) == BUILTIN_ARENAS
+    for name in sorted(BUILTIN_ARENAS):
+        arena = load_arena(name)
+        assert arena.name == name and arena.to_dict()["format"] == "ens3.arena/1"
+        assert parse_arena(arena.to_dict()) == arena.__class__(**{**arena.__dict__, "name": "arena"})
+        with Robot("amos-wd02", arena=name) as r:
+            assert len(r.obstacle_bodies) == len(arena.obstacles) + (4 if arena.walls else 0)
+            r.reset()
+            position = r.base_position()
+            assert np.allclose(position[:2], arena.start.position, atol=0.01)
+            assert math.degrees(r.base_yaw()) == pytest.approx(arena.start.yaw_deg, abs=1.0)
+    sound = load_arena("sound-source").sound_sources[0]
+    assert sound.frequency_hz == 200.0 and sound.is_on(10.0)
+    assert all(o.radius == pytest.approx(0.02) for o in load_arena("chair-legs").obstacles)
+
+
+def _with(change) -> dict:
+    data = arena_dict(obstacles=[wall_ahead(0.6)])
+    change(data)
+    return data
+
+
+REFUSALS = [
+    (lambda d: d.update(format="ens3.arena/2"), r"format: unknown format 'ens3.arena/2'"),
+    (lambda d: d.pop("format"), r"missing key 'format'"),
+    (lambda d: d.pop("start"), r"missing key\(s\) 'start'"),
+    (lambda d: d.update(colour="red"), r"unknown key\(s\) 'colour'"),
+    (lambda d: d["obstacles"][0].update(mass=3), r"obstacles\[0\]: unknown key\(s\) 'mass'"),
+    (lambda d: d["obstacles"][0].pop("yaw_deg"), r"obstacles\[0\]: missing key\(s\) 'yaw_deg'"),
+    (lambda d: d["obstacles"][0].update(type="sphere"), r"obstacles\[0\].type: unknown obstacle type 'sphere'"),
+    (lambda d: d.update(walls="yes"), r"walls: must be true or false"),
+    (lambda d: d.update(size=[3.0]), r"size: must be a list of 2 numbers"),
+    (lambda d: d.update(size=[3.0, "3"]), r"size\[1\]: must be a number"),
+    (lambda d: d.update(size=[3.0, True]), r"size\[1\]: must be a number"),
+    (lambda d: d.update(size=[3.0, float("inf")]), r"size\[1\]: must be a finite number"),
+    (lambda d: d["start"].update(yaw_deg=float("nan")), r"start.yaw_deg: must be a finite number"),
+    (lambda d: d.update(size=[3.0, -3.0]), r"size\[1\]: must be positive"),
+    (lambda d: d["obstacles"][0].update(size=[0.1, -2.0, 0.3]), r"obstacles\[0\].size\[1\]: must be positive"),
+    (lambda d: d["obstacles"].append({"type": "cylinder", "center": [1.0, 1.0], "radius": -0.1, "height": 0.3}),
+     r"obstacles\[1\].radius: must be positive"),
+    (lambda d: d["obstacles"].append({"type": "cylinder", "center": [1.45, 0.0], "radius": 0.1, "height": 0.3}),
+     r"obstacles\[1\]: lies \(partly\) outside the 3 × 3 m arena"),
+    (lambda d: d["obstacles"][0].update(yaw_deg=90.0), r"obstacles\[0\]: lies \(partly\) outside"),
+    (lambda d: d["start"].update(position=[1.6, 0.0]), r"start.position: \[1.6, 0.0\] is outside the arena"),
+    (lambda d: d["start"].update(position=[0.7, 0.0]), r"start.position: \[0.7, 0.0\] overlaps obstacles\[0\]"),
+    (lambda d: d["start"].update(position=[0.5, 0.0]), r"overlaps obstacles\[0\] \(0.100 m from it; the start must be at least 0.15 m"),
+    (lambda d: d["sound_sources"].append({"position": [0.0, 2.0], "frequency_hz": 200, "amplitude": 1, "on": []}),
+     r"sound_sources\[0\].position: \[0.0, 2.0\] is outside the arena"),
+    (lambda d: d["sound_sources"].append({"position": [0.0, 1.0], "frequency_hz": 0, "amplitude": 1, "on": []}),
+     r"sound_sources\[0\].frequency_hz: must be positive"),
+    (lambda d: d["sound_sources"].append({"position": [0, 1], "frequency_hz": 200, "amplitude": 1, "on": [[5, 2]]}),
+     r"sound_sources\[0\].on\[0\]: must be \[t0, t1\] with t1 > t0"),
+    (lambda d: d.update(obstacles={}), r"obstacles: must be a list"),
+]
+
+
+@pytest.mark.parametrize("change, message", REFUSALS)
+def test_bad_arenas_are_refused_naming_the_problem(change, message, tmp_path):
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(_with(change)))
+    with pytest.raises(ArenaError, match=message) as info:
+        load_arena(str(path))
+    assert isinstance(info.value, Ens3Error) and str(path) in str(info.value)
+
+
+def test_arena_files_that_are_not_arenas_are_refused(tmp_path):
+    assert parse_arena(arena_dict(obstacles=[wall_ahead(0.6)])).obstacles[0].size == (0.1, 2.0, 0.3)
+    with pytest.raises(ArenaError, match="no built-in arena named 'moon'; available: chair-legs, corner"):
+        load_arena("moon")
+    with pytest.raises(ArenaError, match="cannot read arena file"):
+        load_arena(str(tmp_path / "missing.json"))
+    garbage = tmp_path / "garbage.json"
+    garbage.write_text("{not json")
+    with pytest.raises(ArenaError, match="not valid JSON"):
+        load_arena(str(garbage))
+    garbage.write_text("[1, 2]")
+    with pytest.raises(ArenaError, match="an arena must be a JSON object, got list"):
+        load_arena(str(garbage))
+    with pytest.raises(ArenaError):
+        Robot("amos-wd02", arena="moon")
+
+
+# -- IR antenna sensors (SPEC §6) -----------------------------------------------------------------------------------
+
+
+def expected_wall_reading(robot: Robot, x_face: float) -> np.ndarray:
+    """The noise-free reading of each IR ray against the plane x = x_face, from the rays' pose and the mapping."""
+    start, end = robot.ir.rays()
+    direction = (end - start) / np.linalg.norm(end - start, axis=1, keepdims=True)
+    distance = (x_face - start[:, 0]) / direction[:, 0]
+    lo, hi = np.array([m.min_range for m in robot.ir.mounts]), np.array([m.max_range for m in robot.ir.mounts])
+    return np.clip(1.0 - 2.0 * (distance - lo) / (hi - lo), -1.0, 1.0)
+
+
+def test_wd02_head_sensors_read_a_wall_40_cm_ahead():
+    sensor_x = 0.141  # the head sensors' mount: the head's front face, 14 cm ahead of the backbone joint
+    x_face = sensor_x + 0.40
+    arena = parse_arena(arena_dict(obstacles=[wall_ahead(x_face)]))
+    with Robot("amos-wd02", arena=arena, ir_noise=0.0) as exact:
+        readings = exact.reset()[:2]
+        assert exact.sensor_names[:2] == ["ir_head_r", "ir_head_l"]
+        assert np.allclose(readings, expected_wall_reading(exact, x_face), atol=1e-6)
+        # along the rays at ±25° the wall is 0.40 / cos 25° = 0.441 m away: 1 − 2 (0.441 − 0.10) / 0.70 = 0.025
+        assert np.allclose(readings, 1 - 2 * (0.40 / math.cos(25 * DEG) - 0.10) / 0.70, atol=0.005)
+    with Robot("amos-wd02", arena=arena, seed=5) as noisy:
+        noisy.reset()
+        samples = np.array([noisy.sensors()[:2] for _ in range(400)])
+        expected = expected_wall_reading(noisy, x_face)
+    assert np.allclose(samples.mean(axis=0), expected, atol=4 * 0.04 / math.sqrt(400))
+    assert np.allclose(samples.std(axis=0), 0.04, rtol=0.2)  # 2 % of the range span in distance
+
+
+def test_nothing_ahead_reads_minus_one_and_an_obstacle_right_front_raises_the_right_sensor():
+    with Robot("amos-wd02", arena="open") as r:
+        assert all(np.all(r.step(np.zeros(r.n_motors))[:2] == -1.0) for _ in range(20))
+    # a post 30 cm along the right sensor's ray
+    post = {"type": "cylinder", "center": [0.141 + 0.3 * math.cos(25 * DEG), -0.06 - 0.3 * math.sin(25 * DEG)],
+            "radius": 0.05, "height": 0.3}
+    with Robot("amos-wd02", arena=parse_arena(arena_dict(obstacles=[post]))) as r:
+        right, left = r.reset()[:2]
+        assert right > 0.0 and left == -1.0
+        assert right == pytest.approx(1 - 2 * (0.3 - 0.05 - 0.10) / 0.70, abs=0.2)
+
+
+def test_a_wd06_leg_sensor_moves_with_its_leg():
+    # a chair leg 15 cm straight ahead of the right front leg's sensor: the sensor looks 30° outward at thoracic 0
+    # and turns toward the chair leg when the leg protracts
+    chair_leg = {"type": "cylinder", "center": [0.091 + 0.15, -0.085], "radius": 0.02, "height": 0.45}
+    with Robot("amos-wd06", arena=parse_arena(arena_dict(obstacles=[chair_leg])), ir_noise=0.0) as r:
+        front_r = r.sensor_names.index("ir_front_r")
+        assert r.sensor_names[:6] == ["ir_head_r", "ir_front_r", "ir_middle_r", "ir_head_l", "ir_front_l",
+                                      "ir_middle_l"]
+        before = r.reset()[front_r]
+        origin_before = r.ir.rays()[0][front_r]
+        motors = np.zeros(r.n_motors)
+        motors[[spec.name for spec in r.model.joints].index("thoracic_fr")] = 0.45  # ≈ +31°
+        for _ in range(int(0.5 * r.rate_hz)):
+            after = r.step(motors)[front_r]
+        assert before == -1.0
+        assert after > 0.0  # now ≈ 13 cm away
+        assert np.linalg.norm(r.ir.rays()[0][front_r] - origin_before) > 0.005
+
+
+def test_runs_with_noisy_sensors_are_deterministic_and_seeded():
+    arena = parse_arena(arena_dict(obstacles=[wall_ahead(0.5)]))
+    with Robot("amos-wd02", arena=arena, seed=3) as r:
+        first = trajectory(r, seed=3)
+        again = trajectory(r, seed=3)
+        other_seed = trajectory(r, seed=4)
+    with Robot("amos-wd02", arena=arena, seed=3) as fresh:
+        fresh_run = trajectory(fresh, seed=None)
+    assert np.array_equal(first, again) and np.array_equal(first, fresh_run)
+    ir = first[:, :2]
+    assert np.all(ir > -1.0) and np.ptp(ir, axis=0).min() > 0.05  # the sensors see the wall, noisily
+    assert not np.array_equal(ir, other_seed[:, :2])
+    assert np.array_equal(first[:, 2:], other_seed[:, 2:])  # the noise does not touch the physics
+
+
+def test_reset_in_an_arena_restores_the_start_pose_exactly():
+    arena = parse_arena(arena_dict(obstacles=[wall_ahead(0.9)], start=(-0.4, 0.3), yaw=90.0))
+    with Robot("amos-wd06", arena=arena, seed=1) as r:
+        initial = r.reset()
+        pose = r.base_pose()
+        assert np.allclose(pose[0][:2], (-0.4, 0.3), atol=0.01)
+        assert math.degrees(r.base_yaw()) == pytest.approx(90.0, abs=1.0)
+        trajectory(r, seed=1, steps=75)
+        assert not np.allclose(r.base_pose()[0], pose[0], atol=1e-4)
+        assert np.array_equal(r.reset(), initial)
+        assert all(np.array_equal(a, b) for a, b in zip(r.base_pose(), pose))

@@ -2,9 +2,13 @@
 
 Motors: one value in [−1, 1] per active joint in the model's motor order, mapped linearly onto the
 joint's range (−1 → lower limit, 0 → middle, +1 → upper limit) and applied as position-controlled
-servos with the joint's force limit and servo speed. Sensors (this version): the joint angles in
-motor order, mapped the same way onto [−1, 1], then the upside-down detector (+1 upside down, −1
-upright). The physics runs ``substeps`` steps of 1/(rate_hz·substeps) s per control step.
+servos with the joint's force limit and servo speed. Sensors, in this order (names in
+:attr:`Robot.sensor_names`): the IR antenna sensors (yars_compat.sensors: WD02 right, left head
+sensor; WD06 right head, right front leg, right middle leg, then the same on the left), the joint
+angles in motor order mapped the same way onto [−1, 1], then the upside-down detector (+1 upside
+down, −1 upright). ``arena`` (a built-in name, a JSON file or an :class:`Arena`) adds walls and
+obstacles as static bodies and puts the robot at the arena's start pose. The physics runs
+``substeps`` steps of 1/(rate_hz·substeps) s per control step.
 """
 
 from __future__ import annotations
@@ -14,16 +18,20 @@ import math
 import numpy as np
 
 from ens3.errors import SimulatorError
+from yars_compat.arenas import Arena, Box, Cylinder, load_arena
 from yars_compat.models import Model, load_model
+from yars_compat.sensors import IR_MOUNTS, IRSensors
 
 _SETTLE_SECONDS = 1.0
 
 
 class Robot:
-    """``Robot("amos-wd02")``: a machine standing on flat ground, reset by restoring a saved state."""
+    """``Robot("amos-wd02", arena="obstacles")``: a machine standing in an arena (default: bare flat ground at the
+    origin), reset by restoring a saved state. ``seed`` (default 0) seeds the sensor noise; ``ir_noise`` is the IR
+    sensors' noise standard deviation as a fraction of their range span (0 turns it off)."""
 
     def __init__(self, model: str | Model = "amos-wd02", rate_hz: float = 75.0, substeps: int = 4,
-                 seed: int | None = None) -> None:
+                 seed: int | None = None, arena: str | Arena | None = None, ir_noise: float = 0.02) -> None:
         import pybullet
 
         if not rate_hz > 0 or not math.isfinite(rate_hz):
@@ -35,8 +43,12 @@ class Robot:
         self._rate_hz = float(rate_hz)
         self.substeps = int(substeps)
         self.timestep = 1.0 / (self._rate_hz * self.substeps)
-        self._seed = seed
-        self.rng = np.random.default_rng(seed)
+        if not (isinstance(ir_noise, (int, float)) and math.isfinite(ir_noise) and ir_noise >= 0):
+            raise SimulatorError(f"ir_noise must be a non-negative number, got {ir_noise}")
+        self.ir_noise = float(ir_noise)
+        self._seed = 0 if seed is None else seed
+        self.rng = np.random.default_rng(self._seed)
+        self.arena = None if arena is None else load_arena(arena)
         self._client = pybullet.connect(pybullet.DIRECT)
         if self._client < 0:
             raise SimulatorError("could not start a PyBullet physics server")
@@ -57,6 +69,7 @@ class Robot:
         plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
         self.ground = p.createMultiBody(0.0, plane, physicsClientId=c)
         p.changeDynamics(self.ground, -1, lateralFriction=1.0, physicsClientId=c)
+        self.obstacle_bodies = self._build_arena()
         flags = p.URDF_USE_INERTIA_FROM_FILE
         self.body = p.loadURDF(str(self.model.urdf_path()), basePosition=(0.0, 0.0, 0.0), flags=flags,
                                physicsClientId=c)
@@ -66,6 +79,7 @@ class Robot:
             info = p.getJointInfo(self.body, j, physicsClientId=c)
             names[info[1].decode()] = j
             links[info[12].decode()] = j
+        self.link_index = links
         self.joint_indices = np.array([names[spec.name] for spec in self.model.joints], dtype=int)
         self.foot_links = tuple(links[name] for name in self.model.feet)
         self._lower = np.array([spec.lower for spec in self.model.joints])
@@ -77,8 +91,16 @@ class Robot:
         # the base's inertial frame is offset from the link frame (the body's middle)
         self._inertial_offset = np.array(p.getDynamicsInfo(self.body, -1, physicsClientId=c)[3])
         start_z = self.model.meta["base_height_m"] + 0.005
-        p.resetBasePositionAndOrientation(self.body, tuple(self._link_to_com((0.0, 0.0, start_z))), (0, 0, 0, 1),
-                                          physicsClientId=c)
+        x, y, yaw = 0.0, 0.0, 0.0
+        if self.arena is not None:
+            (x, y), yaw = self.arena.start.position, math.radians(self.arena.start.yaw_deg)
+        orientation = p.getQuaternionFromEuler((0.0, 0.0, yaw))
+        rotation = np.array(p.getMatrixFromQuaternion(orientation)).reshape(3, 3)
+        com = np.array([x, y, start_z]) + rotation @ self._inertial_offset
+        p.resetBasePositionAndOrientation(self.body, tuple(com), orientation, physicsClientId=c)
+        self.ir = IRSensors(p, c, self.body, links, IR_MOUNTS.get(self.model.name, ()), self.ir_noise)
+        self.sensor_names = (list(self.ir.names) + [f"angle_{spec.name}" for spec in self.model.joints]
+                             + ["upside_down"])
         for j, angle in zip(self.joint_indices, self.targets_for(np.zeros(self.n_motors))):
             p.resetJointState(self.body, int(j), float(angle), 0.0, physicsClientId=c)
         self._apply(np.zeros(self.n_motors))
@@ -86,6 +108,32 @@ class Robot:
             p.stepSimulation(physicsClientId=c)
         self._state = p.saveState(physicsClientId=c)
         self._steps = 0
+
+    def _build_arena(self) -> list[int]:
+        """The arena's walls and obstacles as static bodies standing on the ground; their body ids."""
+        if self.arena is None:
+            return []
+        p, c = self._p, self._client
+        bodies = []
+        for obstacle in self.arena.wall_boxes() + self.arena.obstacles:
+            if isinstance(obstacle, Box):
+                half = [s / 2 for s in obstacle.size]
+                shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
+                visual = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=(0.7, 0.7, 0.6, 1),
+                                             physicsClientId=c)
+                height, yaw = obstacle.size[2], math.radians(obstacle.yaw_deg)
+            else:
+                assert isinstance(obstacle, Cylinder)
+                shape = p.createCollisionShape(p.GEOM_CYLINDER, radius=obstacle.radius, height=obstacle.height,
+                                               physicsClientId=c)
+                visual = p.createVisualShape(p.GEOM_CYLINDER, radius=obstacle.radius, length=obstacle.height,
+                                             rgbaColor=(0.55, 0.35, 0.2, 1), physicsClientId=c)
+                height, yaw = obstacle.height, 0.0
+            body = p.createMultiBody(0.0, shape, visual, (obstacle.center[0], obstacle.center[1], height / 2),
+                                     p.getQuaternionFromEuler((0.0, 0.0, yaw)), physicsClientId=c)
+            p.changeDynamics(body, -1, lateralFriction=0.5, physicsClientId=c)
+            bodies.append(body)
+        return bodies
 
     def _link_to_com(self, position) -> np.ndarray:
         return np.asarray(position, dtype=float) + self._inertial_offset
@@ -98,7 +146,12 @@ class Robot:
 
     @property
     def n_sensors(self) -> int:
-        return len(self.model.joints) + 1
+        return self.n_ir + len(self.model.joints) + 1
+
+    @property
+    def n_ir(self) -> int:
+        """How many IR sensors lead the sensor vector."""
+        return len(self.ir.names)
 
     @property
     def rate_hz(self) -> float:
@@ -152,11 +205,17 @@ class Robot:
         matrix = self._p.getMatrixFromQuaternion(orientation)
         return matrix[8] < 0.0
 
+    def ir_readings(self) -> np.ndarray:
+        """The IR sensors' readings in [−1, 1] (draws their noise from :attr:`rng`)."""
+        return self.ir.read(self.rng)
+
     def sensors(self) -> np.ndarray:
-        """Joint angles mapped onto [−1, 1] over their ranges (motor order), then upside-down (+1 / −1)."""
+        """IR readings, joint angles mapped onto [−1, 1] over their ranges (motor order), then upside-down (+1 / −1);
+        see :attr:`sensor_names`."""
         angles = self.joint_angles()
         scaled = 2.0 * (angles - self._lower) / (self._upper - self._lower) - 1.0
-        return np.append(np.clip(scaled, -1.0, 1.0), 1.0 if self.upside_down() else -1.0)
+        return np.concatenate([self.ir_readings(), np.clip(scaled, -1.0, 1.0),
+                               [1.0 if self.upside_down() else -1.0]])
 
     # -- pose and time ----------------------------------------------------------------------------------------------
 

@@ -474,3 +474,178 @@ def test_reset_in_an_arena_restores_the_start_pose_exactly():
         assert not np.allclose(r.base_pose()[0], pose[0], atol=1e-4)
         assert np.array_equal(r.reset(), initial)
         assert all(np.array_equal(a, b) for a, b in zip(r.base_pose(), pose))
+
+
+# -- the stereo auditory sensor (SPEC §6) -----------------------------------------------------------------------------
+
+FS = 2000.0
+
+
+def source(x: float, y: float = 0.0, on=((0.0, 3600.0),), frequency: float = 200.0, amplitude: float = 1.0) -> dict:
+    return {"position": [x, y], "frequency_hz": frequency, "amplitude": amplitude, "on": [list(i) for i in on]}
+
+
+def listen(robot: Robot, steps: int, motors=None, seed=None) -> np.ndarray:
+    robot.reset(seed)
+    blocks = []
+    for i in range(steps):
+        m = np.zeros(robot.n_motors) if motors is None else motors(i)
+        robot.step(m)
+        blocks.append(robot.auditory_block.copy())
+    return np.concatenate(blocks)
+
+
+def tone_at(samples: np.ndarray, frequency: float = 200.0) -> np.ndarray:
+    """Complex amplitude (amplitude, phase of a cosine) of ``frequency`` in each column (a whole number of periods)."""
+    t = np.arange(len(samples)) / FS
+    return 2.0 * (np.exp(-2j * math.pi * frequency * t) @ samples) / len(samples)
+
+
+def walking(robot: Robot):
+    return lambda i: 0.6 * math.sin(2 * math.pi * 0.8 * i / robot.rate_hz) * np.ones(robot.n_motors)
+
+
+def test_the_microphones_sit_on_the_fore_left_and_rear_right_legs_42_cm_apart():
+    with Robot("amos-wd02", auditory=True) as r:
+        right, left = r.auditory.mic_positions()
+        assert r.auditory.names == ["mic_r", "mic_l"]
+        assert right[0] < 0 and right[1] < 0 and left[0] > 0 and left[1] > 0  # rear right, fore left
+        assert r.auditory.spacing() == pytest.approx(0.42, abs=0.005)
+        motors = np.zeros(r.n_motors)
+        motors[[spec.name for spec in r.model.joints].index("thoracic_fl")] = 0.5
+        for _ in range(40):
+            r.step(motors)
+        right_after, left_after = r.auditory.mic_positions()
+        assert np.linalg.norm(left_after - left) > 0.03 and np.linalg.norm(right_after - right) < 0.005
+    with pytest.raises(SimulatorError, match="auditory"):
+        Robot("amos-wd02").auditory_block
+    with pytest.raises(SimulatorError, match="full_level_m"):
+        Robot("amos-wd02", auditory={"full_level_m": -1.0})
+
+
+def test_a_source_40_cm_ahead_is_louder_and_earlier_at_the_near_microphone():
+    arena = parse_arena(arena_dict(sources=[source(0.4)], walls=False))
+    with Robot("amos-wd02", arena=arena, auditory=True) as r:
+        samples = listen(r, 75)  # 1 s = 2000 samples = 200 periods
+        positions = r.auditory.mic_positions()
+    d_far, d_near = np.hypot(positions[:, 0] - 0.4, positions[:, 1])  # right (rear right) is the far one
+    far, near = tone_at(samples)
+    assert abs(near) > abs(far) + 0.2
+    assert abs(near) == pytest.approx(min(1.0, 0.25 / d_near), rel=0.03)
+    assert abs(far) == pytest.approx(0.25 / d_far, rel=0.03)
+    delay = ((np.angle(near) - np.angle(far)) % (2 * math.pi)) / (2 * math.pi * 200.0)
+    assert delay == pytest.approx((d_far - d_near) / 343.0, abs=0.1 / FS)
+
+
+def test_a_source_that_is_off_gives_only_noise_and_switching_on_starts_the_tone():
+    arena = parse_arena(arena_dict(sources=[source(0.4, on=[(0.5, 1.5)])], walls=False))
+    with Robot("amos-wd02", arena=arena, auditory=True) as r:
+        samples = listen(r, 150, walking(r))
+    off, on = samples[:900], samples[1100:1900]  # before 0.45 s and from 0.55 s on (the sound travels ≈ 1 ms)
+    assert np.all(np.abs(tone_at(off)) < 0.03) and np.all(np.std(off, axis=0) > 0.005)
+    assert np.all(np.abs(tone_at(on)) > 0.3)
+    assert np.all(np.abs(tone_at(samples[3100:])) < 0.03)  # off again after 1.5 s
+
+
+def test_the_level_falls_with_distance_as_table_6_1():
+    levels = []
+    for distance in (0.4, 0.6, 0.8):
+        arena = parse_arena(arena_dict(sources=[source(distance)], walls=False))
+        with Robot("amos-wd02", arena=arena, auditory=True) as r:
+            levels.append(np.abs(tone_at(listen(r, 75)))[1])  # the near (left) microphone
+    assert levels[0] > levels[1] > levels[2]
+    assert levels[0] > 0.7 and levels[1] == pytest.approx(0.5, abs=0.05) and levels[2] < 0.4
+
+
+@pytest.mark.parametrize("rate_hz, steps", [(75.0, 1), (75.0, 7), (75.0, 100), (60.0, 33)])
+def test_the_sample_clock_runs_at_exactly_2_khz(rate_hz, steps):
+    with Robot("amos-wd02", rate_hz=rate_hz, auditory=True) as r:
+        r.reset()
+        counts, times = [], []
+        for _ in range(steps):
+            r.step(np.zeros(r.n_motors))
+            counts.append(len(r.auditory_block))
+            times.append(r.auditory.times.copy())
+    assert abs(sum(counts) - round(steps * FS / rate_hz)) <= 1
+    assert set(counts) <= {math.floor(FS / rate_hz), math.ceil(FS / rate_hz)}
+    t = np.concatenate(times)
+    assert t[0] == 0.0 and np.allclose(np.diff(t), 1.0 / FS) and t[-1] < steps / rate_hz
+
+
+def test_the_auditory_sensor_is_deterministic_and_its_motor_noise_follows_the_gait():
+    arena = parse_arena(arena_dict(sources=[source(0.5, on=[(100.0, 200.0)])], walls=False))
+    with Robot("amos-wd02", arena=arena, auditory={"quantize": True}, seed=2) as r:
+        gait = walking(r)
+        first = listen(r, 60, gait, seed=2)
+        again = listen(r, 60, gait, seed=2)
+        other = listen(r, 60, gait, seed=5)
+        still = listen(r, 60)
+    with Robot("amos-wd02", arena=arena, auditory={"quantize": True}, seed=2) as fresh:
+        fresh_run = listen(fresh, 60, gait)
+    assert np.array_equal(first, again) and np.array_equal(first, fresh_run)
+    assert not np.array_equal(first, other)
+    assert np.array_equal(first * 64, np.round(first * 64))  # 7 bits: steps of 1/64
+    assert np.std(first) > 5 * np.std(still)  # the servos make the noise
+    spectrum = np.abs(np.fft.rfft(first[:, 0]))
+    assert spectrum[len(spectrum) // 2:].sum() > 3 * spectrum[:len(spectrum) // 4].sum()  # high-frequency
+
+
+# -- the Gymnasium environments -----------------------------------------------------------------------------------------
+
+gymnasium = pytest.importorskip("gymnasium")
+
+
+def test_importing_registers_the_environments_without_loading_pybullet():
+    code = ("import sys, yars_compat, gymnasium; assert 'pybullet' not in sys.modules; "
+            "assert 'yars_compat.gym_env' not in sys.modules; "
+            "env = gymnasium.make('ens3/AmosWD02-v0'); obs, info = env.reset(seed=0); assert obs.shape == (14,); "
+            "env.close()")
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+@pytest.mark.parametrize("env_id, sensors, motors", [("ens3/AmosWD02-v0", 14, 11), ("ens3/AmosWD06-v0", 28, 21)])
+def test_the_environments_pass_the_gymnasium_checker(env_id, sensors, motors):
+    from gymnasium.utils.env_checker import check_env
+
+    env = gymnasium.make(env_id)
+    try:
+        assert env.observation_space.shape == (sensors,) and env.action_space.shape == (motors,)
+        assert env.action_space.low.min() == -1.0 and env.action_space.high.max() == 1.0
+        check_env(env.unwrapped, skip_render_check=True)
+    finally:
+        env.close()
+
+
+def test_the_environment_rewards_forward_progress_and_truncates_after_the_episode_length():
+    env = gymnasium.make("ens3/AmosWD02-v0", episode_steps=20, arena="sound-source", auditory=True)
+    try:
+        obs, info = env.reset(seed=3)
+        start, heading = info["position"], np.array([math.cos(info["yaw"]), math.sin(info["yaw"])])
+        total, steps, truncated = 0.0, 0, False
+        while not truncated:
+            obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+            total += reward
+            steps += 1
+            assert not terminated and info["auditory"].shape[1] == 2
+        assert steps == 20 and info["time"] == pytest.approx(20 / 75)
+        assert abs(info["yaw"]) < 0.3  # facing about +x, as the arena's start says
+        assert total == pytest.approx(np.dot(info["position"] - start, heading), abs=1e-12)
+        with pytest.raises(ValueError, match="reset options"):
+            env.reset(options={"arena": "open"})
+    finally:
+        env.close()
+
+
+def test_the_environment_terminates_upside_down():
+    env = gymnasium.make("ens3/AmosWD06-v0")
+    try:
+        env.reset(seed=0)
+        robot = env.unwrapped.robot
+        position, _ = robot._p.getBasePositionAndOrientation(robot.body, physicsClientId=robot._client)
+        robot._p.resetBasePositionAndOrientation(robot.body, (position[0], position[1], 0.2),
+                                                 robot._p.getQuaternionFromEuler((math.pi, 0.0, 0.0)),
+                                                 physicsClientId=robot._client)
+        _, _, terminated, truncated, _ = env.step(np.zeros(21, dtype=np.float32))
+        assert terminated and not truncated
+    finally:
+        env.close()

@@ -3,12 +3,30 @@
 ``Robot("amos-wd02")`` is a :class:`hinton.Simulator` (motors in, sensors out, one control step at
 a time); ``load_model(name)`` gives a machine's generated URDF and joint table; ``load_arena(name or
 path)`` an ``ens3.arena/1`` arena (docs/arenas.md) for ``Robot(..., arena=...)``. Importing the
-package is cheap: PyBullet is loaded only when a robot is built (see docs/robots.md).
+package is cheap: PyBullet is loaded only when a robot is built (see docs/robots.md). Importing it registers
+the Gymnasium environments ``ens3/AmosWD02-v0`` and ``ens3/AmosWD06-v0`` (yars_compat.gym_env) by entry point.
 """
 
 from __future__ import annotations
 
-__all__ = ["Arena", "ArenaError", "Robot", "arena_names", "load_arena", "load_model", "model_names", "parse_arena"]
+__all__ = ["AmosEnv", "GYM_ENVS", "Arena", "ArenaError", "Robot", "arena_names", "load_arena", "load_model", "model_names", "parse_arena"]
+
+
+GYM_ENVS = {"ens3/AmosWD02-v0": "amos-wd02", "ens3/AmosWD06-v0": "amos-wd06"}
+
+
+def _register_gym_envs() -> None:
+    """Register the Gymnasium environments (once) by entry point string; nothing happens without gymnasium."""
+    try:
+        from gymnasium.envs.registration import register, registry
+    except ImportError:  # pragma: no cover - gymnasium is a core dependency
+        return
+    for env_id, model in GYM_ENVS.items():
+        if env_id not in registry:
+            register(id=env_id, entry_point="yars_compat.gym_env:AmosEnv", kwargs={"model": model})
+
+
+_register_gym_envs()
 
 
 def __getattr__(name: str):
@@ -20,6 +38,10 @@ def __getattr__(name: str):
         from yars_compat import models
 
         return getattr(models, name)
+    if name == "AmosEnv":
+        from yars_compat.gym_env import AmosEnv
+
+        return AmosEnv
     if name in ("Arena", "ArenaError", "arena_names", "load_arena", "parse_arena"):
         from yars_compat import arenas
 

@@ -8,7 +8,9 @@ sensor; WD06 right head, right front leg, right middle leg, then the same on the
 angles in motor order mapped the same way onto [−1, 1], then the upside-down detector (+1 upside
 down, −1 upright). ``arena`` (a built-in name, a JSON file or an :class:`Arena`) adds walls and
 obstacles as static bodies and puts the robot at the arena's start pose. The physics runs
-``substeps`` steps of 1/(rate_hz·substeps) s per control step.
+``substeps`` steps of 1/(rate_hz·substeps) s per control step. ``auditory=True`` (or a dict of
+:class:`yars_compat.auditory.StereoAuditory` options) adds the stereo auditory sensor: after each step
+:attr:`Robot.auditory_block` holds that control period's ≈ 2 kHz samples, columns (right, left).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import numpy as np
 
 from ens3.errors import SimulatorError
 from yars_compat.arenas import Arena, Box, Cylinder, load_arena
+from yars_compat.auditory import MIC_MOUNTS, StereoAuditory
 from yars_compat.models import Model, load_model
 from yars_compat.sensors import IR_MOUNTS, IRSensors
 
@@ -28,10 +31,13 @@ _SETTLE_SECONDS = 1.0
 class Robot:
     """``Robot("amos-wd02", arena="obstacles")``: a machine standing in an arena (default: bare flat ground at the
     origin), reset by restoring a saved state. ``seed`` (default 0) seeds the sensor noise; ``ir_noise`` is the IR
-    sensors' noise standard deviation as a fraction of their range span (0 turns it off)."""
+    sensors' noise standard deviation as a fraction of their range span (0 turns it off). ``auditory`` (``True`` or a
+    dict of options: ``sample_rate_hz``, ``full_level_m``, ``motor_noise``, ``ambient_noise``, ``quantize``) adds the
+    stereo auditory sensor (docs/robots.md); its samples are in :attr:`auditory_block`, not in the sensor vector."""
 
     def __init__(self, model: str | Model = "amos-wd02", rate_hz: float = 75.0, substeps: int = 4,
-                 seed: int | None = None, arena: str | Arena | None = None, ir_noise: float = 0.02) -> None:
+                 seed: int | None = None, arena: str | Arena | None = None, ir_noise: float = 0.02,
+                 auditory: bool | dict = False) -> None:
         import pybullet
 
         if not rate_hz > 0 or not math.isfinite(rate_hz):
@@ -49,6 +55,12 @@ class Robot:
         self._seed = 0 if seed is None else seed
         self.rng = np.random.default_rng(self._seed)
         self.arena = None if arena is None else load_arena(arena)
+        if auditory is True:
+            auditory = {}
+        if auditory is not False and auditory is not None and not isinstance(auditory, dict):
+            raise SimulatorError(f"auditory must be True, False or a dict of options, got {auditory!r}")
+        self._auditory_options = auditory if isinstance(auditory, dict) else None
+        self.auditory = None
         self._client = pybullet.connect(pybullet.DIRECT)
         if self._client < 0:
             raise SimulatorError("could not start a PyBullet physics server")
@@ -101,6 +113,16 @@ class Robot:
         self.ir = IRSensors(p, c, self.body, links, IR_MOUNTS.get(self.model.name, ()), self.ir_noise)
         self.sensor_names = (list(self.ir.names) + [f"angle_{spec.name}" for spec in self.model.joints]
                              + ["upside_down"])
+        if self._auditory_options is not None:
+            mounts = MIC_MOUNTS.get(self.model.name)
+            if mounts is None:
+                raise SimulatorError(f"{self.model.name} has no microphone mounts")
+            sources = self.arena.sound_sources if self.arena is not None else ()
+            try:
+                self.auditory = StereoAuditory(p, c, self.body, links, mounts, sources, self.joint_indices,
+                                               self._speeds, self._rate_hz, **self._auditory_options)
+            except (TypeError, ValueError) as exc:
+                raise SimulatorError(f"bad auditory options: {exc}") from None
         for j, angle in zip(self.joint_indices, self.targets_for(np.zeros(self.n_motors))):
             p.resetJointState(self.body, int(j), float(angle), 0.0, physicsClientId=c)
         self._apply(np.zeros(self.n_motors))
@@ -108,6 +130,8 @@ class Robot:
             p.stepSimulation(physicsClientId=c)
         self._state = p.saveState(physicsClientId=c)
         self._steps = 0
+        if self.auditory is not None:
+            self.auditory.reset()
 
     def _build_arena(self) -> list[int]:
         """The arena's walls and obstacles as static bodies standing on the ground; their body ids."""
@@ -164,6 +188,8 @@ class Robot:
         self._p.restoreState(self._state, physicsClientId=self._client)
         self._apply(np.zeros(self.n_motors))
         self._steps = 0
+        if self.auditory is not None:
+            self.auditory.reset()
         return self.sensors()
 
     def step(self, motors: np.ndarray) -> np.ndarray:
@@ -178,6 +204,8 @@ class Robot:
         p, c = self._p, self._client
         for _ in range(self.substeps):
             p.stepSimulation(physicsClientId=c)
+        if self.auditory is not None:
+            self.auditory.advance(self._steps, self.rng)
         self._steps += 1
         return self.sensors()
 
@@ -216,6 +244,14 @@ class Robot:
         scaled = 2.0 * (angles - self._lower) / (self._upper - self._lower) - 1.0
         return np.concatenate([self.ir_readings(), np.clip(scaled, -1.0, 1.0),
                                [1.0 if self.upside_down() else -1.0]])
+
+    @property
+    def auditory_block(self) -> np.ndarray:
+        """The auditory samples (k, 2) of the last control period, columns (right, left) microphone; (0, 2) after a
+        reset. Needs ``auditory=True``."""
+        if self.auditory is None:
+            raise SimulatorError("this robot has no auditory sensor (build it with auditory=True)")
+        return self.auditory.block
 
     # -- pose and time ----------------------------------------------------------------------------------------------
 

@@ -4,7 +4,7 @@ from pathlib import Path
 from ens3 import Neuron, NeuroModule, Synapse
 from tasks import load_module
 
-def build(name, thoracic_signs, leg_joint_groups, backbone, figure, description):
+def build(name, thoracic_signs, leg_joint_groups, backbone, figure, description, save=True, rate_hz=25.6):
     so2, vrn = load_module("so2-oscillator"), load_module("vrn")
     neurons, synapses = [], []
     nid = iter(range(1000))
@@ -43,22 +43,29 @@ def build(name, thoracic_signs, leg_joint_groups, backbone, figure, description)
             synapses.append(Synapse(O2, m, sign * 1.0))
     if backbone:
         m = next(nid); motors.append(Neuron(m, "output", label=f"M{k}"))
-        synapses.append(Synapse(O1, m, 1.0))
+        synapses.append(Synapse(O1, m, float(backbone)))
     module = NeuroModule(tuple(neurons + motors), tuple(synapses), name=name,
-                         meta={"figure": figure, "section": "5.2.3", "rate_hz": 25.6, "description": description})
-    module.save(Path(__file__).resolve().parent / "modules" / f"{name}.json")
+                         meta={"figure": figure, "section": "5.2.3", "rate_hz": rate_hz, "description": description})
+    if save:
+        module.save(Path(__file__).resolve().parent / "modules" / f"{name}.json")
+    return module
 
 def main() -> None:
+    # Weights tuned in the simulator (docs/robots.md, "Walking"): the network runs at 25.6 Hz (yars_compat holds its
+    # outputs for 3 control steps of the 75 Hz robot). Basal motors move against O2 (sign -) so that a leg is up while
+    # it protracts (the VRN output with y = -1 is about -O1, and O2 lags O1 by ~90 deg); small basal/distal amplitudes
+    # keep the body up (the servos stall when a leg is depressed far).
     # AMOS-WD02, trot: diagonal legs in phase. Thoracic M0 front-right, M1 hind-right, M2 front-left, M3 hind-left;
     # basal M4..M7 in the same leg order; backbone M8.
-    build("modular-controller-wd02", [("R", 1), ("R", -1), ("L", -1), ("L", 1)], [(1, -1, -1, 1)], True, "Fig. 5.34",
-          "Modular neural controller of AMOS-WD02 (trot): the SO(2) oscillator (O1, O2), two VRNs (x = O1; y = I1 for the left, y = I2 for the right thoracic motors) and motor neurons. Thoracic M0 front-right, M1 hind-right, M2 front-left, M3 hind-left (from the VRNs, signs +, -, -, +: diagonal legs in phase); basal M4-M7 in the same leg order (from O2, signs +, -, -, +); backbone M8 (from O1). Inputs I1, I2 are the preprocessing outputs (right, left): -1 walks forward, +1 reverses the opposite side's thoracic motors (turning away), 0 stops them.")
+    build("modular-controller-wd02", [("R", 1), ("R", -1), ("L", -1), ("L", 1)], [(-0.35, 0.35, 0.35, -0.35)], -0.3,
+          "Fig. 5.34",
+          "Modular neural controller of AMOS-WD02 (trot): the SO(2) oscillator (O1, O2), two VRNs (x = O1; y = I1 for the left, y = I2 for the right thoracic motors) and motor neurons. Thoracic M0 front-right, M1 hind-right, M2 front-left, M3 hind-left (from the VRNs, weights +1, -1, -1, +1: diagonal legs in phase); basal M4-M7 in the same leg order (from O2, weights -0.35, +0.35, +0.35, -0.35: a leg is lifted while it swings forward); backbone M8 (from O1, -0.3). Tuned in yars_compat at 25.6 Hz (outputs held for 3 steps of the 75 Hz robot). Inputs I1, I2 are the preprocessing outputs (right, left): -1 walks forward, +1 reverses the opposite side's thoracic motors (turning away), 0 stops them.")
     # AMOS-WD06, tripod: (front-right, middle-left, hind-right) against (front-left, middle-right, hind-left).
     # Thoracic M0-M2 right front/middle/hind, M3-M5 left; basal M6-M11 and distal M12-M17 in the same leg order.
     tripod = (1, -1, 1, -1, 1, -1)
-    build("modular-controller-wd06", [("R", 1), ("R", -1), ("R", 1), ("L", -1), ("L", 1), ("L", -1)], [tripod, tripod], False,
-          "Fig. 5.35",
-          "Modular neural controller of AMOS-WD06 (tripod): the same oscillator and VRNs as the AMOS-WD02 controller; thoracic M0-M2 right front/middle/hind and M3-M5 left (from the VRNs, signs +, -, +, -, +, -: front-right, middle-left and hind-right in phase); basal M6-M11 and distal M12-M17 in the same leg order (from O2, same signs). No backbone motor: it is held fixed while walking.")
+    build("modular-controller-wd06", [("R", 1), ("R", -1), ("R", 1), ("L", -1), ("L", 1), ("L", -1)],
+          [tuple(-0.3 * s for s in tripod), tuple(0.3 * s for s in tripod)], False, "Fig. 5.35",
+          "Modular neural controller of AMOS-WD06 (tripod): the same oscillator and VRNs as the AMOS-WD02 controller; thoracic M0-M2 right front/middle/hind and M3-M5 left (from the VRNs, weights +1, -1, +1, -1, +1, -1: front-right, middle-left and hind-right in phase); basal M6-M11 (from O2, weights -0.3, +0.3, -0.3, +0.3, -0.3, +0.3: a leg is lifted while it swings forward) and distal M12-M17 (from O2, +0.3, -0.3, +0.3, -0.3, +0.3, -0.3: the tibia extends while the leg is up) in the same leg order. No backbone motor: it is held fixed while walking. Tuned in yars_compat at 25.6 Hz (outputs held for 3 steps of the 75 Hz robot).")
 
 
 if __name__ == "__main__":

@@ -136,12 +136,13 @@ def test_wd02_controller_trots_turns_and_stops():
     thoracic, basal = forward[:, :4], forward[:, 4:8]  # front-right, hind-right, front-left, hind-left
     np.testing.assert_array_equal(_phase_groups(thoracic), [1, -1, -1, 1])
     np.testing.assert_array_equal(_phase_groups(basal), [1, -1, -1, 1])
-    assert np.ptp(thoracic, axis=0).min() > 1.0 and np.ptp(basal, axis=0).min() > 1.0
+    # amplitudes tuned in the simulator (docs/modules.md): thoracic ±0.59, basal ±0.31 (against O2: up while swinging)
+    assert np.ptp(thoracic, axis=0).min() > 1.0 and np.ptp(basal, axis=0).min() > 0.5
     left_obstacle = _motor_signals("modular-controller-wd02", -1.0, 1.0)[:, :4]
     turned = [np.corrcoef(forward[:, k], left_obstacle[:, k])[0, 1] for k in range(4)]
     np.testing.assert_allclose(turned, [-1, -1, 1, 1], atol=1e-9)  # right side reversed: it turns right
     stopped = _motor_signals("modular-controller-wd02", 0.0, 0.0)
-    assert np.abs(stopped[:, :4]).max() < 1e-12 and np.ptp(stopped[:, 4:8], axis=0).min() > 1.0
+    assert np.abs(stopped[:, :4]).max() < 1e-12 and np.ptp(stopped[:, 4:8], axis=0).min() > 0.5
 
 
 def test_wd06_controller_is_the_same_core_with_a_tripod_gait():

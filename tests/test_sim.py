@@ -1,0 +1,93 @@
+"""The book's walking behaviours in PyBullet (yars_compat.controllers) and ``ens3 sim``."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+import pytest
+from click.testing import CliRunner
+
+from ens3.cli import main
+from yars_compat.controllers import simulate
+
+ROBOTS = ["amos-wd02", "amos-wd06"]
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_forward_walks_along_plus_x_roughly_straight(robot):
+    s = simulate(robot, "forward", seconds=5.0).summary()
+    x, y, _ = s["final_pose"]
+    assert x > 0.3 and abs(y) < 0.5 * x  # ≈ 0.15 m/s
+    assert abs(s["heading_change_deg"]) < 30
+    assert s["falls"] == 0 and not s["fell"] and s["collisions"] == 0
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_backward_walks_along_minus_x(robot):
+    x, _, _ = simulate(robot, "backward", seconds=5.0).summary()["final_pose"]
+    assert x < -0.1
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_left_and_right_turn_in_opposite_directions(robot):
+    left = simulate(robot, "left", seconds=4.0).summary()["heading_change_deg"]
+    right = simulate(robot, "right", seconds=4.0).summary()["heading_change_deg"]
+    assert left > 30 and right < -30  # counter-clockwise positive
+
+
+def test_simulation_is_deterministic():
+    a = simulate("amos-wd02", "obstacle-avoidance", arena="corner", seconds=2.0, seed=3)
+    b = simulate("amos-wd02", "obstacle-avoidance", arena="corner", seconds=2.0, seed=3)
+    assert (a.trajectory == b.trajectory).all()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("robot", ROBOTS)
+@pytest.mark.parametrize("arena", ["corner", "obstacles"])
+def test_obstacle_avoidance_turns_away_before_the_wall(robot, arena):
+    blind = simulate(robot, "forward", arena=arena, seconds=20.0).summary()
+    run = simulate(robot, "obstacle-avoidance", arena=arena, seconds=20.0)
+    seeing = run.summary()
+    assert blind["collisions"] > 0  # walking straight hits what is ahead
+    assert seeing["collisions"] < blind["collisions"]
+    assert math.degrees(np.ptp(run.trajectory[:, 2])) > 45  # it turned (and perhaps back)
+    assert not seeing["fell"]
+
+
+def test_wd02_avoids_the_corner_without_touching():
+    s = simulate("amos-wd02", "obstacle-avoidance", arena="corner", seconds=15.0).summary()
+    assert s["collisions"] == 0 and abs(s["heading_change_deg"]) > 45
+
+
+def test_cli_sim_json_has_the_documented_keys(tmp_path):
+    png = tmp_path / "t.png"
+    result = CliRunner().invoke(main, ["sim", "--robot", "amos-wd02", "--controller", "forward", "--arena", "open",
+                                       "--seconds", "1", "--seed", "2", "--json", "--plot", str(png)])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert {"robot", "controller", "arena", "seconds", "seed", "path_length_m", "displacement_m", "mean_speed_mps",
+            "final_pose", "heading_change_deg", "collisions", "falls", "fell"} <= set(data)
+    assert len(data["final_pose"]) == 3 and data["seconds"] == 1.0 and data["arena"] == "open"
+    assert png.stat().st_size > 1000
+
+
+def test_cli_sim_prints_a_table():
+    result = CliRunner().invoke(main, ["sim", "--robot", "amos-wd06", "--controller", "left", "--seconds", "0.5"])
+    assert result.exit_code == 0, result.output
+    assert "heading change" in result.output and "collisions" in result.output
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--robot", "amos-wd9", "--controller", "forward"], "unknown robot"),
+    (["--robot", "amos-wd02", "--controller", "fly"], "unknown controller"),
+    (["--robot", "amos-wd02", "--controller", "forward", "--arena", "nowhere"], "nowhere"),
+    (["--robot", "amos-wd02", "--controller", "forward", "--arena", "/nonexistent/a.json"], "error"),
+    (["--robot", "amos-wd02", "--controller", "forward", "--seconds", "0"], ""),
+])  # fmt: skip
+def test_cli_sim_bad_input_exits_2(args, message):
+    result = CliRunner().invoke(main, ["sim", *args])
+    assert result.exit_code == 2
+    assert message in result.output

@@ -35,6 +35,14 @@ def run_dir(tmp_path_factory) -> Path:
     return out
 
 
+def _copy_run(run_dir: Path, to: Path) -> Path:
+    """A copy of the module's run directory that a test may continue or edit."""
+    to.mkdir()
+    for name in ("checkpoint.h5", "params.toml"):
+        (to / name).write_bytes((run_dir / name).read_bytes())
+    return to
+
+
 def test_evolve_writes_a_run_directory(run_dir):
     assert sorted(p.name for p in run_dir.iterdir()) == ["best.json", "checkpoint.h5", "params.toml"]
     c = load_checkpoint(run_dir / "checkpoint.h5")
@@ -78,10 +86,7 @@ def test_export_best_rank_and_id(run_dir, tmp_path):
 
 
 def test_resume_continues_to_the_total_and_equals_an_uninterrupted_run(run_dir, tmp_path):
-    copy = tmp_path / "copy"
-    copy.mkdir()
-    for name in ("checkpoint.h5", "params.toml"):
-        (copy / name).write_bytes((run_dir / name).read_bytes())
+    copy = _copy_run(run_dir, tmp_path / "copy")
     result = invoke("resume", copy, "--generations", "6", "--quiet")
     assert result.exit_code == 0, result.stderr
     whole = tmp_path / "whole"
@@ -94,10 +99,7 @@ def test_resume_continues_to_the_total_and_equals_an_uninterrupted_run(run_dir, 
 
 
 def test_resume_applies_set_and_params_toml_edits_and_logs_them(run_dir, tmp_path):
-    copy = tmp_path / "edit"
-    copy.mkdir()
-    for name in ("checkpoint.h5", "params.toml"):
-        (copy / name).write_bytes((run_dir / name).read_bytes())
+    copy = _copy_run(run_dir, tmp_path / "edit")
     params = copy / "params.toml"
     params.write_text(params.read_text().replace("keep_best = 1", "keep_best = 2"))
     result = invoke("resume", copy, "--generations", "5", "--set", "p_weight=0.5", "--quiet")
@@ -248,10 +250,7 @@ def test_kill_9_leaves_a_run_that_resumes(tmp_path):
 
 
 def test_resume_keeps_an_invalid_params_edit_for_the_user_to_fix(run_dir, tmp_path):
-    copy = tmp_path / "bad-edit"
-    copy.mkdir()
-    for name in ("checkpoint.h5", "params.toml"):
-        (copy / name).write_bytes((run_dir / name).read_bytes())
+    copy = _copy_run(run_dir, tmp_path / "bad-edit")
     params = copy / "params.toml"
     params.write_text(params.read_text().replace("p_weight = 0.3", "p_weight = 3"))
     edited = params.read_text()

@@ -15,7 +15,7 @@ from typing import Any
 import click
 import numpy as np
 
-from ens3.cli_common import ErrorGroup, UserError
+from ens3.cli_common import ErrorGroup, UserError, check_writable
 
 
 @click.group(cls=ErrorGroup, context_settings={"help_option_names": ["-h", "--help"]})
@@ -48,7 +48,7 @@ def run(network: str, inputs_path: Path, out_path: Path | None, plot_path: Path 
 
     module = resolve_network(network)
     for target in (out_path, plot_path):
-        _check_writable(target)
+        check_writable(target)
     buffer = datareader.load(inputs_path, rate_hz=rate_hz)
     if buffer.n_inputs != module.n_inputs:
         raise UserError(
@@ -253,7 +253,7 @@ def export(source: str, individual: str, fmt: str | None, output: Path, prefix: 
 
     from ens3.formats import LossWarning, export as write_format, format_for_suffix
 
-    _check_writable(output)
+    check_writable(output)
     module = _network_from(source, individual)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", LossWarning)
@@ -329,54 +329,10 @@ def plot(source: str, output: Path | None) -> None:
     path = find_checkpoint(source)
     c = load_checkpoint(path)
     output = output or path.parent / "history.png"
-    _check_writable(output)
+    check_writable(output)
     plot_history(c.history, output, title=f"{c.task} (seed {c.seed})")
     click.echo(str(output))
 
-
-@main.command()
-@click.option("--robot", required=True, help="amos-wd02 or amos-wd06.")
-@click.option("--controller", required=True, help="forward, backward, left, right or obstacle-avoidance.")
-@click.option("--arena", help="A built-in arena (open, obstacles, corner, deadlock, chair-legs, sound-source) or an "
-                              "ens3.arena/1 file (default: bare flat ground).")
-@click.option("--seconds", type=click.FloatRange(min=0, min_open=True), default=10.0, show_default=True)
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seeds the sensor noise.")
-@click.option("--json", "as_json", is_flag=True, help="One JSON object (docs/robots.md, \"Walking\").")
-@click.option("--plot", "plot_path", type=click.Path(dir_okay=False, path_type=Path),
-              help="Draw the top-view trajectory over the arena as a PNG.")
-def sim(robot: str, controller: str, arena: str | None, seconds: float, seed: int, as_json: bool,
-        plot_path: Path | None) -> None:
-    """Run a book controller on a walking machine in PyBullet and measure the episode.
-
-    \b
-    Example:
-      ens3 sim --robot amos-wd02 --controller obstacle-avoidance --arena obstacles --seconds 60 --plot wd02.png
-    """
-    from yars_compat.controllers import plot_trajectory, simulate
-
-    _check_writable(plot_path)
-    result = simulate(robot, controller, arena=arena, seconds=seconds, seed=seed)
-    summary = result.summary()
-    if plot_path is not None:
-        plot_trajectory(result, plot_path)
-    if as_json:
-        click.echo(json.dumps(summary))
-        return
-    x, y, yaw = summary["final_pose"]
-    rows = [("robot", robot), ("controller", controller), ("arena", summary["arena"]),
-            ("time", f"{summary['seconds']:g} s"), ("path length", f"{summary['path_length_m']:.3f} m"),
-            ("displacement", f"{summary['displacement_m']:.3f} m"),
-            ("mean speed", f"{summary['mean_speed_mps']:.3f} m/s"),
-            ("final pose", f"x {x:+.3f} m, y {y:+.3f} m, yaw {yaw:+.1f} deg"),
-            ("heading change", f"{summary['heading_change_deg']:+.1f} deg"),
-            ("collisions", str(summary["collisions"])), ("falls", str(summary["falls"]))]  # fmt: skip
-    for key, value in rows:
-        click.echo(f"{key:<15} {value}")
-
-
-def _check_writable(path: Path | None) -> None:
-    if path is not None and not path.resolve().parent.is_dir():
-        raise UserError(f"{path}: the folder {path.parent} does not exist; create it first")
 
 
 def _save_npy(array: np.ndarray, path: Path) -> None:
@@ -402,13 +358,15 @@ def _print_summary(module: Any, signals: np.ndarray, rate_hz: float | None) -> N
         click.echo(f"  {label:<{width}}  {neuron.role:<6}  {s.min():9.4f}  {s.max():9.4f}  {s.mean():9.4f}  {s[-1]:9.4f}")
 
 
-def _register_analyze() -> None:
+def _register_subcommands() -> None:
     from ens3.cli_analyze import analyze
+    from ens3.cli_sim import sim
 
     main.add_command(analyze)
+    main.add_command(sim)
 
 
-_register_analyze()
+_register_subcommands()
 
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import click
@@ -26,3 +27,9 @@ class ErrorGroup(click.Group):
             return super().invoke(ctx)
         except Ens3Error as exc:
             raise UserError(str(exc)) from None
+
+
+def check_writable(path: Path | None) -> None:
+    """Refuse an output path whose folder does not exist, before any work is done."""
+    if path is not None and not path.resolve().parent.is_dir():
+        raise UserError(f"{path}: the folder {path.parent} does not exist; create it first")

@@ -36,9 +36,11 @@ class ComposedController:
     """``ComposedController(robot, "forward" | "backward" | "left" | "right" | "obstacle-avoidance")``.
 
     ``step()`` advances the robot one control step (reading its IR sensors for the preprocessing, stepping each
-    network when its turn comes, sending the motors); ``reset(seed)`` puts robot and networks back to rest."""
+    network when its turn comes, sending the motors); ``reset(seed)`` puts robot and networks back to rest.
+    ``modular`` and ``preprocessing`` replace the library's networks (e.g. an evolved one) with the same inputs
+    and outputs; the modular controller's (I1, I2) of a walking behaviour can be changed through :attr:`inputs`."""
 
-    def __init__(self, robot, controller: str) -> None:
+    def __init__(self, robot, controller: str, *, modular=None, preprocessing=None) -> None:
         from tasks import load_module
 
         if controller not in CONTROLLERS:
@@ -48,13 +50,13 @@ class ComposedController:
             raise SimulatorError(f"no modular controller for {name}")
         self.robot = robot
         self.controller = controller
-        modular = load_module(f"modular-controller-{name.removeprefix('amos-')}")
+        modular = modular or load_module(f"modular-controller-{name.removeprefix('amos-')}")
         self.modular = Executor(modular)
         self.hold = max(1, round(robot.rate_hz / _rate(modular, 25.6)))
         self.inputs = np.array(CONSTANT_INPUTS.get(controller, (-1.0, -1.0)))
         self.preprocessing = None
         if controller == "obstacle-avoidance":
-            pre = load_module(_PREPROCESSING[name])
+            pre = preprocessing or load_module(_PREPROCESSING[name])
             if pre.n_inputs != robot.n_ir:
                 raise SimulatorError(f"{pre.name} takes {pre.n_inputs} inputs but {name} has {robot.n_ir} IR sensors")
             self.preprocessing = Executor(pre)

@@ -450,6 +450,15 @@ def step_state(x, inp, upd, row, src, w, bias, decay, o, act, new):  # pragma: n
     _step(x, 0, inp, upd, row, src, w, bias, decay, o, act, new)
 
 
+@njit(cache=True, error_model="numpy")
+def run_state(x, inp, upd, row, src, w, bias, decay, o, act, new, rec, out):  # pragma: no cover - compiled
+    """Continue one network from the state (o, act) over all rows of ``x``; ``out[t, c]`` = output of ``rec[c]``."""
+    for t in range(x.shape[0]):
+        _step(x, t, inp, upd, row, src, w, bias, decay, o, act, new)
+        for c in range(rec.shape[0]):
+            out[t, c] = o[rec[c]]
+
+
 # --- a population, LANES networks at a time -------------------------------------------------------
 
 

@@ -4,7 +4,8 @@ from pathlib import Path
 from ens3 import Neuron, NeuroModule, Synapse
 from tasks import load_module
 
-def build(name, thoracic_signs, leg_joint_groups, backbone, figure, description, save=True, rate_hz=25.6):
+def build(name, thoracic_signs, leg_joint_groups, backbone, figure, description, save=True, rate_hz=25.6,
+          backbone_from="vrn"):
     so2, vrn = load_module("so2-oscillator"), load_module("vrn")
     neurons, synapses = [], []
     nid = iter(range(1000))
@@ -42,8 +43,15 @@ def build(name, thoracic_signs, leg_joint_groups, backbone, figure, description,
             m = next(nid); motors.append(Neuron(m, "output", label=f"M{k}")); k += 1
             synapses.append(Synapse(O2, m, sign * 1.0))
     if backbone:
+        # the backbone follows O1 through both VRNs (SPEC §5: O1 drives the thoracic joints and the backbone through
+        # the VRNs' x inputs), so it reverses with the legs when walking backward, stops with them at y = 0 and
+        # cancels while turning (one VRN reversed); backbone_from="o1" is the older direct connection
         m = next(nid); motors.append(Neuron(m, "output", label=f"M{k}"))
-        synapses.append(Synapse(O1, m, float(backbone)))
+        if backbone_from == "vrn":
+            synapses.append(Synapse(vrn_out["R"], m, float(backbone)))
+            synapses.append(Synapse(vrn_out["L"], m, float(backbone)))
+        else:
+            synapses.append(Synapse(O1, m, float(backbone)))
     module = NeuroModule(tuple(neurons + motors), tuple(synapses), name=name,
                          meta={"figure": figure, "section": "5.2.3", "rate_hz": rate_hz, "description": description})
     if save:
@@ -57,7 +65,7 @@ def main() -> None:
     # keep the body up (the servos stall when a leg is depressed far).
     # AMOS-WD02, trot: diagonal legs in phase. Thoracic M0 front-right, M1 hind-right, M2 front-left, M3 hind-left;
     # basal M4..M7 in the same leg order; backbone M8.
-    build("modular-controller-wd02", [("R", 1), ("R", -1), ("L", -1), ("L", 1)], [(-0.35, 0.35, 0.35, -0.35)], -0.3,
+    build("modular-controller-wd02", [("R", 1), ("R", -1), ("L", -1), ("L", 1)], [(-0.35, 0.35, 0.35, -0.35)], 0.2,
           "Fig. 5.34",
           "Modular neural controller of AMOS-WD02 (trot): the SO(2) oscillator (O1, O2), two VRNs (x = O1; y = I1 for the left, y = I2 for the right thoracic motors) and motor neurons. Thoracic M0 front-right, M1 hind-right, M2 front-left, M3 hind-left (from the VRNs, weights +1, -1, -1, +1: diagonal legs in phase); basal M4-M7 in the same leg order (from O2, weights -0.35, +0.35, +0.35, -0.35: a leg is lifted while it swings forward); backbone M8 (from O1, -0.3). Tuned in yars_compat at 25.6 Hz (outputs held for 3 steps of the 75 Hz robot). Inputs I1, I2 are the preprocessing outputs (right, left): -1 walks forward, +1 reverses the opposite side's thoracic motors (turning away), 0 stops them.")
     # AMOS-WD06, tripod: (front-right, middle-left, hind-right) against (front-left, middle-right, hind-left).

@@ -483,10 +483,17 @@ def _zeros64(n):  # pragma: no cover - compiled
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def run_population(
-    x, out, alone, group_ptr, group_rows, group_slot, entry_ptr, entry_src, entry_lanes, w, bias, decay, in_ptr,
-    in_slot, in_col, lane_in_ptr, lane_in_slot, lane_in_lane, lane_in_col, out_slot, out_same, lane_net, n_slots,
+    x, out, targets, error, alone, group_ptr, group_rows, group_slot, entry_ptr, entry_src, entry_lanes, w, bias,
+    decay, in_ptr, in_slot, in_col, lane_in_ptr, lane_in_slot, lane_in_lane, lane_in_col, out_slot, out_same,
+    lane_net, n_slots,
 ):  # pragma: no cover - compiled
-    """Fill ``out`` (n_networks, T, n_outputs) with the outputs of a packed population over the inputs ``x``.
+    """Run a packed population over the inputs ``x``: fill ``out`` (n_networks, T, n_outputs) with its
+    outputs or, when ``targets`` (T, n_outputs) has rows, ``error`` (n_networks,) with each network's
+    mean squared error (1/T) Σ_t Σ_i (target_i(t) − output_i(t))² instead (``out`` is then not used).
+
+    The error is summed as the outputs are computed, step by step, one running sum per network in
+    float64, t then i, exactly as a sum over the stored outputs would be; no (P, T, m) array is
+    written, so evaluation for evolution streams nothing but the inputs and targets through memory.
 
     Blocks of LANES networks run in parallel, one block per task (:func:`_run_block`); with
     ``alone``, networks do, one per task, in plain floats (:func:`_run_alone`): for populations too
@@ -495,27 +502,29 @@ def run_population(
     fresh array's first writes fault in much faster than with numba's allocation.)
     """
     if alone:
-        for p in prange(out.shape[0]):
+        for p in prange(error.shape[0] if targets.shape[0] else out.shape[0]):
             _run_alone(
                 p // LANES, p % LANES, x, group_ptr, group_rows, group_slot, entry_ptr, entry_src, entry_lanes, w,
                 bias, decay, in_ptr, in_slot, in_col, lane_in_ptr, lane_in_slot, lane_in_lane, lane_in_col, out_slot,
-                n_slots, out[p],
+                n_slots, p, out, targets, error,
             )  # fmt: skip
     else:
         for b in prange(group_ptr.shape[0] - 1):
             _run_block(
                 b, x, group_ptr, group_rows, group_slot, entry_ptr, entry_src, entry_lanes, w, bias, decay, in_ptr,
                 in_slot, in_col, lane_in_ptr, lane_in_slot, lane_in_lane, lane_in_col, out_slot, out_same, lane_net,
-                n_slots, out,
+                n_slots, out, targets, error,
             )  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy")
 def _run_block(
     b, x, group_ptr, group_rows, group_slot, entry_ptr, entry_src, entry_lanes, w, bias, decay, in_ptr, in_slot,
-    in_col, lane_in_ptr, lane_in_slot, lane_in_lane, lane_in_col, out_slot, out_same, lane_net, n_slots, out,
+    in_col, lane_in_ptr, lane_in_slot, lane_in_lane, lane_in_col, out_slot, out_same, lane_net, n_slots, out, targets,
+    error,
 ):  # pragma: no cover - compiled
-    """Step block ``b``'s LANES networks together over all of ``x``, one network per lane.
+    """Step block ``b``'s LANES networks together over all of ``x``, one network per lane; their outputs
+    go to ``out``, or their mean squared errors against ``targets`` to ``error`` (see :func:`run_population`).
 
     State: ``o[parity, slot, lane]`` (outputs, double-buffered: read the previous step, write the
     next) and ``act[row, lane]``. A row is a slot that computes in some lane of the block; rows go
@@ -534,6 +543,9 @@ def _run_block(
     act = _zeros64((g1 - g0) * _PAIR)
     stage = _zeros64(n_out * _STAGE * LANES)  # outputs of the last steps, [output, step, lane]
     first = b * LANES
+    score = targets.shape[0] > 0
+    squares = vsplat(0.0, LANES)  # per lane: Σ (target − output)² so far
+    lane_squares = _zeros64(LANES)  # the same, for blocks whose lanes have different output slots
     for t in range(T):
         cur = (t & 1) * half
         nxt = half - cur
@@ -561,6 +573,17 @@ def _run_block(
                 a1 = a1 + vload(bias, g * _PAIR, LANES)
                 vstore(act, k, a1)
                 vstore(o, nxt + group_slot[g, 0] * LANES, tanh(a1))
+        if score:
+            if out_same[b]:
+                for c in range(n_out):
+                    d = vsplat(targets[t, c], LANES) - vload(o, nxt + out_slot[first, c] * LANES, LANES)
+                    squares = squares + d * d
+            else:
+                for lane in range(LANES):
+                    for c in range(n_out):
+                        d = targets[t, c] - o[nxt + out_slot[first + lane, c] * LANES + lane]
+                        lane_squares[lane] += d * d
+            continue
         i = t % _STAGE
         if out_same[b]:
             for c in range(n_out):
@@ -577,14 +600,22 @@ def _run_block(
                     for c in range(n_out):
                         for step in range(i + 1):
                             out[p, t0 + step, c] = stage[(c * _STAGE + step) * LANES + lane]
+    if score:
+        if out_same[b]:
+            vstore(lane_squares, 0, squares)
+        for lane in range(LANES):
+            p = lane_net[first + lane]
+            if p >= 0:
+                error[p] = lane_squares[lane] / T
 
 
 @njit(cache=True, error_model="numpy")
 def _run_alone(
     b, lane, x, group_ptr, group_rows, group_slot, entry_ptr, entry_src, entry_lanes, w, bias, decay, in_ptr, in_slot,
-    in_col, lane_in_ptr, lane_in_slot, lane_in_lane, lane_in_col, out_slot, n_slots, out,
+    in_col, lane_in_ptr, lane_in_slot, lane_in_lane, lane_in_col, out_slot, n_slots, p, out, targets, error,
 ):  # pragma: no cover - compiled
-    """Step the network in lane ``lane`` of block ``b`` alone over all of ``x`` into ``out`` (T, n_outputs).
+    """Step the network in lane ``lane`` of block ``b`` alone over all of ``x``: its outputs go to ``out[p]``,
+    or its mean squared error against ``targets`` to ``error[p]`` (see :func:`run_population`).
 
     It walks its block's rows and entries, skipping those its lane does not have, so it performs
     the same operations in the same order as in its lane.
@@ -594,6 +625,8 @@ def _run_alone(
     g0, g1 = group_ptr[b], group_ptr[b + 1]
     o = np.zeros((2, n_slots))
     act = np.zeros((g1 - g0, 2))
+    score = targets.shape[0] > 0
+    squares = 0.0
     for t in range(T):
         cur = t & 1
         nxt = 1 - cur
@@ -613,4 +646,10 @@ def _run_alone(
                 act[g - g0, h] = a
                 o[nxt, group_slot[g, h]] = tanh(a)
         for c in range(n_out):
-            out[t, c] = o[nxt, out_slot[b * LANES + lane, c]]
+            if score:
+                d = targets[t, c] - o[nxt, out_slot[b * LANES + lane, c]]
+                squares += d * d
+            else:
+                out[p, t, c] = o[nxt, out_slot[b * LANES + lane, c]]
+    if score:
+        error[p] = squares / T

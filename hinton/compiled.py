@@ -456,3 +456,21 @@ def as_input_array(inputs: object, n_inputs: int) -> np.ndarray:
         row, col = np.argwhere(~np.isfinite(array))[0]
         raise SignalError(f"the inputs contain NaN or inf (first at sample {row}, column {col}); clean the signal first")
     return array
+
+
+def as_target_array(targets: object, steps: int, n_outputs: int) -> np.ndarray:
+    """Targets as C-contiguous float64 (steps, n_outputs), refusing wrong shapes and NaN/inf."""
+    try:
+        array = np.ascontiguousarray(targets, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise SignalError(f"targets are not numbers: {exc}") from None
+    if array.ndim == 1:
+        array = array[:, None]
+    if array.shape != (steps, n_outputs):
+        raise SignalError(
+            f"targets must have shape ({steps}, {n_outputs}): one row per input sample, one column per output "
+            f"neuron; got {array.shape}"
+        )
+    if not np.isfinite(array).all():
+        raise SignalError("the targets contain NaN or inf")
+    return array

@@ -1,7 +1,8 @@
 """Evolution tasks on a Data Reader buffer: inputs, targets, a fitness function of the book, a start network.
 
-The whole population is evaluated in one ``hinton.execute_population`` call and one fitness kernel;
-no Python runs per individual or per time step.
+The whole population is evaluated in one ``hinton.execute_population`` call that returns each
+network's mean squared error E against the targets (summed while the networks run, no outputs
+stored); the fitness function is then a formula of E. No Python runs per individual or per time step.
 """
 
 from __future__ import annotations
@@ -11,7 +12,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numba import njit, prange
 
 import hinton
 from datareader import SignalBuffer
@@ -26,24 +26,9 @@ FITNESS = {
 }
 
 
-@njit(cache=True, parallel=True)
-def _mean_squared_error(outputs, targets):  # pragma: no cover - compiled
-    """E per network: (1/T) Σ_t Σ_i (target_i(t) − output_i(t))², outputs (P, T, m), targets (T, m)."""
-    P, T, m = outputs.shape
-    error = np.empty(P)
-    for p in prange(P):
-        total = 0.0
-        for t in range(T):
-            for i in range(m):
-                d = targets[t, i] - outputs[p, t, i]
-                total += d * d
-        error[p] = total / T
-    return error
-
-
-def fitness(kind: str, outputs: np.ndarray, targets: np.ndarray) -> np.ndarray:
-    """Raw fitness per network for the fitness function ``kind`` (see :data:`FITNESS`)."""
-    error = _mean_squared_error(outputs, targets)
+def fitness(kind: str, error: np.ndarray) -> np.ndarray:
+    """Raw fitness per network for the fitness function ``kind`` (see :data:`FITNESS`) from its mean
+    squared error E = (1/N) Σ_t Σ_i (target_i − output_i)²."""
     if kind == "inverse-mse":
         return 10.0 / (1.0 + error)
     if kind == "tactile":
@@ -85,5 +70,5 @@ class BufferTask:
     def evaluate(self, population: PackedPopulation, steps: int = 0) -> np.ndarray:
         """Raw fitness of every packed network over the first ``steps`` samples (0: all of them)."""
         steps = steps or len(self.buffer)
-        outputs = hinton.execute_population(population, self.buffer.inputs[:steps])
-        return fitness(self.fitness, outputs, self.buffer.targets[:steps])
+        error = hinton.execute_population(population, self.buffer.inputs[:steps], self.buffer.targets[:steps])
+        return fitness(self.fitness, error)

@@ -427,10 +427,46 @@ def test_every_lane_computes_exactly_what_the_network_computes_alone(population,
     finally:
         numba.set_num_threads(threads)
     packed = hinton.pack(population)
+    no_targets, no_error = np.empty((0, 0)), np.empty(0)
     for alone in (False, True):  # in lanes, and each network by itself
         direct = np.empty_like(out)
-        _kernels.run_population(np.ascontiguousarray(x), direct, alone, *packed.kernel_args)
+        _kernels.run_population(np.ascontiguousarray(x), direct, no_targets, no_error, alone, *packed.kernel_args)
         np.testing.assert_array_equal(_bits(direct), _bits(out))
+
+
+def _squared_error_of(outputs: np.ndarray, targets: np.ndarray) -> np.ndarray:
+    """(1/T) Σ_t Σ_i (target − output)², summed in plain Python floats, t then i."""
+    error = []
+    for p in range(outputs.shape[0]):
+        total = 0.0
+        for t in range(outputs.shape[1]):
+            for i in range(outputs.shape[2]):
+                d = float(targets[t, i]) - float(outputs[p, t, i])
+                total += d * d
+        error.append(total / outputs.shape[1])
+    return np.array(error)
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(population=populations(max_size=40), seed=st.integers(0, 2**32 - 1), T=st.integers(1, 150))
+def test_the_error_summed_while_running_is_the_error_of_the_outputs_bit_for_bit(population, seed, T):
+    x = _inputs(seed, T, population[0].n_inputs)
+    targets = np.random.default_rng(seed).uniform(-1, 1, (T, population[0].n_outputs))
+    outputs = hinton.execute_population(population, x)
+    expected = _squared_error_of(outputs, targets)
+    np.testing.assert_array_equal(_bits(hinton.execute_population(population, x, targets)), _bits(expected))
+    packed = hinton.pack(population)
+    for alone in (False, True):
+        error = np.empty(len(population))
+        _kernels.run_population(x, np.empty((0, 0, 0)), targets, error, alone, *packed.kernel_args)
+        np.testing.assert_array_equal(_bits(error), _bits(expected))
+
+
+def test_the_error_refuses_targets_of_the_wrong_shape():
+    x = _inputs(1, 20, 1)
+    with pytest.raises(SignalError, match=r"targets must have shape \(20, 1\)"):
+        hinton.execute_population([chain()], x, np.zeros((19, 1)))
+    assert np.isnan(hinton.execute_population([chain()], x[:0], np.zeros((0, 1)))).all()
 
 
 def test_a_large_dense_population_runs_block_by_block_like_its_networks_alone():

@@ -1,0 +1,308 @@
+"""The book's walking behaviours measured in the simulator (issue 5, "What to measure and report"; docs/robots.md,
+"Measurements").
+
+    python benchmarks/behaviours.py                     # everything, both machines, as a table (≈ 1–2 min)
+    python benchmarks/behaviours.py --json              # the same as one JSON object
+    python benchmarks/behaviours.py --only speed,gait --robot amos-wd02
+
+Sections (``--only``):
+
+- ``speed``: Fig. 5.33, walking speed against the VRN y input. ``ComposedController(robot, "forward")`` with both
+  inputs set to y (I1 = I2 = y feed the VRNs' y inputs directly, ``tasks/make_controllers.py``; y = −1 walks
+  forward, +1 backward); speed = net displacement of the body's middle over ``--seconds`` (10) after a settling
+  second, and its component along the heading at the end of that second (positive = forward).
+- ``gait``: foot contacts (``robot.foot_contacts()``) every control step over 10 s of forward walking after a
+  settling second: duty factor per foot (fraction of steps in contact) and each foot's phase against the first foot
+  (front right): the phase of its contact signal's Fourier component at the gait frequency (from the upward zero
+  crossings of the front right thoracic command).
+- ``turning``: ``simulate`` with ``left``, ``right``, ``backward`` for 10 s on bare ground (Fig. 6.16): heading
+  change, turning rate, net displacement, and for backward the speed along the start heading.
+- ``obstacles``: ``simulate(robot, "obstacle-avoidance", arena="obstacles", seconds=120)``: contact events with
+  walls and obstacles, path length, falls; with ``forward`` for comparison.
+- ``escape``: obstacle avoidance in ``corner`` and ``deadlock`` for up to 60 s. The trap's inner point P is the
+  corner's apex (1.0, 0) and the middle of the dead end's inner face (0.6, 0). With d(t) the distance of the body's
+  middle from P and m(t) = min over s ≤ t of d(s) (the closest approach so far), the machine has **escaped** at the
+  first t with d(t) ≥ m(t) + 0.5 m: it has come back out by half a metre (≈ 2 WD02 body lengths) from the deepest
+  point it reached. Reported: that time, the closest approach, and contact events until then.
+- ``chair``: AMOS-WD06, obstacle avoidance in ``chair-legs`` for 60 s: contact events (steps with a contact after a
+  step without) and steps with a contact between a **leg link** (coxa, femur, tibia, foot) and a chair or desk leg,
+  and the same for the body.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from yars_compat.controllers import ComposedController, simulate  # noqa: E402
+from yars_compat.robot import Robot  # noqa: E402
+
+ROBOTS = ("amos-wd02", "amos-wd06")
+Y_VALUES = (0.0, -0.2, -0.4, -0.6, -0.8, -1.0, 0.2, 0.4, 0.6, 0.8, 1.0)
+#: the book's Fig. 5.33 (AMOS-WD02): forward speed (m/s) at |y|
+BOOK_SPEED = {0.2: 0.027, 1.0: 0.127}
+#: the trap's inner point (m) and the distance (m) the machine must come back out by (see the module docstring)
+TRAPS = {"corner": (1.0, 0.0), "deadlock": (0.6, 0.0)}
+ESCAPE_M = 0.5
+#: WD02 trot: diagonal pairs; WD06 tripods (right front, left middle, right hind) and (left front, right middle,
+#: left hind), as foot names
+PHASE_GROUPS = {"amos-wd02": (("fr", "hl"), ("hr", "fl")), "amos-wd06": (("fr", "ml", "hr"), ("fl", "mr", "hl"))}
+
+
+def _heading(yaw: float) -> np.ndarray:
+    return np.array([math.cos(yaw), math.sin(yaw)])
+
+
+def speed_vs_y(robot: str, ys=Y_VALUES, seconds: float = 10.0, settle: float = 1.0, seed: int = 0) -> list[dict]:
+    """Fig. 5.33: for each y, both VRN y inputs at y; net displacement over ``seconds`` after ``settle``."""
+    rows = []
+    with Robot(robot, seed=seed) as r:
+        ctrl = ComposedController(r, "forward")
+        for y in ys:
+            ctrl.reset(seed)
+            ctrl.inputs = np.array([y, y], dtype=float)
+            for _ in range(int(round(settle * r.rate_hz))):
+                ctrl.step()
+            p0, yaw0 = r.base_position()[:2].copy(), r.base_yaw()
+            for _ in range(int(round(seconds * r.rate_hz))):
+                ctrl.step()
+            d = r.base_position()[:2] - p0
+            turn = (r.base_yaw() - yaw0 + math.pi) % (2 * math.pi) - math.pi
+            rows.append({"y": float(y), "speed_mps": float(np.linalg.norm(d)) / seconds,
+                         "forward_mps": float(d @ _heading(yaw0)) / seconds,
+                         "heading_change_deg": math.degrees(turn)})
+    return rows
+
+
+def gait(robot: str, seconds: float = 10.0, settle: float = 1.0, seed: int = 0) -> dict:
+    """Duty factor and relative phase (deg, against the first foot) of every foot walking forward."""
+    with Robot(robot, seed=seed) as r:
+        ctrl = ComposedController(r, "forward")
+        ctrl.reset(seed)
+        for _ in range(int(round(settle * r.rate_hz))):
+            ctrl.step()
+        n = int(round(seconds * r.rate_hz))
+        contacts = np.empty((n, len(r.foot_links)))
+        command = np.empty(n)
+        p0 = r.base_position()[:2].copy()
+        for t in range(n):
+            ctrl.step()
+            contacts[t] = r.foot_contacts()
+            command[t] = ctrl.motors[0]
+        speed = float(np.linalg.norm(r.base_position()[:2] - p0)) / seconds
+        feet = [name.removeprefix("foot_") for name in r.model.feet]
+        rate = r.rate_hz
+    # the gait frequency from the upward zero crossings of the front right thoracic command
+    up = np.flatnonzero((command[:-1] < 0.0) & (command[1:] >= 0.0))
+    f0 = (len(up) - 1) * rate / float(up[-1] - up[0]) if len(up) > 1 else 0.0
+    t = np.arange(n) / rate
+    phase = np.angle(((contacts - contacts.mean(axis=0)) * np.exp(-2j * math.pi * f0 * t)[:, None]).sum(axis=0))
+    relative = (phase - phase[0] + math.pi) % (2 * math.pi) - math.pi
+    return {"feet": feet, "frequency_hz": f0, "cycle_s": 1.0 / f0 if f0 else math.inf,
+            "duty_factor": [float(v) for v in contacts.mean(axis=0)],
+            "phase_deg": [float(math.degrees(v)) for v in relative], "speed_mps": speed}
+
+
+def phase_difference(g: dict, a: str, b: str) -> float:
+    """|phase(a) − phase(b)| in degrees, 0 … 180."""
+    i, j = g["feet"].index(a), g["feet"].index(b)
+    return abs((g["phase_deg"][i] - g["phase_deg"][j] + 180.0) % 360.0 - 180.0)
+
+
+def group_difference(g: dict, a, b) -> float:
+    """Phase difference (deg, 0 … 180) between the circular mean phases of two groups of feet."""
+    mean = lambda group: np.angle(sum(np.exp(1j * math.radians(g["phase_deg"][g["feet"].index(f)])) for f in group))
+    return abs(math.degrees((mean(a) - mean(b) + math.pi) % (2 * math.pi) - math.pi))
+
+
+def turning(robot: str, seconds: float = 10.0, seed: int = 0) -> dict:
+    """Fig. 6.16: turning left, right and walking backward on bare ground."""
+    out = {}
+    for controller in ("left", "right", "backward", "forward"):
+        res = simulate(robot, controller, seconds=seconds, seed=seed)
+        s = res.summary()
+        d = res.trajectory[-1, :2] - res.trajectory[0, :2]
+        out[controller] = {"heading_change_deg": s["heading_change_deg"],
+                           "turn_rate_dps": s["heading_change_deg"] / s["seconds"],
+                           "displacement_m": s["displacement_m"],
+                           "along_start_heading_m": float(d @ _heading(res.trajectory[0, 2])),
+                           "speed_mps": s["mean_speed_mps"], "final_pose": s["final_pose"]}
+    return out
+
+
+def obstacles(robot: str, seconds: float = 120.0, seed: int = 0) -> dict:
+    """Obstacle avoidance against walking straight in ``obstacles``: contact events, path, falls."""
+    out = {}
+    for controller in ("obstacle-avoidance", "forward"):
+        s = simulate(robot, controller, arena="obstacles", seconds=seconds, seed=seed).summary()
+        out[controller] = {k: s[k] for k in ("collisions", "path_length_m", "falls", "fell", "final_pose")}
+    return out
+
+
+def _contacts(p, client, body, others) -> list:
+    return [cp for b in others for cp in p.getContactPoints(body, b, physicsClientId=client)]
+
+
+def escape(robot: str, arena: str, max_seconds: float = 60.0, seed: int = 0, controller="obstacle-avoidance") -> dict:
+    """Time to escape ``corner`` or ``deadlock`` (definition in the module docstring); ``None`` if not within
+    ``max_seconds``."""
+    inner = np.array(TRAPS[arena])
+    with Robot(robot, seed=seed, arena=arena) as r:
+        ctrl = ComposedController(r, controller)
+        ctrl.reset(seed)
+        p, c = r._p, r._client
+        closest = float(np.linalg.norm(r.base_position()[:2] - inner))
+        closest_t, escaped, events, touching = 0.0, None, 0, False
+        for _ in range(int(round(max_seconds * r.rate_hz))):
+            ctrl.step()
+            d = float(np.linalg.norm(r.base_position()[:2] - inner))
+            now = bool(_contacts(p, c, r.body, r.obstacle_bodies))
+            events += now and not touching
+            touching = now
+            if d < closest:
+                closest, closest_t = d, r.time
+            if d >= closest + ESCAPE_M:
+                escaped = r.time
+                break
+        return {"arena": arena, "escape_s": escaped, "closest_m": closest, "closest_at_s": closest_t,
+                "collisions": int(events), "max_seconds": max_seconds,
+                "final_position": [float(v) for v in r.base_position()[:2]]}
+
+
+def chair_legs(robot: str = "amos-wd06", seconds: float = 60.0, seed: int = 0,
+               controller="obstacle-avoidance") -> dict:
+    """Contacts of the machine's leg links and of its body with the chair and desk legs of ``chair-legs``."""
+    with Robot(robot, seed=seed, arena="chair-legs") as r:
+        ctrl = ComposedController(r, controller)
+        ctrl.reset(seed)
+        p, c = r._p, r._client
+        n_walls = len(r.arena.wall_boxes())
+        legs = r.obstacle_bodies[n_walls:]  # the arena's obstacles come after its four walls
+        names = {index: name for name, index in r.link_index.items()}
+        leg_links = {i for i, name in names.items() if name.split("_")[0] in ("coxa", "femur", "tibia", "foot")}
+        leg_steps = body_steps = leg_events = body_events = 0
+        leg_touch = body_touch = False
+        touched = set()
+        for _ in range(int(round(seconds * r.rate_hz))):
+            ctrl.step()
+            points = _contacts(p, c, r.body, legs)
+            leg_now = any(cp[3] in leg_links for cp in points)
+            body_now = any(cp[3] not in leg_links for cp in points)
+            touched |= {names.get(cp[3], "trunk") for cp in points}
+            leg_steps += leg_now
+            body_steps += body_now
+            leg_events += leg_now and not leg_touch
+            body_events += body_now and not body_touch
+            leg_touch, body_touch = leg_now, body_now
+        return {"seconds": seconds, "leg_contact_events": int(leg_events), "leg_contact_steps": int(leg_steps),
+                "body_contact_events": int(body_events), "body_contact_steps": int(body_steps),
+                "links_touching": sorted(touched)}
+
+
+SECTIONS = ("speed", "gait", "turning", "obstacles", "escape", "chair")
+
+
+def measure(robots=ROBOTS, only=SECTIONS, seconds: float = 10.0, obstacle_seconds: float = 120.0,
+            seed: int = 0) -> dict:
+    out: dict = {"seed": seed, "robots": {}}
+    for robot in robots:
+        res: dict = {}
+        started = time.perf_counter()
+        if "speed" in only:
+            res["speed"] = speed_vs_y(robot, seconds=seconds, seed=seed)
+        if "gait" in only:
+            res["gait"] = gait(robot, seconds=seconds, seed=seed)
+        if "turning" in only:
+            res["turning"] = turning(robot, seconds=seconds, seed=seed)
+        if "obstacles" in only:
+            res["obstacles"] = obstacles(robot, seconds=obstacle_seconds, seed=seed)
+        if "escape" in only:
+            res["escape"] = [escape(robot, arena, seed=seed) for arena in TRAPS]
+        if "chair" in only and robot == "amos-wd06":
+            res["chair"] = chair_legs(robot, seed=seed)
+        res["wall_seconds"] = time.perf_counter() - started
+        out["robots"][robot] = res
+    return out
+
+
+def _print(data: dict) -> None:
+    for robot, res in data["robots"].items():
+        print(f"== {robot} (seed {data['seed']}; {res['wall_seconds']:.0f} s wall)")
+        if "speed" in res:
+            print("Fig. 5.33: speed against the VRN y input (I1 = I2 = y; y < 0 forward)")
+            print("     y   speed m/s  along heading  heading change   book (WD02)")
+            for row in res["speed"]:
+                book = BOOK_SPEED.get(round(abs(row["y"]), 1)) if row["y"] < 0 and robot == "amos-wd02" else None
+                print(f"  {row['y']:+.1f}   {row['speed_mps']:.3f}      {row['forward_mps']:+.3f}         "
+                      f"{row['heading_change_deg']:+6.1f}°       {'' if book is None else f'{book:.3f}'}")
+        if "gait" in res:
+            g = res["gait"]
+            print(f"gait walking forward: {g['frequency_hz']:.2f} Hz (cycle {g['cycle_s']:.2f} s), "
+                  f"{g['speed_mps']:.3f} m/s")
+            print("  foot         " + "  ".join(f"{f:>6}" for f in g["feet"]))
+            print("  duty factor  " + "  ".join(f"{v:6.2f}" for v in g["duty_factor"]))
+            print("  phase (deg)  " + "  ".join(f"{v:+6.0f}" for v in g["phase_deg"]))
+            for group in PHASE_GROUPS[robot]:
+                spread = max(phase_difference(g, a, b) for a in group for b in group)
+                print(f"  in-phase group {'+'.join(group)}: largest phase difference {spread:.0f}°")
+            a, b = PHASE_GROUPS[robot]
+            print(f"  {'+'.join(a)} against {'+'.join(b)}: {group_difference(g, a, b):.0f}° (180° = alternating)")
+        if "turning" in res:
+            print("Fig. 6.16: 10 s on bare ground")
+            print("  controller  heading change  rate      displacement  along start heading  final pose")
+            for name, t in res["turning"].items():
+                x, y, yaw = t["final_pose"]
+                print(f"  {name:<10}  {t['heading_change_deg']:+7.0f}°       {t['turn_rate_dps']:+5.1f}°/s  "
+                      f"{t['displacement_m']:.2f} m        {t['along_start_heading_m']:+.2f} m             "
+                      f"({x:+.2f}, {y:+.2f}, {yaw:+.0f}°)")
+        if "obstacles" in res:
+            print("obstacles arena, 120 s")
+            for name, o in res["obstacles"].items():
+                print(f"  {name:<19} collisions {o['collisions']:4d}  path {o['path_length_m']:5.1f} m  "
+                      f"falls {o['falls']}")
+        if "escape" in res:
+            print(f"escaping traps (escaped = {ESCAPE_M} m back out from the closest approach to the inner point)")
+            for e in res["escape"]:
+                when = "not within %g s" % e["max_seconds"] if e["escape_s"] is None else f"{e['escape_s']:.1f} s"
+                print(f"  {e['arena']:<9} escaped {when:<16} closest {e['closest_m']:.2f} m at {e['closest_at_s']:.1f} s"
+                      f"  collisions {e['collisions']}")
+        if "chair" in res:
+            ch = res["chair"]
+            print(f"chair-legs, {ch['seconds']:g} s: leg-link contacts {ch['leg_contact_events']} events "
+                  f"({ch['leg_contact_steps']} steps), body {ch['body_contact_events']} events "
+                  f"({ch['body_contact_steps']} steps); links touching: {', '.join(ch['links_touching']) or 'none'}")
+        print()
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--robot", choices=ROBOTS, action="append", help="one machine (default: both)")
+    ap.add_argument("--only", default=",".join(SECTIONS), help=f"comma-separated sections of {', '.join(SECTIONS)}")
+    ap.add_argument("--seconds", type=float, default=10.0, help="walking time of speed, gait and turning (10)")
+    ap.add_argument("--obstacle-seconds", type=float, default=120.0)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--json", action="store_true", help="print one JSON object instead of the tables")
+    args = ap.parse_args(argv)
+    only = tuple(s.strip() for s in args.only.split(",") if s.strip())
+    unknown = set(only) - set(SECTIONS)
+    if unknown:
+        ap.error(f"unknown sections {', '.join(sorted(unknown))}")
+    data = measure(tuple(args.robot or ROBOTS), only, args.seconds, args.obstacle_seconds, args.seed)
+    if args.json:
+        print(json.dumps(data, indent=1))
+    else:
+        _print(data)
+
+
+if __name__ == "__main__":
+    main()

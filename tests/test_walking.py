@@ -1,0 +1,98 @@
+"""The book's walking behaviours, measured (benchmarks/behaviours.py; docs/robots.md, "Measurements"): Fig. 5.33
+(speed against the VRN y input), the gait from foot contacts, turning and walking backward (Fig. 6.16), escaping the
+corner and the deadlock, AMOS-WD06 among chair legs. The numbers are in the docs; these tests assert the qualitative
+behaviour with generous margins."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pybullet")
+
+_PATH = Path(__file__).resolve().parent.parent / "benchmarks" / "behaviours.py"
+_spec = importlib.util.spec_from_file_location("ens3_behaviours", _PATH)
+behaviours = importlib.util.module_from_spec(_spec)
+sys.modules[_spec.name] = behaviours
+_spec.loader.exec_module(behaviours)
+
+ROBOTS = ["amos-wd02", "amos-wd06"]
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_speed_grows_with_the_size_of_the_vrn_y_input_and_is_zero_at_zero(robot):
+    """Fig. 5.33: y < 0 walks forward, y > 0 backward, faster the larger |y|; y = 0 stops the thoracic joints."""
+    ys = (0.0, -0.2, -0.6, -1.0, 0.2, 0.6, 1.0)
+    rows = {row["y"]: row for row in behaviours.speed_vs_y(robot, ys, seconds=5.0)}
+    assert rows[0.0]["speed_mps"] < 0.015
+    for sign in (-1.0, 1.0):
+        along = [-sign * rows[sign * a]["forward_mps"] for a in (0.0, 0.2, 0.6, 1.0)]  # forward for y < 0
+        assert all(b > a - 0.01 for a, b in zip(along, along[1:])), along  # monotone, 1 cm/s tolerance
+        assert along[-1] > 0.1  # ≈ 0.16 m/s at |y| = 1 (book, WD02 forward: 0.127)
+
+
+def test_wd02_trots_diagonal_pairs_in_phase():
+    g = behaviours.gait("amos-wd02", seconds=5.0)
+    for a, b in behaviours.PHASE_GROUPS["amos-wd02"]:
+        assert behaviours.phase_difference(g, a, b) < 60
+    for a, b in (("fr", "fl"), ("hr", "hl"), ("fr", "hr")):
+        assert behaviours.phase_difference(g, a, b) > 120
+    assert all(0.25 < d < 0.95 for d in g["duty_factor"])
+    assert 1.1 < g["cycle_s"] < 1.4  # the book: 1.25 s
+
+
+def test_wd06_walks_with_two_alternating_tripods():
+    g = behaviours.gait("amos-wd06", seconds=5.0)
+    first, second = behaviours.PHASE_GROUPS["amos-wd06"]
+    for group in (first, second):
+        assert max(behaviours.phase_difference(g, a, b) for a in group for b in group) < 30
+    assert behaviours.group_difference(g, first, second) > 150
+    assert all(0.35 < d < 0.65 for d in g["duty_factor"])  # each tripod on the ground half the cycle
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_turning_directions_and_backward_walking(robot):
+    t = behaviours.turning(robot, seconds=4.0)
+    assert t["left"]["heading_change_deg"] > 30 and t["right"]["heading_change_deg"] < -30  # counter-clockwise +
+    assert t["backward"]["along_start_heading_m"] < -0.3  # ≈ 0.15 m/s backward
+    assert t["forward"]["along_start_heading_m"] > 0.3
+    for side in ("left", "right"):  # roughly on the spot: much less than walking
+        assert t[side]["displacement_m"] < 0.5 * t["forward"]["displacement_m"]
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_obstacle_avoidance_escapes_the_corner(robot):
+    e = behaviours.escape(robot, "corner", max_seconds=40.0)
+    assert e["escape_s"] is not None and e["escape_s"] < 40.0, e  # measured: WD02 21 s, WD06 15 s
+
+
+def test_wd06_escapes_the_deadlock():
+    e = behaviours.escape("amos-wd06", "deadlock", max_seconds=60.0)
+    assert e["escape_s"] is not None, e  # measured: 39 s, without touching the walls
+    assert e["closest_m"] < 0.6  # it went into the corridor (its mouth is 0.9 m from the dead end)
+
+
+@pytest.mark.xfail(reason="AMOS-WD02 wedges its head against the corridor's mouth (docs/robots.md, Measurements)",
+                   strict=False)
+def test_wd02_escapes_the_deadlock():
+    e = behaviours.escape("amos-wd02", "deadlock", max_seconds=60.0)
+    assert e["escape_s"] is not None, e
+
+
+def test_wd06_keeps_its_legs_off_the_chair_legs():
+    c = behaviours.chair_legs("amos-wd06", seconds=20.0)
+    assert c["leg_contact_steps"] == 0, c
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_two_minutes_of_obstacle_avoidance_touch_less_than_walking_blind(robot):
+    o = behaviours.obstacles(robot, seconds=120.0)
+    seeing, blind = o["obstacle-avoidance"], o["forward"]
+    assert seeing["collisions"] < blind["collisions"] / 3
+    assert seeing["falls"] == 0 and not seeing["fell"]
+    assert seeing["path_length_m"] > 3.0

@@ -15,7 +15,6 @@ pytest.importorskip("pybullet")
 
 import hinton
 from ens3.errors import SimulatorError
-from tasks import load_module
 from yars_compat import Robot, load_model
 
 DEG = math.pi / 180.0
@@ -253,34 +252,25 @@ def test_bad_motor_values_and_a_closed_robot_are_refused():
         Robot("amos-wd02", substeps=0)
 
 
-class ConstantInputs:
-    """The modular controller with its preprocessing inputs I1 = I2 = −1 (walk forward); the joints it has no
-    output for (WD02: tail; WD06: backbone and tail) are held in the middle."""
+def test_the_modular_controller_runs_at_25_hz_held_over_three_robot_steps(robot):
+    """ComposedController steps the modular controller every third 75 Hz robot step (its module's 25.6 Hz) and holds
+    its outputs in between; every driven motor oscillates, the others (tail; WD06's backbone) stay in the middle.
+    Walking itself is tested in test_sim.py and test_walking.py."""
+    from yars_compat.controllers import ComposedController
 
-    n_sensors = 2
-
-    def __init__(self, robot: Robot, n_motors: int) -> None:
-        self.robot = robot
-        self.n_motors = n_motors
-        self.rate_hz = robot.rate_hz
-
-    def reset(self, seed=None):
-        self.robot.reset(seed)
-        return np.full(2, -1.0)
-
-    def step(self, motors):
-        self.robot.step(np.concatenate([motors, np.zeros(self.robot.n_motors - self.n_motors)]))
-        return np.full(2, -1.0)
-
-
-def test_the_modular_controller_makes_the_machine_walk(robot):
-    walker = ConstantInputs(robot, FIGURES[robot.model.name][3])
-    assert isinstance(walker, hinton.Simulator)
-    module = load_module(f"modular-controller-{robot.model.name.removeprefix('amos-')}")
-    trace = hinton.run(module, walker, steps=int(10 * robot.rate_hz))
-    assert np.ptp(trace.motors, axis=0).min() > 0.5  # every motor oscillates
-    moved = robot.base_position()[:2]
-    assert np.linalg.norm(moved) > 0.05
+    n_driven = FIGURES[robot.model.name][3]
+    ctrl = ComposedController(robot, "forward")
+    ctrl.reset()
+    assert ctrl.hold == 3
+    motors = []
+    for _ in range(int(3 * robot.rate_hz)):
+        ctrl.step()
+        motors.append(ctrl.motors.copy())
+    motors = np.array(motors)
+    changed = np.flatnonzero(np.any(np.diff(motors, axis=0) != 0.0, axis=1)) + 1
+    assert len(changed) > 0 and np.all(changed % 3 == 0)
+    assert np.ptp(motors[:, :n_driven], axis=0).min() > 0.5
+    assert np.all(motors[:, n_driven:] == 0.0)
     assert not robot.upside_down()
 
 
@@ -531,8 +521,8 @@ def test_a_source_40_cm_ahead_is_louder_and_earlier_at_the_near_microphone():
     d_far, d_near = np.hypot(positions[:, 0] - 0.4, positions[:, 1])  # right (rear right) is the far one
     far, near = tone_at(samples)
     assert abs(near) > abs(far) + 0.2
-    assert abs(near) == pytest.approx(min(1.0, 0.25 / d_near), rel=0.03)
-    assert abs(far) == pytest.approx(0.25 / d_far, rel=0.03)
+    assert abs(near) == pytest.approx(min(1.0, r.auditory.full_level_m / d_near), rel=0.03)
+    assert abs(far) == pytest.approx(r.auditory.full_level_m / d_far, rel=0.03)
     delay = ((np.angle(near) - np.angle(far)) % (2 * math.pi)) / (2 * math.pi * 200.0)
     assert delay == pytest.approx((d_far - d_near) / 343.0, abs=0.1 / FS)
 

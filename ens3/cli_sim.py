@@ -1,4 +1,5 @@
-"""``ens3 sim``: a book controller on a walking machine in PyBullet, measured (docs/robots.md).
+"""``ens3 sim``: a book controller, or any network, on a walking machine in PyBullet, measured (docs/robots.md,
+docs/controllers.md).
 
 Registered on the ``ens3`` group by :mod:`ens3.cli`.
 """
@@ -10,31 +11,46 @@ from pathlib import Path
 
 import click
 
-from ens3.cli_common import check_writable
+from ens3.cli_common import UserError, check_writable
+
+_CONTROLLER_HELP = ("forward, backward, left, right, obstacle-avoidance, sound-tropism, behavior-fusion, or NETWORK: a "
+                    "network file or library module run on the raw sensors.")
 
 
 @click.command()
 @click.option("--robot", required=True, help="amos-wd02 or amos-wd06.")
-@click.option("--controller", required=True, help="forward, backward, left, right or obstacle-avoidance.")
+@click.option("--controller", required=True, help=_CONTROLLER_HELP)
 @click.option("--arena", help="A built-in arena (open, obstacles, corner, deadlock, chair-legs, sound-source) or an "
                               "ens3.arena/1 file (default: bare flat ground).")
 @click.option("--seconds", type=click.FloatRange(min=0, min_open=True), default=10.0, show_default=True)
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seeds the sensor noise.")
+@click.option("--gui", is_flag=True, help="Show the run in PyBullet's window, in real time (needs a display).")
+@click.option("--video", "video_path", type=click.Path(dir_okay=False, path_type=Path),
+              help="Render the run headless to a .mp4 or .gif file.")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object (docs/robots.md, \"Walking\").")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False, path_type=Path),
               help="Draw the top-view trajectory over the arena as a PNG.")
-def sim(robot: str, controller: str, arena: str | None, seconds: float, seed: int, as_json: bool,
-        plot_path: Path | None) -> None:
+def sim(robot: str, controller: str, arena: str | None, seconds: float, seed: int, gui: bool,
+        video_path: Path | None, as_json: bool, plot_path: Path | None) -> None:
     """Run a book controller on a walking machine in PyBullet and measure the episode.
 
     \b
-    Example:
+    Examples:
       ens3 sim --robot amos-wd02 --controller obstacle-avoidance --arena obstacles --seconds 60 --plot wd02.png
+      ens3 sim --robot amos-wd02 --controller sound-tropism --arena sound-source --seconds 40 --json
+      ens3 sim --robot amos-wd06 --controller forward --seconds 5 --video wd06.mp4
     """
-    from yars_compat.controllers import plot_trajectory, simulate
+    from yars_compat.controllers import CONTROLLERS, plot_trajectory, simulate
+    from yars_compat.video import check_video_path
 
     check_writable(plot_path)
-    result = simulate(robot, controller, arena=arena, seconds=seconds, seed=seed)
+    check_writable(video_path)
+    if video_path is not None:
+        check_video_path(video_path)
+    if plot_path is not None and plot_path.suffix.lower() != ".png":
+        raise UserError(f"{plot_path}: the trajectory plot is a PNG; give a file ending in .png")
+    network = controller if controller in CONTROLLERS else _network(controller, CONTROLLERS)
+    result = simulate(robot, network, arena=arena, seconds=seconds, seed=seed, gui=gui, video=video_path)
     summary = result.summary()
     if plot_path is not None:
         plot_trajectory(result, plot_path)
@@ -42,14 +58,29 @@ def sim(robot: str, controller: str, arena: str | None, seconds: float, seed: in
         click.echo(json.dumps(summary))
         return
     x, y, yaw = summary["final_pose"]
-    rows = [("robot", robot), ("controller", controller), ("arena", summary["arena"]),
+    rows = [("robot", robot), ("controller", summary["controller"]), ("arena", summary["arena"]),
             ("time", f"{summary['seconds']:g} s"), ("path length", f"{summary['path_length_m']:.3f} m"),
             ("displacement", f"{summary['displacement_m']:.3f} m"),
             ("mean speed", f"{summary['mean_speed_mps']:.3f} m/s"),
             ("final pose", f"x {x:+.3f} m, y {y:+.3f} m, yaw {yaw:+.1f} deg"),
             ("heading change", f"{summary['heading_change_deg']:+.1f} deg"),
             ("collisions", str(summary["collisions"])), ("falls", str(summary["falls"]))]  # fmt: skip
+    if "min_source_distance_m" in summary:
+        rows += [("source", f"nearest {summary['min_source_distance_m']:.3f} m, at the end "
+                            f"{summary['final_source_distance_m']:.3f} m"),
+                 ("stopped", "yes" if summary["stopped"] else "no")]
     for key, value in rows:
         click.echo(f"{key:<15} {value}")
+    for path in (video_path, plot_path):
+        if path is not None:
+            click.echo(f"wrote {path}", err=True)
 
 
+def _network(source: str, controllers: tuple[str, ...]):
+    """The NETWORK of ``--controller NETWORK``; a word that is neither a controller nor a network is refused."""
+    from tasks import module_names, resolve_network
+
+    if not Path(source).exists() and not Path(source).suffix and "/" not in source and source not in module_names():
+        raise UserError(f"unknown controller {source!r}: choose one of {', '.join(controllers)}, or give a network "
+                        "file or library module (`ens3 modules` lists them)")
+    return resolve_network(source)

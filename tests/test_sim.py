@@ -91,3 +91,54 @@ def test_cli_sim_bad_input_exits_2(args, message):
     result = CliRunner().invoke(main, ["sim", *args])
     assert result.exit_code == 2
     assert message in result.output
+
+
+def test_cli_sim_reports_the_source_distance_and_the_stop(tmp_path):
+    result = CliRunner().invoke(main, ["sim", "--robot", "amos-wd02", "--controller", "sound-tropism", "--arena",
+                                       "sound-source", "--seconds", "2", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert data["controller"] == "sound-tropism"
+    assert 1.0 < data["min_source_distance_m"] < 1.6 and data["stopped"] is False  # 1.5 m away, too far to hear
+    no_source = json.loads(CliRunner().invoke(main, ["sim", "--robot", "amos-wd02", "--controller", "forward",
+                                                     "--seconds", "0.5", "--json"]).output)
+    assert "min_source_distance_m" not in no_source and "stopped" not in no_source
+
+
+def test_cli_sim_runs_any_network_on_the_raw_sensors(tmp_path):
+    # the modular controller alone: its I1, I2 read the two head IR sensors directly
+    result = CliRunner().invoke(main, ["sim", "--robot", "amos-wd02", "--controller", "modular-controller-wd02",
+                                       "--seconds", "3", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert data["controller"] == "modular-controller-wd02" and data["final_pose"][0] > 0.2
+    too_many = CliRunner().invoke(main, ["sim", "--robot", "amos-wd02", "--controller", "modular-controller-wd06",
+                                         "--seconds", "1"])
+    assert too_many.exit_code == 2 and "18 outputs" in too_many.output and "11 motors" in too_many.output
+
+
+def test_cli_sim_renders_a_video_headless(tmp_path):
+    import imageio.v2 as imageio
+
+    gif = tmp_path / "walk.gif"
+    result = CliRunner().invoke(main, ["sim", "--robot", "amos-wd06", "--controller", "forward", "--seconds", "0.5",
+                                       "--video", str(gif)])
+    assert result.exit_code == 0, result.output
+    frames = imageio.mimread(gif)
+    assert len(frames) == 13 and frames[0].shape[:2] == (360, 480)  # 25 fps: every 3rd of 38 steps
+    assert not list(tmp_path.glob(".*tmp*"))  # no temporary left behind
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--video", "walk.avi"], ".mp4 or .gif"),
+    (["--video", "/nonexistent/walk.mp4"], "does not exist"),
+    (["--plot", "walk.jpg"], "PNG"),
+    (["--gui"], "DISPLAY"),
+])  # fmt: skip
+def test_cli_sim_bad_output_options_exit_2(args, message, monkeypatch, tmp_path):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.chdir(tmp_path)
+    result = CliRunner().invoke(main, ["sim", "--robot", "amos-wd02", "--controller", "forward", "--seconds", "0.5",
+                                       *args])
+    assert result.exit_code == 2, result.output
+    assert message in result.output

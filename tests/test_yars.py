@@ -281,7 +281,7 @@ import json
 from yars_compat.arenas import ArenaError, arena_names, load_arena, parse_arena
 from ens3.errors import Ens3Error
 
-BUILTIN_ARENAS = {"open", "obstacles", "corner", "deadlock", "chair-legs", "sound-source"}
+BUILTIN_ARENAS = {"open", "obstacles", "corner", "deadlock", "chair-legs", "sound-source", "fusion"}
 
 
 def arena_dict(obstacles=(), start=(0.0, 0.0), yaw=0.0, walls=True, size=(3.0, 3.0), sources=()) -> dict:
@@ -537,14 +537,15 @@ def test_a_source_that_is_off_gives_only_noise_and_switching_on_starts_the_tone(
     assert np.all(np.abs(tone_at(samples[3100:])) < 0.03)  # off again after 1.5 s
 
 
-def test_the_level_falls_with_distance_as_table_6_1():
+def test_the_level_falls_with_distance():
     levels = []
     for distance in (0.4, 0.6, 0.8):
         arena = parse_arena(arena_dict(sources=[source(distance)], walls=False))
         with Robot("amos-wd02", arena=arena, auditory=True) as r:
             levels.append(np.abs(tone_at(listen(r, 75)))[1])  # the near (left) microphone
     assert levels[0] > levels[1] > levels[2]
-    assert levels[0] > 0.7 and levels[1] == pytest.approx(0.5, abs=0.05) and levels[2] < 0.4
+    # r0 = 0.2 m: the near microphone is ≈ 0.25, 0.5 and 0.7 m from the source (Table 6.1: tests/test_controllers.py)
+    assert levels[0] > 0.55 and levels[1] == pytest.approx(0.4, abs=0.05) and levels[2] < 0.33
 
 
 @pytest.mark.parametrize("rate_hz, steps", [(75.0, 1), (75.0, 7), (75.0, 100), (60.0, 33)])

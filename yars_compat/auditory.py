@@ -4,7 +4,7 @@ Each microphone sits on a moving leg link (AMOS-WD02: the fore-left and the rear
 the arena is a tone of its ``frequency_hz`` whose level at a microphone a distance r away (in the ground plane: a
 source is a vertical line at its [x, y]) is::
 
-    level(r) = amplitude · min(1, r0 / r)          (r0 = ``full_level_m``, default 0.25 m)
+    level(r) = amplitude · min(1, r0 / r)          (r0 = ``full_level_m``, default 0.2 m)
 
 and whose sound reaches the microphone r / 343 s after it left the source, so a microphone at time t hears::
 
@@ -65,7 +65,7 @@ class StereoAuditory:
 
     def __init__(self, p, client: int, body: int, link_index: dict[str, int], mounts: tuple[MicMount, ...],
                  sources, joint_indices, speed_limits, rate_hz: float, sample_rate_hz: float = 2000.0,
-                 full_level_m: float = 0.25, motor_noise: float = 0.2, ambient_noise: float = 0.005,
+                 full_level_m: float = 0.2, motor_noise: float = 0.2, ambient_noise: float = 0.005,
                  quantize: bool = False, speed_of_sound: float = SPEED_OF_SOUND) -> None:
         for key, value in (("sample_rate_hz", sample_rate_hz), ("full_level_m", full_level_m),
                            ("speed_of_sound", speed_of_sound)):

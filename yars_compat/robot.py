@@ -16,6 +16,8 @@ obstacles as static bodies and puts the robot at the arena's start pose. The phy
 from __future__ import annotations
 
 import math
+import os
+import sys
 
 import numpy as np
 
@@ -33,11 +35,12 @@ class Robot:
     origin), reset by restoring a saved state. ``seed`` (default 0) seeds the sensor noise; ``ir_noise`` is the IR
     sensors' noise standard deviation as a fraction of their range span (0 turns it off). ``auditory`` (``True`` or a
     dict of options: ``sample_rate_hz``, ``full_level_m``, ``motor_noise``, ``ambient_noise``, ``quantize``) adds the
-    stereo auditory sensor (docs/robots.md); its samples are in :attr:`auditory_block`, not in the sensor vector."""
+    stereo auditory sensor (docs/robots.md); its samples are in :attr:`auditory_block`, not in the sensor vector.
+    ``gui=True`` opens PyBullet's window (needs a display)."""
 
     def __init__(self, model: str | Model = "amos-wd02", rate_hz: float = 75.0, substeps: int = 4,
                  seed: int | None = None, arena: str | Arena | None = None, ir_noise: float = 0.02,
-                 auditory: bool | dict = False) -> None:
+                 auditory: bool | dict = False, gui: bool = False) -> None:
         import pybullet
 
         if not rate_hz > 0 or not math.isfinite(rate_hz):
@@ -61,7 +64,10 @@ class Robot:
             raise SimulatorError(f"auditory must be True, False or a dict of options, got {auditory!r}")
         self._auditory_options = auditory if isinstance(auditory, dict) else None
         self.auditory = None
-        self._client = pybullet.connect(pybullet.DIRECT)
+        if gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+            raise SimulatorError("the PyBullet window needs a display and DISPLAY is not set; render headless with "
+                                 "a video file instead (ens3 sim --video FILE.mp4)")
+        self._client = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
         if self._client < 0:
             raise SimulatorError("could not start a PyBullet physics server")
         try:

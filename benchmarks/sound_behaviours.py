@@ -1,0 +1,128 @@
+"""Measure the sound behaviours of docs/controllers.md: detection rate against distance (Table 6.1), sound tropism
+from 10 start poses, and behaviour fusion in the `fusion` arena.
+
+    python benchmarks/sound_behaviours.py [detection|tropism|fusion|all] [--robot amos-wd02] [--json]
+
+Deterministic (seeded); prints one table per experiment, or one JSON object with --json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+import numpy as np
+
+from yars_compat.arenas import parse_arena
+from yars_compat.controllers import Hearing, simulate
+from yars_compat.robot import Robot
+
+SOURCE = (0.0, 0.0)
+
+
+def _arena(start_xy, yaw_deg: float, on=((0.0, 3600.0),), post: bool = True) -> object:
+    """Flat ground without walls, a 200 Hz source at the origin on a thin post, the robot at a start pose."""
+    obstacles = [{"type": "cylinder", "center": list(SOURCE), "radius": 0.02, "height": 0.3}] if post else []
+    return parse_arena({
+        "format": "ens3.arena/1", "size": [6.0, 6.0], "walls": False, "obstacles": obstacles,
+        "sound_sources": [{"position": list(SOURCE), "frequency_hz": 200.0, "amplitude": 1.0,
+                           "on": [list(i) for i in on]}],
+        "start": {"position": list(start_xy), "yaw_deg": yaw_deg},
+    }, name="source")  # fmt: skip
+
+
+def _pose(distance: float, bearing_deg: float) -> tuple[tuple[float, float], float]:
+    """A start pose ``distance`` from the source with the source at ``bearing_deg`` (counter-clockwise from the
+    heading; +90 = on the left)."""
+    heading = 0.0
+    angle = math.radians(heading + bearing_deg)
+    return (SOURCE[0] - distance * math.cos(angle), SOURCE[1] - distance * math.sin(angle)), heading
+
+
+def detection(robot: str = "amos-wd02", seconds: float = 2.0) -> dict:
+    """Table 6.1: the machine standing at 40 / 60 / 80 cm (body middle to source) with the source at six bearings
+    (±30°, ±90°, ±150°); a detection is the tone heard at the end of ``seconds``; ``side`` counts the detections
+    that also tell the source's side (the diagonal microphones hear a source behind-left first on the right)."""
+    rows, sides = {}, {}
+    for distance in (0.4, 0.6, 0.8):
+        correct = side = 0
+        bearings = (30.0, -30.0, 90.0, -90.0, 150.0, -150.0)
+        for k, bearing in enumerate(bearings):
+            xy, yaw = _pose(distance, bearing)
+            with Robot(robot, arena=_arena(xy, yaw, post=False), auditory=True, seed=k) as r:
+                hearing = Hearing()
+                r.reset(k)
+                for _ in range(int(seconds * r.rate_hz)):
+                    r.step(np.zeros(r.n_motors))
+                    hearing.listen(r.auditory_block)
+                left = bearing > 0
+                correct += hearing.detected
+                side += hearing.detected and (hearing.al, hearing.ar) == ((1, -1) if left else (-1, 1))
+        rows[f"{distance * 100:.0f} cm"] = correct / len(bearings)
+        sides[f"{distance * 100:.0f} cm"] = side / len(bearings)
+    return {"robot": robot, "detection_rate": rows, "side_correct_rate": sides,
+            "book": {"40 cm": 1.0, "60 cm": 0.67, "80 cm": 0.0}}
+
+
+def tropism(robot: str = "amos-wd02", seconds: float = 60.0) -> dict:
+    """Sound tropism from 10 start poses (0.5–0.9 m from the source at bearings −150°…+150°): reached (nearest point
+    of the body within 20 cm of the source) and stopped there (at rest, ≤ 20 cm at the end)."""
+    poses = [(0.5, 0), (0.6, 45), (0.6, -45), (0.7, 90), (0.7, -90), (0.8, 20), (0.8, -20), (0.9, 0), (0.6, 135),
+             (0.6, -135)]
+    runs = []
+    for k, (distance, bearing) in enumerate(poses):
+        xy, yaw = _pose(distance, bearing)
+        res = simulate(robot, "sound-tropism", _arena(xy, yaw), seconds=seconds, seed=k)
+        s = res.summary()
+        reach = np.flatnonzero(res.source_distance <= 0.2)
+        runs.append({"start_distance_m": distance, "bearing_deg": bearing,
+                     "min_distance_m": round(s["min_source_distance_m"], 3),
+                     "final_distance_m": round(s["final_source_distance_m"], 3),
+                     "reached_s": round(reach[0] / 75.0, 1) if len(reach) else None,
+                     "stopped_within_20cm": bool(s["stopped"] and s["final_source_distance_m"] <= 0.2),
+                     "collisions": s["collisions"]})  # fmt: skip
+    return {"robot": robot, "seconds": seconds, "runs": runs,
+            "reached": sum(r["reached_s"] is not None for r in runs),
+            "stopped_within_20cm": sum(r["stopped_within_20cm"] for r in runs)}
+
+
+def fusion(robot: str = "amos-wd02", seconds: float = 120.0, seeds=(0, 1, 2)) -> dict:
+    """Behaviour fusion in the `fusion` arena (obstacles; the source switched on at 15 s)."""
+    runs = []
+    for seed in seeds:
+        res = simulate(robot, "behavior-fusion", "fusion", seconds=seconds, seed=seed)
+        s = res.summary()
+        reach = np.flatnonzero(res.source_distance <= 0.2)
+        runs.append({"seed": seed, "collisions": s["collisions"], "path_length_m": round(s["path_length_m"], 2),
+                     "reached_s": round(reach[0] / 75.0, 1) if len(reach) else None,
+                     "final_distance_m": round(s["final_source_distance_m"], 3), "stopped": s["stopped"]})
+    return {"robot": robot, "seconds": seconds, "runs": runs}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("experiment", nargs="?", default="all", choices=("detection", "tropism", "fusion", "all"))
+    parser.add_argument("--robot", default="amos-wd02", choices=("amos-wd02", "amos-wd06"))
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    chosen = ("detection", "tropism", "fusion") if args.experiment == "all" else (args.experiment,)
+    results = {name: globals()[name](args.robot) for name in chosen}
+    if args.json:
+        print(json.dumps(results))
+        return
+    for name, result in results.items():
+        print(f"## {name} ({result['robot']})")
+        if name == "detection":
+            for key, rate in result["detection_rate"].items():
+                print(f"  {key}: {rate:.0%} (book {result['book'][key]:.0%}), "
+                      f"side right {result['side_correct_rate'][key]:.0%}")
+            continue
+        for run in result["runs"]:
+            print("  " + ", ".join(f"{k} {v}" for k, v in run.items()))
+        if name == "tropism":
+            print(f"  reached {result['reached']}/10, stopped within 20 cm {result['stopped_within_20cm']}/10")
+
+
+if __name__ == "__main__":
+    main()

@@ -68,8 +68,33 @@ class Population:
     def take(self, index: np.ndarray | Sequence[int]) -> Population:
         """The individuals at ``index`` (copies), in that order."""
         index = np.asarray(index, dtype=np.int64)
-        return Population(self.n_inputs, self.n_outputs, list(self.labels),
-                          **{name: getattr(self, name)[index].copy() for name in ARRAYS})  # fmt: skip
+        taken = self._like(index.shape[0])
+        _take(index, *self.arrays(), *taken.arrays())
+        return taken
+
+    def reproduce(self, first_id: int) -> Population:
+        """R (SPEC §3): these individuals, one generation older, followed by their copies — ``offspring[i]``
+        of individual i, in order — with new ids from ``first_id`` on, their parent's id, age 0. Nobody is
+        evaluated yet (fitness NaN) and nobody has offspring yet."""
+        everyone = self._like(len(self) + int(self.offspring.sum()))
+        _reproduce(first_id, *self.arrays(), *everyone.arrays())
+        return everyone
+
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """The per-individual arrays, in :data:`ARRAYS` order (what the compiled operators take)."""
+        return (self.ids, self.parent_ids, self.ages, self.offspring, self.raw_fitness, self.system_fitness,
+                self.alive, self.bias, self.decay, self.neuron_fixed, self.weights, self.connected,
+                self.synapse_fixed)  # fmt: skip
+
+    def _like(self, P: int) -> Population:
+        """P uninitialised individuals of this layout."""
+        C = self.capacity
+        return Population(
+            self.n_inputs, self.n_outputs, list(self.labels), np.empty(P, np.int64), np.empty(P, np.int64),
+            np.empty(P, np.int64), np.empty(P, np.int64), np.empty(P), np.empty(P), np.empty((P, C), bool),
+            np.empty((P, C)), np.empty((P, C)), np.empty((P, C), bool), np.empty((P, C, C)),
+            np.empty((P, C, C), bool), np.empty((P, C, C), bool),
+        )  # fmt: skip
 
     def view(self, index: slice) -> Population:
         """The individuals in ``index`` without copying: changes to the view change this population."""
@@ -148,6 +173,56 @@ def concatenate(parts: Sequence[Population]) -> Population:
     first = parts[0]
     return Population(first.n_inputs, first.n_outputs, list(first.labels),
                       **{name: np.concatenate([getattr(p, name) for p in parts]) for name in ARRAYS})  # fmt: skip
+
+
+@njit(cache=True)
+def _copy(src, i, dst, k):  # pragma: no cover - compiled
+    """Individual i of the 13 arrays ``src`` into place k of ``dst`` (tuples in :data:`ARRAYS` order)."""
+    dst[0][k] = src[0][i]
+    dst[1][k] = src[1][i]
+    dst[2][k] = src[2][i]
+    dst[3][k] = src[3][i]
+    dst[4][k] = src[4][i]
+    dst[5][k] = src[5][i]
+    C = src[6].shape[1]
+    for c in range(C):
+        dst[6][k, c] = src[6][i, c]
+        dst[7][k, c] = src[7][i, c]
+        dst[8][k, c] = src[8][i, c]
+        dst[9][k, c] = src[9][i, c]
+        for d in range(C):
+            dst[10][k, c, d] = src[10][i, c, d]
+            dst[11][k, c, d] = src[11][i, c, d]
+            dst[12][k, c, d] = src[12][i, c, d]
+
+
+@njit(cache=True)
+def _take(index, *arrays):  # pragma: no cover - compiled
+    """Copy individual ``index[k]`` of the first 13 arrays to place k of the last 13."""
+    src, dst = arrays[:13], arrays[13:]
+    for k in range(index.shape[0]):
+        _copy(src, index[k], dst, k)
+
+
+@njit(cache=True)
+def _reproduce(first_id, *arrays):  # pragma: no cover - compiled
+    """Parents (the first 13 arrays) then their copies into the last 13 (see :meth:`Population.reproduce`)."""
+    src, dst = arrays[:13], arrays[13:]
+    ids, parent_ids, ages, offspring, raw, system = dst[:6]
+    n = src[0].shape[0]
+    k = n
+    for i in range(n):
+        _copy(src, i, dst, i)
+        ages[i] += 1
+        for _ in range(src[3][i]):
+            _copy(src, i, dst, k)
+            parent_ids[k] = src[0][i]
+            ids[k] = first_id + k - n
+            ages[k] = 0
+            k += 1
+    offspring[:] = 0
+    raw[:] = np.nan
+    system[:] = np.nan
 
 
 @njit(cache=True)

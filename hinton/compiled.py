@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -11,7 +12,7 @@ from numba import njit
 from datareader.buffer import SignalBuffer
 from ens3.errors import NetworkError, SignalError
 from ens3.neuromodule import NeuroModule
-from hinton._kernels import LANES
+from hinton._kernels import LANES, _zeros64
 
 _INT = np.int64
 
@@ -177,7 +178,8 @@ def pack(networks: Sequence[NeuroModule | CompiledNetwork]) -> PackedPopulation:
     connected[synapse_net, targets, sources] = True
     weights[synapse_net, targets, sources] = np.concatenate([c.w for c in compiled])
     out_slot = np.stack([c.outs for c in compiled]).reshape(P, n_outputs)
-    return _pack_lanes(computing, bias, decay, weights, connected, n_inputs, n_outputs, in_col, out_slot)
+    return PackedPopulation(P, C, *_pack_groups(computing, 0, bias, decay, weights, connected, LANES),
+                            *_lane_interface(computing, in_col, out_slot), n_inputs, n_outputs)  # fmt: skip
 
 
 def pack_dense(
@@ -197,38 +199,92 @@ def pack_dense(
     of the same networks written with their neurons in slot order.
     """
     P, C = alive.shape
-    L = LANES
-    B = -(-P // L)
     alive, connected = np.ascontiguousarray(alive, dtype=bool), np.ascontiguousarray(connected, dtype=bool)
     bias, decay = np.ascontiguousarray(bias, dtype=np.float64), np.ascontiguousarray(decay, dtype=np.float64)
     weights = np.ascontiguousarray(weights, dtype=np.float64)
-    G, E = _count_dense(alive, connected, n_inputs, L)
-    packed = PackedPopulation(
-        n_networks=P, n_slots=C,
-        group_ptr=np.empty(B + 1, dtype=_INT), group_rows=np.empty(G, dtype=_INT), group_slot=np.empty((G, 2), dtype=_INT),
-        entry_ptr=np.empty(G + 1, dtype=_INT), entry_src=np.empty(E, dtype=_INT), entry_lanes=np.empty(E, dtype=_INT),
-        w=_aligned_empty((E, 2, L)), bias=_aligned_empty((G, 2, L)), decay=_aligned_empty((G, 2, L)),
-        in_ptr=np.arange(B + 1, dtype=_INT) * n_inputs, in_slot=np.tile(np.arange(n_inputs, dtype=_INT), B),
-        in_col=np.tile(np.arange(n_inputs, dtype=_INT), B),
-        lane_in_ptr=np.zeros(B + 1, dtype=_INT), lane_in_slot=np.zeros(0, dtype=_INT),
-        lane_in_lane=np.zeros(0, dtype=_INT), lane_in_col=np.zeros(0, dtype=_INT),
-        out_slot=np.tile(n_inputs + np.arange(n_outputs, dtype=_INT), (B * L, 1)), out_same=np.ones(B, dtype=bool),
-        lane_net=np.concatenate([np.arange(P, dtype=_INT), np.full(B * L - P, -1, dtype=_INT)]),
-        n_inputs=n_inputs, n_outputs=n_outputs,
+    return PackedPopulation(P, C, *_pack_groups(alive, n_inputs, bias, decay, weights, connected, LANES),
+                            *_ens3_interface(P, n_inputs, n_outputs), n_inputs, n_outputs)  # fmt: skip
+
+
+@functools.lru_cache(maxsize=64)
+def _ens3_interface(P: int, n_inputs: int, n_outputs: int) -> tuple[np.ndarray, ...]:
+    """The input and output fields of :class:`PackedPopulation` (``in_ptr`` … ``lane_net``) for P networks
+    in ENS³'s layout: every lane reads column j into slot j, outputs are the slots after the inputs.
+    They depend on nothing else, so they are made once and shared (read-only)."""
+    L = LANES
+    B = -(-P // L)
+    fields = (
+        np.arange(B + 1, dtype=_INT) * n_inputs, np.tile(np.arange(n_inputs, dtype=_INT), B),
+        np.tile(np.arange(n_inputs, dtype=_INT), B), np.zeros(B + 1, dtype=_INT), np.zeros(0, dtype=_INT),
+        np.zeros(0, dtype=_INT), np.zeros(0, dtype=_INT), np.tile(n_inputs + np.arange(n_outputs, dtype=_INT), (B * L, 1)),
+        np.ones(B, dtype=bool), np.concatenate([np.arange(P, dtype=_INT), np.full(B * L - P, -1, dtype=_INT)]),
     )  # fmt: skip
-    _fill_dense(alive, bias, decay, weights, connected, n_inputs, L, packed.group_ptr, packed.group_rows,
-                packed.group_slot, packed.entry_ptr, packed.entry_src, packed.entry_lanes, packed.w, packed.bias,
-                packed.decay)  # fmt: skip
-    return packed
+    for a in fields:
+        a.flags.writeable = False
+    return fields
+
+
+def _lane_interface(computing: np.ndarray, in_col: np.ndarray, out_slot: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The input and output fields of :class:`PackedPopulation` (``in_ptr`` … ``lane_net``) for networks
+    whose neurons may come in any order: ``computing`` (P, C) the slots that compute, ``in_col`` (P, C)
+    the input column a slot reads (−1 if none), ``out_slot`` (P, n_outputs)."""
+    P, C = computing.shape
+    L = LANES
+    B = -(-P // L)
+    pad = B * L - P
+
+    def blocks(a: np.ndarray, fill) -> np.ndarray:
+        """(P, …) as (B, L, …), the networks padded with empty ones to whole blocks."""
+        if pad:
+            a = np.concatenate([a, np.full((pad,) + a.shape[1:], fill, dtype=a.dtype)])
+        return a.reshape((B, L) + a.shape[1:])
+
+    rows = blocks(computing, False).any(axis=1)  # (B, C): the slots a block computes
+    inputs = blocks(in_col, -1)  # (B, L, C)
+    has_input = inputs >= 0
+    col_max = inputs.max(axis=1)
+    col_min = np.where(has_input, inputs, np.iinfo(_INT).max).min(axis=1)
+    same = has_input.any(axis=1) & ~rows & (col_min == col_max)  # the same input in every lane that has one
+    input_block, in_slot = np.nonzero(same)
+    lane_block, lane_lane, lane_slot = np.nonzero(has_input & ~same[:, None, :])
+    out_lanes = np.concatenate([out_slot, np.repeat(out_slot[-1:], pad, axis=0)]) if pad else out_slot
+    out_blocks = out_lanes.reshape(B, L, out_slot.shape[1])
+    lane_net = np.full(B * L, -1, dtype=_INT)
+    lane_net[:P] = np.arange(P, dtype=_INT)
+    return (
+        np.searchsorted(input_block, np.arange(B + 1)).astype(_INT), in_slot.astype(_INT),
+        col_max[input_block, in_slot].astype(_INT), np.searchsorted(lane_block, np.arange(B + 1)).astype(_INT),
+        lane_slot.astype(_INT), lane_lane.astype(_INT), inputs[lane_block, lane_lane, lane_slot].astype(_INT),
+        np.ascontiguousarray(out_lanes, dtype=_INT), (out_blocks == out_blocks[:, :1]).all(axis=(1, 2)), lane_net,
+    )  # fmt: skip
 
 
 @njit(cache=True)
-def _block_rows(alive, n_inputs, b, L):  # pragma: no cover - compiled
-    """The slots that compute in any lane of block b, ascending."""
+def _pack_groups(alive, first, bias, decay, weights, connected, L):  # pragma: no cover - compiled
+    """The group and entry fields of :class:`PackedPopulation` (``group_ptr`` … ``decay``) for P networks
+    given densely by slot: slot c computes in network p where ``alive[p, c]`` and c ≥ ``first``;
+    ``bias``/``decay`` (P, C), ``weights``/``connected`` (P, C, C) [network, target, source]."""
+    P = alive.shape[0]
+    B = (P + L - 1) // L
+    G, E = _count_groups(alive, connected, first, L)
+    group_ptr, group_rows = np.empty(B + 1, dtype=np.int64), np.empty(G, dtype=np.int64)
+    group_slot, entry_ptr = np.empty((G, 2), dtype=np.int64), np.empty(G + 1, dtype=np.int64)
+    entry_src, entry_lanes = np.empty(E, dtype=np.int64), np.empty(E, dtype=np.int64)
+    w = _zeros64(E * 2 * L).reshape((E, 2, L))
+    group_bias = _zeros64(G * 2 * L).reshape((G, 2, L))
+    group_decay = _zeros64(G * 2 * L).reshape((G, 2, L))
+    _fill_groups(alive, bias, decay, weights, connected, first, L, group_ptr, group_rows, group_slot, entry_ptr,
+                 entry_src, entry_lanes, w, group_bias, group_decay)  # fmt: skip
+    return group_ptr, group_rows, group_slot, entry_ptr, entry_src, entry_lanes, w, group_bias, group_decay
+
+
+@njit(cache=True)
+def _block_rows(alive, first, b, L):  # pragma: no cover - compiled
+    """The slots that compute in any lane of block b (alive, from ``first`` on), ascending."""
     P, C = alive.shape
     rows = np.empty(C, dtype=np.int64)
     n = 0
-    for c in range(n_inputs, C):
+    for c in range(first, C):
         for p in range(b * L, min(P, (b + 1) * L)):
             if alive[p, c]:
                 rows[n] = c
@@ -246,12 +302,12 @@ def _group_has(connected, alive, P, b, L, r0, r1, j):  # pragma: no cover - comp
 
 
 @njit(cache=True)
-def _count_dense(alive, connected, n_inputs, L):  # pragma: no cover - compiled
+def _count_groups(alive, connected, first, L):  # pragma: no cover - compiled
     """How many groups (row pairs) and entries (group, source) the packed population has."""
     P, C = alive.shape
     groups = entries = 0
     for b in range((P + L - 1) // L):
-        rows = _block_rows(alive, n_inputs, b, L)
+        rows = _block_rows(alive, first, b, L)
         for k in range(0, rows.shape[0], 2):
             groups += 1
             r1 = rows[k + 1] if k + 1 < rows.shape[0] else -1
@@ -261,15 +317,15 @@ def _count_dense(alive, connected, n_inputs, L):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _fill_dense(alive, bias, decay, weights, connected, n_inputs, L, group_ptr, group_rows, group_slot, entry_ptr,
+def _fill_groups(alive, bias, decay, weights, connected, first, L, group_ptr, group_rows, group_slot, entry_ptr,
                 entry_src, entry_lanes, w, group_bias, group_decay):  # pragma: no cover - compiled
-    """The groups and entries of :class:`PackedPopulation` for a dense ENS³ population (see its docstring)."""
+    """Fill the groups and entries of :class:`PackedPopulation` (see its docstring and :func:`_pack_groups`)."""
     P, C = alive.shape
     g = e = 0
     group_ptr[0] = 0
     entry_ptr[0] = 0
     for b in range((P + L - 1) // L):
-        rows = _block_rows(alive, n_inputs, b, L)
+        rows = _block_rows(alive, first, b, L)
         for k in range(0, rows.shape[0], 2):
             pair = k + 1 < rows.shape[0]
             slots = (rows[k], rows[k + 1] if pair else rows[k])
@@ -300,128 +356,6 @@ def _fill_dense(alive, bias, decay, weights, connected, n_inputs, L, group_ptr, 
             g += 1
             entry_ptr[g] = e
         group_ptr[b + 1] = g
-
-
-def _pack_lanes(
-    computing: np.ndarray,
-    bias: np.ndarray,
-    decay: np.ndarray,
-    weights: np.ndarray,
-    connected: np.ndarray,
-    n_inputs: int,
-    n_outputs: int,
-    in_col: np.ndarray | None = None,
-    out_slot: np.ndarray | None = None,
-) -> PackedPopulation:
-    """Lay out P networks given densely by slot: ``computing`` (P, C), ``bias``/``decay`` (P, C),
-    ``weights``/``connected`` (P, C, C) [network, target, source] with only computing targets,
-    ``in_col`` (P, C; the input column a slot reads, −1 if none) and ``out_slot`` (P, n_outputs);
-    None for these two means ENS³'s layout: inputs in slots 0…n_inputs−1, outputs next."""
-    P, C = computing.shape
-    L = LANES
-    B = -(-P // L)
-    pad = B * L - P
-
-    def blocks(a: np.ndarray, fill=0) -> np.ndarray:
-        """(P, …) as (B, L, …), the networks padded with empty ones to whole blocks."""
-        a = np.asarray(a)
-        if pad:
-            a = np.concatenate([a, np.full((pad,) + a.shape[1:], fill, dtype=a.dtype)])
-        return a.reshape((B, L) + a.shape[1:])
-
-    # (B, target, source): the lanes that have that synapse, as the bits of an integer
-    packed_bits = np.packbits(blocks(connected), axis=1, bitorder="little")  # (B, L/8, C, C)
-    synapse_lanes = np.ascontiguousarray(packed_bits.transpose(0, 2, 3, 1)).view(f"<u{L // 8}")[..., 0].astype(_INT)
-    rows = blocks(computing).any(axis=1)  # (B, C): the slots a block computes
-    row_block, row_slot = np.nonzero(rows)
-    rows_per_block = rows.sum(axis=1)
-    groups_per_block = (rows_per_block + 1) // 2
-    group_ptr = _offsets(groups_per_block)
-    in_block = np.arange(row_block.shape[0], dtype=_INT) - _offsets(rows_per_block)[row_block]
-    row_group = group_ptr[row_block] + in_block // 2
-    row_half = in_block % 2
-    G = int(group_ptr[-1])
-    group_rows = np.bincount(row_group, minlength=G).astype(_INT)
-    group_block = np.repeat(np.arange(B, dtype=_INT), groups_per_block)
-    group_slot = np.zeros((G, 2), dtype=_INT)
-    group_slot[row_group, row_half] = row_slot
-    group_slot[group_rows == 1, 1] = group_slot[group_rows == 1, 0]
-    group_lanes = np.zeros((G, 2, C), dtype=_INT)
-    group_lanes[row_group, row_half] = synapse_lanes[row_block, row_slot]
-    entry_group, entry_src = np.nonzero(group_lanes.any(axis=1))
-    entry_lanes = group_lanes[entry_group, 0, entry_src] | (group_lanes[entry_group, 1, entry_src] << L)
-    entry_block = group_block[entry_group]
-
-    lanes_last = blocks(weights).transpose(0, 2, 3, 1)  # (B, target, source, lane)
-    w = _aligned_empty((entry_group.shape[0], 2, L))
-    bias_lanes = blocks(np.where(computing, bias, 0.0)).transpose(0, 2, 1)  # (B, slot, lane)
-    decay_lanes = blocks(np.where(computing, decay, 0.0)).transpose(0, 2, 1)
-    group_bias, group_decay = _aligned_empty((G, 2, L)), _aligned_empty((G, 2, L))
-    for h in (0, 1):
-        w[:, h] = lanes_last[entry_block, group_slot[entry_group, h], entry_src]
-        group_bias[:, h] = bias_lanes[group_block, group_slot[:, h]]
-        group_decay[:, h] = decay_lanes[group_block, group_slot[:, h]]
-
-    if in_col is None:  # every lane reads column j into slot j
-        in_ptr = np.arange(B + 1, dtype=_INT) * n_inputs
-        in_slot = np.tile(np.arange(n_inputs, dtype=_INT), B)
-        uniform_col = in_slot
-        lane_block = lane_lane = lane_slot = lane_col = np.zeros(0, dtype=_INT)
-    else:
-        inputs = blocks(in_col, fill=-1)  # (B, L, C)
-        has_input = inputs >= 0
-        col_max = inputs.max(axis=1)
-        col_min = np.where(has_input, inputs, np.iinfo(_INT).max).min(axis=1)
-        same = has_input.any(axis=1) & ~rows & (col_min == col_max)
-        input_block, in_slot = np.nonzero(same)
-        in_ptr = np.searchsorted(input_block, np.arange(B + 1))
-        uniform_col = col_max[input_block, in_slot]
-        lane_block, lane_lane, lane_slot = np.nonzero(has_input & ~same[:, None, :])
-        lane_col = inputs[lane_block, lane_lane, lane_slot]
-
-    if out_slot is None:
-        out_lanes = np.tile(n_inputs + np.arange(n_outputs, dtype=_INT), (B * L, 1))
-        out_same = np.ones(B, dtype=bool)
-    else:
-        out_lanes = np.concatenate([out_slot, np.repeat(out_slot[-1:], pad, axis=0)]) if pad else out_slot
-        out_blocks = out_lanes.reshape(B, L, n_outputs)
-        out_same = (out_blocks == out_blocks[:, :1]).all(axis=(1, 2))
-    lane_net = np.full(B * L, -1, dtype=_INT)
-    lane_net[:P] = np.arange(P, dtype=_INT)
-    return PackedPopulation(
-        n_networks=P,
-        n_slots=C,
-        group_ptr=group_ptr,
-        group_rows=group_rows,
-        group_slot=group_slot,
-        entry_ptr=np.searchsorted(entry_group, np.arange(G + 1)).astype(_INT),
-        entry_src=entry_src.astype(_INT),
-        entry_lanes=entry_lanes,
-        w=w,
-        bias=group_bias,
-        decay=group_decay,
-        in_ptr=in_ptr.astype(_INT),
-        in_slot=in_slot.astype(_INT),
-        in_col=uniform_col.astype(_INT),
-        lane_in_ptr=np.searchsorted(lane_block, np.arange(B + 1)).astype(_INT),
-        lane_in_slot=lane_slot.astype(_INT),
-        lane_in_lane=lane_lane.astype(_INT),
-        lane_in_col=lane_col.astype(_INT),
-        out_slot=np.ascontiguousarray(out_lanes, dtype=_INT),
-        out_same=out_same,
-        lane_net=lane_net,
-        n_inputs=n_inputs,
-        n_outputs=n_outputs,
-    )
-
-
-def _aligned_empty(shape: tuple[int, ...]) -> np.ndarray:
-    """An uninitialised C-contiguous float64 array starting on a 64-byte boundary (vectors then
-    never straddle cache lines)."""
-    size = int(np.prod(shape))
-    buffer = np.empty(size + 8)
-    start = (-buffer.ctypes.data % 64) // 8
-    return buffer[start : start + size].reshape(shape)
 
 
 def _offsets(sizes: list[int]) -> np.ndarray:

@@ -22,7 +22,7 @@ from ens3.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
 from ens3.neuromodule import NeuroModule
 from ens3.params import Params, changes
 from ens3.population import Population
-from ens3.selection import offspring_counts, ranking
+from ens3.selection import select
 from ens3.variation import mutate, run_key
 from hinton.compiled import pack_dense
 from tasks.buffer_task import BufferTask
@@ -92,11 +92,10 @@ class Evolution:
         hidden, synapses = everyone.sizes()
         everyone.raw_fitness = raw
         everyone.system_fitness = raw - p.cost_neuron * hidden - p.cost_synapse * synapses
-        counts = offspring_counts(
+        counts, best = select(
             everyone.system_fitness, everyone.ids, target_size=p.population, pressure=p.selection_pressure,
             keep_best=p.keep_best, mode=p.selection, rng=self.rng,
         )  # fmt: skip
-        best = int(ranking(everyone.system_fitness, everyone.ids)[0])
         if self.best is None or everyone.system_fitness[best] > self.best.system_fitness[0]:
             self.best = everyone.take([best])
             self.best_generation = self.generation + 1
@@ -127,17 +126,9 @@ class Evolution:
     def _reproduce(self, parents: Population) -> tuple[Population, Population]:
         """R: the parents, one generation older, followed by their copies (new ids, the parent's id as
         parent id, age 0, not yet evaluated); returns everyone and a view of the copies."""
-        source = np.concatenate([np.arange(len(parents)), np.repeat(np.arange(len(parents)), parents.offspring)])
-        everyone = parents.take(source)
-        everyone.ages[: len(parents)] += 1
+        everyone = parents.reproduce(self.next_id)
         n = len(parents)
-        everyone.ids[n:] = self.next_id + np.arange(len(source) - n, dtype=np.int64)
-        everyone.parent_ids[n:] = parents.ids[source[n:]]
-        everyone.ages[n:] = 0
-        everyone.offspring[:] = 0
-        everyone.raw_fitness[:] = np.nan
-        everyone.system_fitness[:] = np.nan
-        self.next_id += len(source) - n
+        self.next_id += len(everyone) - n
         return everyone, everyone.view(slice(n, None))
 
     @staticmethod

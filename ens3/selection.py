@@ -32,7 +32,7 @@ def average_ranks(values: np.ndarray) -> np.ndarray:
     return rankdata(-np.asarray(values, dtype=np.float64), method="average") - 1.0
 
 
-def offspring_counts(
+def select(
     system_fitness: np.ndarray,
     ids: np.ndarray,
     *,
@@ -41,14 +41,49 @@ def offspring_counts(
     keep_best: int,
     mode: str,
     rng: np.random.Generator,
-) -> np.ndarray:
-    """n_i ~ Poisson(λ_i) over parents ∪ offspring; the ``keep_best`` best get at least one.
+) -> tuple[np.ndarray, int]:
+    """S over parents ∪ offspring: the offspring counts n_i ~ Poisson(λ_i), the ``keep_best`` best given
+    at least one, and the index of the best individual (first in :func:`ranking`).
 
     ``mode`` "poisson" applies the formula to system fitness, "rank" to −rank (invariant to fitness
     scale). Everyone with n_i ≥ 1 becomes a parent of the next generation.
     """
     values = -average_ranks(system_fitness) if mode == "rank" else system_fitness
     counts = rng.poisson(expected_offspring(np.asarray(values, dtype=np.float64), target_size, pressure))
-    elite = ranking(system_fitness, ids)[:keep_best]
-    counts[elite] = np.maximum(counts[elite], 1)
-    return counts
+    best = _keep_best(counts, system_fitness, ids, keep_best)
+    return counts, best
+
+
+@njit(cache=True)
+def _keep_best(counts, system_fitness, ids, keep_best):  # pragma: no cover - compiled
+    """Give the ``keep_best`` first of :func:`ranking` at least one offspring; return the first.
+
+    A partial selection (``keep_best`` passes over the population) instead of a sort: ``keep_best``
+    is small, and this runs every generation."""
+    n = counts.shape[0]
+    chosen = np.zeros(n, dtype=np.bool_)
+    best = -1
+    for r in range(max(min(keep_best, n), 1)):
+        k = -1
+        for i in range(n):
+            if not chosen[i] and (k < 0 or _ranks_before(system_fitness[i], ids[i], system_fitness[k], ids[k])):
+                k = i
+        chosen[k] = True
+        if r < keep_best:
+            counts[k] = max(counts[k], 1)
+        if r == 0:
+            best = k
+    return best
+
+
+@njit(cache=True, inline="always")
+def _ranks_before(fa, ia, fb, ib):  # pragma: no cover - compiled
+    """Whether (fitness fa, id ia) comes before (fb, ib) in :func:`ranking`: higher fitness first, NaN
+    after every number, ties (two NaN too) to the lower id — the order ``np.lexsort`` gives."""
+    if fa > fb:
+        return True
+    if fa < fb:
+        return False
+    if fa == fb or (fa != fa and fb != fb):
+        return ia < ib
+    return fb != fb

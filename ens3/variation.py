@@ -12,6 +12,7 @@ The whole offspring batch is mutated in one numba call.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -164,21 +165,18 @@ def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out,
 
 
 @njit(cache=True)
-def _mutate_all(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out, rates, seeds):  # pragma: no cover
+def _mutate_all(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out, rates, key, ids):  # pragma: no cover
     # one thread: mutating ~50 small networks takes microseconds, less than waking a thread pool
+    state = np.empty(1, dtype=np.uint64)
     for p in range(alive.shape[0]):
-        state = np.empty(1, dtype=np.uint64)
-        state[0] = seeds[p]
+        state[0] = _stream_seed(key, ids[p])
         _mutate_one(alive[p], bias[p], decay[p], nfix[p], weights[p], connected[p], sfix[p], n_in, n_out, rates, state)
 
 
-@njit(cache=True)
-def stream_seeds(key, ids):  # pragma: no cover - compiled
-    """One stream seed per individual id, from the run's key."""
-    out = np.empty(ids.shape[0], dtype=np.uint64)
-    for k in range(ids.shape[0]):
-        out[k] = _mix(key ^ _mix(np.uint64(ids[k]) + _GOLDEN))
-    return out
+@njit(cache=True, inline="always")
+def _stream_seed(key, ident):  # pragma: no cover - compiled
+    """The seed of the stream of the individual with id ``ident``, from the run's key."""
+    return _mix(key ^ _mix(np.uint64(ident) + _GOLDEN))
 
 
 def run_key(seed: int) -> np.uint64:
@@ -188,13 +186,18 @@ def run_key(seed: int) -> np.uint64:
 
 def mutate(offspring: Population, params, key: np.uint64) -> None:
     """Apply V to every individual of ``offspring`` in place (their ids seed their streams)."""
-    rates = (
+    o = offspring
+    _mutate_all(o.alive, o.bias, o.decay, o.neuron_fixed, o.weights, o.connected, o.synapse_fixed,
+                o.n_inputs, o.n_outputs, _rates(params), np.uint64(key), o.ids)  # fmt: skip
+
+
+@functools.lru_cache(maxsize=16)
+def _rates(params) -> tuple[float, ...]:
+    """The parameters of V as the tuple ``_mutate_one`` unpacks (made once per parameter set)."""
+    return tuple(float(r) for r in (
         params.p_weight, params.sigma_weight, params.limit_weight,
         params.p_bias, params.sigma_bias, params.limit_bias,
         1.0 if params.decay else 0.0, params.p_decay, params.sigma_decay,
         params.p_insert_synapse, params.p_insert_neuron, params.connectivity, float(params.max_hidden),
         params.p_delete_synapse, params.p_delete_neuron,
-    )  # fmt: skip
-    o = offspring
-    _mutate_all(o.alive, o.bias, o.decay, o.neuron_fixed, o.weights, o.connected, o.synapse_fixed,
-                o.n_inputs, o.n_outputs, tuple(float(r) for r in rates), stream_seeds(key, o.ids))  # fmt: skip
+    ))  # fmt: skip

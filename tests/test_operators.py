@@ -10,7 +10,7 @@ import pytest
 from ens3 import Neuron, NeuroModule, Synapse
 from ens3.params import Params
 from ens3.population import Population
-from ens3.selection import average_ranks, expected_offspring, offspring_counts
+from ens3.selection import average_ranks, expected_offspring, ranking, select
 from ens3.variation import _normal, _perturb, mutate, run_key
 
 NOTHING = dict(p_weight=0.0, p_bias=0.0, p_insert_synapse=0.0, p_insert_neuron=0.0, p_delete_synapse=0.0,
@@ -166,18 +166,31 @@ def test_expected_offspring_with_sigma_zero_is_n_over_n():
 def test_rank_mode_is_invariant_to_fitness_scale():
     f = np.array([0.1, 5.0, 2.0, 2.0, -3.0])
     np.testing.assert_array_equal(average_ranks(f), [3.0, 0.0, 1.5, 1.5, 4.0])
-    counts = [offspring_counts(v, np.arange(5), target_size=50, pressure=1.0, keep_best=0, mode="rank",
-                               rng=np.random.default_rng(3)) for v in (f, 100 * f + 7)]  # fmt: skip
+    counts = [select(v, np.arange(5), target_size=50, pressure=1.0, keep_best=0, mode="rank",
+                     rng=np.random.default_rng(3))[0] for v in (f, 100 * f + 7)]  # fmt: skip
     np.testing.assert_array_equal(*counts)
 
 
 def test_poisson_counts_average_to_lambda_and_elitism_keeps_the_best():
     f = np.array([1.0, 0.0, 0.0, 0.0, -10.0])
     rng = np.random.default_rng(0)
-    draws = np.array([offspring_counts(f, np.arange(5), target_size=10, pressure=0.05, keep_best=0,
-                                       mode="poisson", rng=rng) for _ in range(4000)])  # fmt: skip
+    draws = np.array([select(f, np.arange(5), target_size=10, pressure=0.05, keep_best=0,
+                             mode="poisson", rng=rng)[0] for _ in range(4000)])  # fmt: skip
     np.testing.assert_allclose(draws.mean(axis=0), expected_offspring(f, 10, 0.05), rtol=0.05)
-    elite = np.array([offspring_counts(f, np.arange(5), target_size=1, pressure=0.55, keep_best=2,
-                                       mode="poisson", rng=rng) for _ in range(500)])  # fmt: skip
+    elite = np.array([select(f, np.arange(5), target_size=1, pressure=0.55, keep_best=2,
+                             mode="poisson", rng=rng)[0] for _ in range(500)])  # fmt: skip
     assert (elite[:, 0] >= 1).all() and (elite[:, 1] >= 1).all()  # ties (0.0, 0.0, 0.0) go to the lowest id
     assert (elite[:, 4] == 0).mean() > 0.9
+
+
+@pytest.mark.parametrize("keep_best", [0, 1, 3, 9])
+def test_the_best_and_the_elite_follow_the_ranking_ties_and_nan_included(keep_best):
+    rng = np.random.default_rng(keep_best)
+    for _ in range(200):
+        n = int(rng.integers(1, 9))
+        f = rng.choice([np.nan, -0.0, 0.0, 1.0, 2.5, -3.0], size=n)
+        ids = rng.permutation(100)[:n]
+        counts, best = select(f, ids, target_size=0, pressure=0.55, keep_best=keep_best, mode="poisson", rng=rng)
+        order = ranking(f, ids)
+        assert best == order[0]
+        assert (counts[order[:keep_best]] >= 1).all() and (counts[order[keep_best:]] == 0).all()

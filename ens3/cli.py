@@ -237,7 +237,8 @@ _EXPORT_FORMATS = ["json", "evosun-xml", "nerd-onn", "c", "python", "dot", "svg"
 @click.option("--prefix", default="ens3_net", show_default=True, metavar="NAME",
               help="Names of the C code: NAME_step, NAME_reset, NAME_state, NAME_N_INPUTS … (a C identifier).")
 def export(source: str, individual: str, fmt: str | None, output: Path, prefix: str) -> None:
-    """Write a network (SOURCE: a run directory, checkpoint, network file or module name) in another format.
+    """Write a network (SOURCE: a run directory, checkpoint, network file or module name) in another format,
+    or a whole controller (obstacle-avoidance-wd02 …, sound-tropism-…, behavior-fusion-wd02|wd06) as C.
 
     Formats: json (ens3.neuromodule/1), evosun-xml (ISEE/EvoSun <Net>), nerd-onn (NERD .onn),
     c (C99 FILE.c + FILE.h), python (dependency-free module), dot, svg, png (drawings).
@@ -246,18 +247,26 @@ def export(source: str, individual: str, fmt: str | None, output: Path, prefix: 
     \b
     Examples:
       ens3 export simple-auditory --format c -o out/net.c
+      ens3 export behavior-fusion-wd02 --format c -o out/fusion.c
       ens3 export runs/auditory-lowpass --individual rank:2 -o best.xml
       ens3 export net.onn --format png -o net.png
     """
     import warnings
 
-    from ens3.formats import LossWarning, export as write_format, format_for_suffix
+    from ens3.formats import LossWarning, controller_c, export as write_format, format_for_suffix
 
     check_writable(output)
+    fmt = fmt or format_for_suffix(output) or "json"
+    if source in controller_c.NAMES:  # a whole controller: its networks and the fusion logic, as C
+        if fmt != "c":
+            raise UserError(f"{source} is a whole controller and exports only as C (--format c)")
+        for path in controller_c.write(controller_c.controller(source), output, prefix=prefix):
+            click.echo(str(path))
+        return
     module = _network_from(source, individual)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", LossWarning)
-        written = write_format(module, fmt or format_for_suffix(output) or "json", output, prefix=prefix)
+        written = write_format(module, fmt, output, prefix=prefix)
     for warning in caught:
         if issubclass(warning.category, LossWarning):
             click.echo(f"warning: {warning.message}", err=True)

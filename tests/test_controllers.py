@@ -189,3 +189,86 @@ def test_a_standing_machine_hears_the_source_at_40_cm_but_not_at_80_cm(distance,
             hearing.listen(r.auditory_block)
     assert hearing.detected is heard
     assert (hearing.ar, hearing.al) == ((-1, 1) if heard else (-1, -1))  # the source is on the left
+
+
+# --- the whole controller as C ---------------------------------------------------------------------------------
+
+import shutil  # noqa: E402
+import subprocess  # noqa: E402
+
+_GCC = shutil.which("gcc")
+_MAIN_C = r"""
+#include <stdio.h>
+#include "ctrl.h"
+/* stdin: per step, the number of auditory samples k, k stereo samples, then the IR readings (doubles);
+   stdout: the motors after each step */
+int main(void)
+{
+    ctrl_state s;
+    double k, mic[2], ir[CTRL_N_INPUTS + 1], motors[CTRL_N_OUTPUTS];
+    ctrl_reset(&s);
+    while (fread(&k, sizeof k, 1, stdin) == 1) {
+        long i;
+        for (i = 0; i < (long)k; ++i) {
+            if (fread(mic, sizeof mic, 1, stdin) != 1) return 1;
+            ctrl_hear(&s, mic);
+        }
+        if (CTRL_N_INPUTS > 0 && fread(ir, sizeof(double), CTRL_N_INPUTS, stdin) != CTRL_N_INPUTS) return 2;
+        ctrl_step(&s, ir, motors);
+        fwrite(motors, sizeof motors, 1, stdout);
+    }
+    return 0;
+}
+"""
+
+
+def _record(kind: str, robot: str, steps: int):
+    """Run the Python controller; the sensor values it consumed each step and the motors it sent."""
+    arena = _source_arena((-0.6, 0.05), on=((1.0, 3600.0),))
+    with Robot(f"amos-{robot}", arena=arena, auditory=kind != "obstacle-avoidance", seed=4) as r:
+        c = ComposedController(r, kind)
+        c.reset(4)
+        stream, motors, actions = [], [], set()
+        for _ in range(steps):
+            block = r.auditory_block if r.auditory is not None else np.zeros((0, 2))
+            stream += [np.array([len(block)], float), block.ravel(), c._sensors[: r.n_ir] if c.preprocessing else []]
+            c.step()
+            motors.append(c.motors.copy())
+            actions.add((c.mode, c.action))
+    return np.concatenate(stream), np.array(motors), actions
+
+
+@pytest.mark.skipif(_GCC is None, reason="needs gcc")
+@pytest.mark.parametrize("kind, robot", [("behavior-fusion", "wd02"), ("sound-tropism", "wd02"),
+                                         ("obstacle-avoidance", "wd06")])
+def test_a_whole_controller_exported_as_c_sends_the_same_motors(kind, robot, tmp_path):
+    from click.testing import CliRunner
+
+    from ens3.cli import main
+
+    result = CliRunner().invoke(main, ["export", f"{kind}-{robot}", "--format", "c", "-o", str(tmp_path / "ctrl.c"),
+                                       "--prefix", "ctrl"])
+    assert result.exit_code == 0, result.output
+    (tmp_path / "main.c").write_text(_MAIN_C)
+    flags = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-O2"]
+    build = subprocess.run([_GCC, *flags, "-o", "prog", "main.c", "ctrl.c", "-lm"], cwd=tmp_path, capture_output=True,
+                           text=True)
+    assert build.returncode == 0 and build.stderr == "", build.stderr
+    stream, expected, actions = _record(kind, robot, 1800)  # 24 s: Om, Cm, Om again for the fusion
+    run = subprocess.run([str(tmp_path / "prog")], input=stream.tobytes(), capture_output=True, check=True)
+    got = np.frombuffer(run.stdout).reshape(expected.shape)
+    np.testing.assert_array_equal(got, expected)
+    if kind != "obstacle-avoidance":  # the run exercised the fusion: turning toward the sound and stopping
+        assert {"TurnLeft", "TurnRight"} & {a for _, a in actions} and ("Cm", "Stop") in actions
+    if kind == "behavior-fusion":
+        assert {m for m, _ in actions} == {"Om", "Cm"}
+
+
+def test_a_controller_exports_only_as_c(tmp_path):
+    from click.testing import CliRunner
+
+    from ens3.cli import main
+
+    result = CliRunner().invoke(main, ["export", "behavior-fusion-wd02", "--format", "json", "-o",
+                                       str(tmp_path / "c.json")])
+    assert result.exit_code == 2 and "only as C" in result.output

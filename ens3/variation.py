@@ -64,7 +64,7 @@ def _perturb_decay(value, sigma, state):  # pragma: no cover - compiled
     return min(max(new, 0.0), 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _only_self(i, alive, connected):  # pragma: no cover - compiled
     """True when neuron slot i has no synapse except perhaps a self-connection."""
     for j in range(alive.shape[0]):
@@ -73,7 +73,7 @@ def _only_self(i, alive, connected):  # pragma: no cover - compiled
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _has_fixed_synapse(i, connected, synapse_fixed):  # pragma: no cover - compiled
     for j in range(connected.shape[0]):
         if (connected[i, j] and synapse_fixed[i, j]) or (connected[j, i] and synapse_fixed[j, i]):
@@ -81,7 +81,7 @@ def _has_fixed_synapse(i, connected, synapse_fixed):  # pragma: no cover - compi
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _remove_neuron(i, alive, bias, decay, weights, connected):  # pragma: no cover - compiled
     alive[i] = False
     bias[i] = 0.0
@@ -91,7 +91,7 @@ def _remove_neuron(i, alive, bias, decay, weights, connected):  # pragma: no cov
         weights[i, j] = weights[j, i] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out, rates, state):  # pragma: no cover
     (p_w, s_w, lim_w, p_b, s_b, lim_b, decay_on, p_d, s_d,
      p_is, p_in, connectivity, max_hidden, p_ds, p_dn) = rates  # fmt: skip

@@ -89,6 +89,38 @@ def modules(as_json: bool) -> None:
 _SET_HELP = "Set an evolution parameter, e.g. --set selection_pressure=0.8 (repeatable; see docs/parameters.md)."
 
 
+def _backend_options(command: Any) -> Any:
+    """--backend, --workers, --ray-address, --max-retries: how a run is evaluated (never what it computes)."""
+    options = [
+        click.option("--backend", type=click.Choice(["serial", "process", "ray"]),
+                     help="Who evaluates: this process (serial, the default), worker processes, or Ray actors."),
+        click.option("--workers", type=click.IntRange(min=1), help="Worker processes or Ray actors (default 2)."),
+        click.option("--ray-address", metavar="HOST:PORT",
+                     help="With --backend ray: an existing Ray cluster (ray start --head prints it); default: local."),
+        click.option("--max-retries", type=click.IntRange(min=0),
+                     help="Times a batch is sent again after its worker died before the run stops (default 3)."),
+    ]
+    for option in reversed(options):
+        command = option(command)
+    return command
+
+
+def _make_backend(backend: str | None, workers: int | None, ray_address: str | None, max_retries: int | None,
+                  config: Any = None) -> Any:
+    """The backend the options ask for, over the run configuration's backend keys."""
+    from ens3.backends import DEFAULT_MAX_RETRIES, make_backend
+
+    base = config.backend if config is not None else None
+    name = backend or (base.backend if base else None) or "serial"
+    if workers is None and base is not None and (backend is None or backend == base.backend):
+        workers = base.workers
+    if ray_address is None and base is not None and name == "ray":
+        ray_address = base.ray_address
+    if max_retries is None:
+        max_retries = base.max_retries if base is not None else DEFAULT_MAX_RETRIES
+    return make_backend(name, workers, ray_address=ray_address, max_retries=max_retries)
+
+
 @main.command()
 @click.argument("source")
 @click.option("--generations", type=click.IntRange(min=1), help="Stop after this many generations in total.")
@@ -96,17 +128,23 @@ _SET_HELP = "Set an evolution parameter, e.g. --set selection_pressure=0.8 (repe
 @click.option("--population", type=click.IntRange(min=1), help="Target population size N.")
 @click.option("--out", help="Run directory (default: runs/TASK, or runs/TASK-2 … if taken).")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
+@_backend_options
 @click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings.")
 def evolve(source: str, generations: int | None, seed: int | None, population: int | None, out: str | None,
-           sets: tuple[str, ...], quiet: bool) -> None:
+           sets: tuple[str, ...], backend: str | None, workers: int | None, ray_address: str | None,
+           max_retries: int | None, quiet: bool) -> None:
     """Evolve networks for a task (SOURCE: a task name or a run configuration .toml).
 
     The run directory gets checkpoint.h5 after every generation, params.toml (edit it to change
     parameters while the run goes on) and best.json. Ctrl-C stops at the next generation boundary.
 
+    The backend (--backend, --workers) changes how fast a run goes, never its result: the same seed gives
+    the same run on every backend and number of workers.
+
     \b
-    Example:
+    Examples:
       ens3 evolve auditory-lowpass --generations 100 --seed 3
+      ens3 evolve obstacle-avoidance-wd02 --generations 30 --backend process --workers 2
     """
     from ens3.config import load_config
     from ens3.evolution import Evolution
@@ -117,12 +155,15 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
     params = config.params.replace(population=population) if population else config.params
     params = parse_set(sets, params)
     generations = generations or config.generations
-    run = Evolution(config.task, params, config.seed if seed is None else seed, task_config=config.text)
+    evaluator = _make_backend(backend, workers, ray_address, max_retries, config)
+    run = Evolution(config.task, params, config.seed if seed is None else seed, task_config=config.text,
+                    backend=evaluator)
     directory = RunDirectory(new_run_directory(out, config.task.name))
     directory.path.mkdir(parents=True, exist_ok=True)
     directory.write_params(run)
     if not quiet:
-        click.echo(f"evolving {config.task.name} (seed {run.seed}) in {directory.path}", err=True)
+        click.echo(f"evolving {config.task.name} (seed {run.seed}, {evaluator.describe()}) in {directory.path}",
+                   err=True)
     _drive(run, directory, generations, quiet)
 
 
@@ -130,9 +171,13 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
 @click.argument("source")
 @click.option("--generations", type=click.IntRange(min=1), help="Continue to this many generations in total.")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
+@_backend_options
 @click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings.")
-def resume(source: str, generations: int | None, sets: tuple[str, ...], quiet: bool) -> None:
-    """Continue a run (SOURCE: its directory or checkpoint) exactly where it stopped."""
+def resume(source: str, generations: int | None, sets: tuple[str, ...], backend: str | None, workers: int | None,
+           ray_address: str | None, max_retries: int | None, quiet: bool) -> None:
+    """Continue a run (SOURCE: its directory or checkpoint) exactly where it stopped.
+
+    The backend is not part of a run: resume on any (default serial), the result is the same."""
     from ens3.checkpoint import find_checkpoint, load_checkpoint
     from ens3.evolution import Evolution
     from ens3.params import parse_set
@@ -141,7 +186,8 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], quiet: b
 
     path = find_checkpoint(source)
     checkpoint = load_checkpoint(path)
-    run = Evolution.from_checkpoint(checkpoint, get_task(checkpoint.task))
+    evaluator = _make_backend(backend, workers, ray_address, max_retries)
+    run = Evolution.from_checkpoint(checkpoint, get_task(checkpoint.task), evaluator)
     directory = RunDirectory(path.parent)
     if path.name != directory.checkpoint.name:
         directory.checkpoint = path
@@ -167,14 +213,23 @@ def _drive(run: Any, directory: Any, generations: int | None, quiet: bool) -> No
     from ens3.progress import Progress
     from ens3.runner import drive
 
+    from ens3.backends import EvaluationFailed
+
     progress = Progress(generations, quiet)
     try:
-        stopped = drive(run, directory, generations, progress)
+        with run.backend:
+            stopped = drive(run, directory, generations, progress)
     except KeyboardInterrupt:
         progress.close()
         click.echo(f"stopped at once; the checkpoint of generation {run.generation} is intact: "
                    f"ens3 resume {directory.path}", err=True)  # fmt: skip
         sys.exit(130)
+    except EvaluationFailed as exc:
+        progress.close()
+        kept = (f"The checkpoint of generation {run.generation} is intact: ens3 resume {directory.path}"
+                if run.generation else "No generation was completed.")  # fmt: skip
+        click.echo(f"error: generation {run.generation + 1} could not be evaluated: {exc}. {kept}", err=True)
+        sys.exit(3)
     progress.close()
     if run.generation and not quiet:
         best = run.best

@@ -6,11 +6,17 @@ A configuration file is TOML::
     seed = 1                    # optional (default 1)
     generations = 100           # optional (default: run until stopped)
 
+    backend = "process"         # optional: serial (default), process or ray (README, "Evaluation backends")
+    workers = 2                 # optional: worker processes or Ray actors (default 2; serial has one)
+    ray_address = "host:6379"   # optional, ray only: an existing cluster (default: a local Ray)
+    max_retries = 3             # optional: times a batch is sent again after its worker died
+
     [params]                    # optional: any evolution parameter (docs/parameters.md)
     population = 50
 
 Parameters are layered: ENS³'s defaults, then the task's own, then the file's ``[params]``, then the
-command line (``--population``, ``--set``).
+command line (``--population``, ``--set``). The backend keys say how the run is evaluated, not what it
+is: they do not change its results, and the command line overrides them.
 """
 
 from __future__ import annotations
@@ -19,25 +25,37 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+from ens3.backends import BACKENDS, DEFAULT_MAX_RETRIES
 from ens3.errors import ParameterError, TaskError
 from ens3.params import Params
 from tasks import get_task
-from tasks.buffer_task import BufferTask
+from tasks.registry import Task
 
 DEFAULT_SEED = 1
-_KEYS = {"task", "seed", "generations", "params"}
+_KEYS = {"task", "seed", "generations", "params", "backend", "workers", "ray_address", "max_retries"}
+
+
+@dataclass(frozen=True)
+class BackendConfig:
+    """How a run is evaluated (``ens3.backends.make_backend``); None: not given."""
+
+    backend: str | None = None
+    workers: int | None = None
+    ray_address: str | None = None
+    max_retries: int = DEFAULT_MAX_RETRIES
 
 
 @dataclass(frozen=True)
 class RunConfig:
-    task: BufferTask
+    task: Task
     params: Params
     seed: int
     generations: int | None
     text: str  # the configuration as TOML, kept in the checkpoint
+    backend: BackendConfig = BackendConfig()
 
 
-def task_params(task: BufferTask, overrides: dict | None = None, source: str = "parameters") -> Params:
+def task_params(task: Task, overrides: dict | None = None, source: str = "parameters") -> Params:
     """ENS³'s defaults under the task's own values, under ``overrides``."""
     base = Params.from_dict(dict(task.defaults), source=f"task {task.name!r} defaults")
     return Params.from_dict(overrides or {}, source=source, base=base)
@@ -71,7 +89,22 @@ def load_config(source: str) -> RunConfig:
     params = document.get("params", {})
     if not isinstance(params, dict):
         raise ParameterError(f"{path}: params must be a table ([params])")
-    return RunConfig(task, task_params(task, params, f"{path} [params]"), seed, generations, text)
+    return RunConfig(task, task_params(task, params, f"{path} [params]"), seed, generations, text,
+                     _backend_config(document, path))
+
+
+def _backend_config(document: dict, path: Path) -> BackendConfig:
+    backend = document.get("backend")
+    if backend is not None and backend not in BACKENDS:
+        raise ParameterError(f"{path}: backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+    workers = document.get("workers")
+    if workers is not None:
+        workers = _whole(workers, "workers", path, minimum=1)
+    address = document.get("ray_address")
+    if address is not None and not (isinstance(address, str) and address):
+        raise ParameterError(f'{path}: ray_address must be a string such as "192.168.0.10:6379", got {address!r}')
+    retries = _whole(document.get("max_retries", DEFAULT_MAX_RETRIES), "max_retries", path, minimum=0)
+    return BackendConfig(backend, workers, address, retries)
 
 
 def _whole(value: object, key: str, path: Path, minimum: int) -> int:

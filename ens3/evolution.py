@@ -18,24 +18,26 @@ import numpy as np
 from numba import njit
 
 import ens3
+from ens3.backends import Backend, SerialBackend
 from ens3.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
+from ens3.evaluation import Done, episode_seeds
 from ens3.neuromodule import NeuroModule
 from ens3.params import Params, changes
 from ens3.population import Population
 from ens3.selection import select
 from ens3.variation import mutate, run_key
-from hinton.compiled import pack_dense
 from tasks.buffer_task import BufferTask
 from tasks.registry import get_task
 
 #: one value per completed generation; evaluated = parents ∪ offspring of that generation
 HISTORY_COLUMNS = (
     "best_system", "mean_system", "median_system", "best_raw", "mean_raw", "median_raw",
-    "best_hidden", "best_synapses", "population", "parents", "evaluations_per_s", "evaluation_s", "wall_s",
+    "best_hidden", "best_synapses", "population", "parents", "penalised", "evaluations_per_s", "evaluation_s",
+    "wall_s",
 )  # fmt: skip
 #: columns that measure the clock: the only ones a resumed run may differ in
 CLOCK_COLUMNS = ("evaluations_per_s", "evaluation_s", "wall_s")
-_INT_COLUMNS = ("best_hidden", "best_synapses", "population", "parents")
+_INT_COLUMNS = ("best_hidden", "best_synapses", "population", "parents", "penalised")
 
 
 @njit(cache=True)
@@ -59,9 +61,13 @@ class Generation:
 class Evolution:
     """An ENS³ run on a task: ``step()`` one generation, ``run(n)`` up to n completed generations."""
 
-    def __init__(self, task: BufferTask, params: Params, seed: int, *, task_config: str = "") -> None:
+    def __init__(self, task: BufferTask, params: Params, seed: int, *, task_config: str = "",
+                 backend: Backend | None = None) -> None:
         task.check(params)
         self.task = task
+        self.backend: Backend = backend or SerialBackend()
+        #: called with how many more individuals of the current generation are evaluated (progress bars)
+        self.on_evaluated: Done | None = None
         self.task_config = task_config
         self.params = params
         self.seed = int(seed)
@@ -84,10 +90,10 @@ class Evolution:
         p = self.params
         everyone, children = self._reproduce(self._room_for(self.population, p.max_hidden))
         mutate(children, p, self._key)
-        packed = pack_dense(everyone.alive, everyone.bias, everyone.decay, everyone.weights, everyone.connected,
-                            everyone.n_inputs, everyone.n_outputs)  # fmt: skip
         evaluation_start = time.perf_counter()
-        raw = self.task.evaluate(packed, p.evaluation_steps)
+        seeds = episode_seeds(self.seed, self.generation, everyone.ids)
+        outcome = self.backend.evaluate(self.task, everyone, seeds, p.evaluation_steps, self.on_evaluated)
+        raw = outcome.fitness
         evaluation_s = time.perf_counter() - evaluation_start
         hidden, synapses = everyone.sizes()
         everyone.raw_fitness = raw
@@ -110,6 +116,7 @@ class Evolution:
             "best_synapses": int(synapses[best]),
             "population": len(everyone),
             "parents": len(survivors),
+            "penalised": int(outcome.penalised.sum()),
             "evaluations_per_s": len(everyone) / evaluation_s if evaluation_s > 0 else 0.0,
             "evaluation_s": evaluation_s,
             "wall_s": time.perf_counter() - start,
@@ -181,10 +188,12 @@ class Evolution:
         return cls.from_checkpoint(checkpoint, get_task(checkpoint.task))
 
     @classmethod
-    def from_checkpoint(cls, checkpoint: Checkpoint, task: BufferTask) -> Evolution:
-        """Continue a run exactly where its checkpoint left it."""
+    def from_checkpoint(cls, checkpoint: Checkpoint, task: BufferTask, backend: Backend | None = None) -> Evolution:
+        """Continue a run exactly where its checkpoint left it (on any backend: it is not part of the run)."""
         run = cls.__new__(cls)
         run.task = task
+        run.backend = backend or SerialBackend()
+        run.on_evaluated = None
         run.task_config = checkpoint.task_config
         run.params = Params.from_dict(checkpoint.params, source="the checkpoint's parameters")
         run.seed = checkpoint.seed
@@ -193,7 +202,8 @@ class Evolution:
         run.generation = checkpoint.generation
         run.population = checkpoint.population
         run.next_id = checkpoint.next_id
-        run.history = {column: list(checkpoint.history[column].tolist()) for column in HISTORY_COLUMNS}
+        zeros = np.zeros(checkpoint.generation, dtype=np.int64)  # columns added since (penalised) read as 0
+        run.history = {column: list(checkpoint.history.get(column, zeros).tolist()) for column in HISTORY_COLUMNS}
         run.best = checkpoint.best
         run.best_generation = checkpoint.best_generation
         run.param_log = list(checkpoint.param_log)

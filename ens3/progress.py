@@ -1,8 +1,13 @@
-"""Progress of an evolution on stderr: a live line on a terminal (rich), plain lines otherwise, or nothing."""
+"""Progress of an evolution on stderr: a live line on a terminal (rich), plain lines otherwise, or nothing.
+
+On a terminal, a simulator task also gets a second bar within each generation: individuals evaluated so
+far and episodes per second (a simulator generation takes seconds to minutes).
+"""
 
 from __future__ import annotations
 
 import sys
+import time
 
 from ens3.evolution import Evolution, Generation
 
@@ -14,6 +19,7 @@ def _line(run: Evolution, done: Generation, generations: int | None) -> str:
         f"generation {done.generation}{total}  best {r['best_system']:.4f} (raw {r['best_raw']:.4f})  "
         f"mean {r['mean_system']:.4f}  best size {r['best_hidden']}h/{r['best_synapses']}s  "
         f"population {r['population']}  {r['evaluations_per_s']:.0f} evaluations/s"
+        + (f"  {r['penalised']} penalised" if r.get("penalised") else "")
     )
 
 
@@ -31,8 +37,35 @@ class Progress:
             self._bar = Bar(TextColumn("[bold]ENS³"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                             TextColumn("{task.description}"), console=Console(stderr=True))  # fmt: skip
             self._task = self._bar.add_task("", total=generations)
+            self._inner = None
             self._bar.start()
             self._live = self._bar
+        self._episodes = 1
+        self._done = 0
+        self._started = 0.0
+
+    def begin_generation(self, run: Evolution) -> None:
+        """A generation of ``run`` starts: for a simulator task, show the bar of its individuals."""
+        from ens3.evaluation import is_simulator_task
+
+        if self._live is None or not is_simulator_task(run.task):
+            return
+        total = len(run.population) + int(run.population.offspring.sum())
+        self._episodes = len(run.task.episodes)
+        self._done, self._started = 0, time.perf_counter()
+        label = f"generation {run.generation + 1}"
+        if self._inner is None:
+            self._inner = self._bar.add_task(label, total=total)
+        self._bar.reset(self._inner, total=total, description=label, visible=True)
+
+    def evaluated(self, n: int) -> None:
+        """``n`` more individuals of the current generation are evaluated."""
+        if self._live is None or self._inner is None:
+            return
+        self._done += n
+        elapsed = time.perf_counter() - self._started
+        rate = self._done * self._episodes / elapsed if elapsed > 0 else 0.0
+        self._bar.update(self._inner, advance=n, description=f"individuals, {rate:.1f} episodes/s")
 
     def generation(self, run: Evolution, done: Generation) -> None:
         if self.quiet:

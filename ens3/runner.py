@@ -112,6 +112,8 @@ def drive(run: Evolution, directory: RunDirectory, generations: int | None, prog
         while generations is None or run.generation < generations:
             if stop.requested:
                 return True
+            progress.begin_generation(run)
+            run.on_evaluated = progress.evaluated
             done: Generation = run.step()
             directory.save(run)
             progress.generation(run, done)

@@ -8,11 +8,18 @@ from ens3.errors import TaskError
 from tasks.auditory import auditory_lowpass, evolved_advanced_auditory
 from tasks.buffer_task import BufferTask
 from tasks.direction import sound_direction
+from tasks.sim_task import SimTask
 from tasks.tactile import tactile
+from tasks.walking import locomotion_wd06, obstacle_avoidance_wd02
 
-_TASKS: dict[str, Callable[[], BufferTask]] = {
+#: a Data Reader task (the whole population in one kernel call) or a simulator task (docs/tasks.md)
+Task = BufferTask | SimTask
+
+_TASKS: dict[str, Callable[[], Task]] = {
     "auditory-lowpass": auditory_lowpass,
     "evolved-advanced-auditory": evolved_advanced_auditory,
+    "locomotion-wd06": locomotion_wd06,
+    "obstacle-avoidance-wd02": obstacle_avoidance_wd02,
     "sound-direction": sound_direction,
     "tactile": tactile,
 }
@@ -22,7 +29,7 @@ def task_names() -> list[str]:
     return sorted(_TASKS)
 
 
-def get_task(name: str) -> BufferTask:
+def get_task(name: str) -> Task:
     """The task called ``name``, built afresh (its signals are synthesised deterministically)."""
     if name not in _TASKS:
         raise TaskError(f"no task named {name!r}; `ens3 tasks` lists them: {', '.join(task_names())}")

@@ -1,0 +1,219 @@
+"""Evolution tasks in the walking-machine simulator (``yars_compat``): episodes, measurements, penalties.
+
+A :class:`SimTask` evolves one network of a :class:`yars_compat.controllers.ComposedController` (the
+antenna preprocessing or the modular controller) while the rest of the controller stays the book's. Each
+individual runs the task's episodes (an arena and a start pose each, a few simulated seconds); its raw
+fitness is the mean of the episode scores (docs/tasks.md). Robots are built once per worker and kept in
+the worker's ``resources``; between episodes they are reset by restoring their saved state.
+
+An episode that blows up — a simulator exception, a non-finite pose, or (when the task says so) the
+machine upside down — scores the task's ``penalty`` and marks the individual as penalised.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from importlib import resources as package_files
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+from ens3.errors import ParameterError
+from ens3.evaluation import DEFAULT_PENALTY, Done, Outcome, sub_seed
+from ens3.neuromodule import NeuroModule
+from ens3.population import Population
+
+
+@dataclass(frozen=True)
+class Episode:
+    """An arena (a built-in name, an ``ens3.arena/1`` dict, or None for bare ground) and a start pose
+    (x m, y m, yaw degrees; None keeps the arena's)."""
+
+    arena: str | Mapping[str, Any] | None
+    start: tuple[float, float, float] | None = None
+
+    @property
+    def label(self) -> str:
+        name = self.arena if isinstance(self.arena, str) else ("ground" if self.arena is None else "arena")
+        return name if self.start is None else f"{name}@{self.start[0]:g},{self.start[1]:g},{self.start[2]:g}°"
+
+    def build_arena(self) -> Any:
+        """The :class:`yars_compat.Arena` of this episode (None: bare ground at the origin)."""
+        from yars_compat.arenas import parse_arena
+
+        if self.arena is None and self.start is None:
+            return None
+        if self.arena is None:
+            data: dict[str, Any] = {"format": "ens3.arena/1", "size": [20.0, 20.0], "walls": False, "obstacles": [],
+                                    "sound_sources": []}  # fmt: skip
+        elif isinstance(self.arena, str):
+            entry = package_files.files("yars_compat") / "arenas" / f"{self.arena}.json"
+            data = json.loads(entry.read_text(encoding="utf-8"))
+        else:
+            data = dict(self.arena)
+        if self.start is not None:
+            data["start"] = {"position": [float(self.start[0]), float(self.start[1])], "yaw_deg": float(self.start[2])}
+        return parse_arena(data, source=self.label, name=self.label)
+
+
+@dataclass
+class Measure:
+    """What an episode did, per control step: poses (T+1, 3: x, y, unwrapped yaw), obstacle contact (T),
+    upside down (T)."""
+
+    trajectory: np.ndarray
+    contact: np.ndarray
+    upside_down: np.ndarray
+    rate_hz: float
+
+    @property
+    def seconds(self) -> float:
+        return len(self.contact) / self.rate_hz
+
+    def collisions(self) -> int:
+        """Contact onsets: steps touching an obstacle or wall after a step that did not."""
+        c = self.contact.astype(np.int8)
+        return int(np.count_nonzero(np.diff(np.concatenate([[0], c])) == 1))
+
+
+def run_episode(controller: Any, robot: Any, steps: int) -> Measure:
+    """Step ``controller`` (already reset) ``steps`` times and record what happened."""
+    p, client = robot._p, robot._client  # the robot's own PyBullet client, as yars_compat.controllers.simulate does
+    obstacles = set(robot.obstacle_bodies)
+    trajectory = np.empty((steps + 1, 3))
+    contact = np.zeros(steps, dtype=bool)
+    upside = np.zeros(steps, dtype=bool)
+    pos, yaw = robot.base_position(), robot.base_yaw()
+    trajectory[0] = pos[0], pos[1], yaw
+    for t in range(steps):
+        controller.step()
+        pos, new_yaw = robot.base_position(), robot.base_yaw()
+        yaw += (new_yaw - yaw + math.pi) % (2 * math.pi) - math.pi
+        trajectory[t + 1] = pos[0], pos[1], yaw
+        if obstacles:
+            contact[t] = any(c[2] in obstacles for c in p.getContactPoints(bodyA=robot.body, physicsClientId=client))
+        upside[t] = robot.upside_down()
+        if not math.isfinite(yaw) or not np.isfinite(pos).all():
+            trajectory[t + 1:] = np.nan
+            break
+    return Measure(trajectory, contact, upside, robot.rate_hz)
+
+
+@dataclass(frozen=True, eq=False)
+class SimTask:
+    """Evolve the ``evolve`` network ("preprocessing" or "modular") of the ``controller`` on ``robot``.
+
+    ``score`` turns an episode's :class:`Measure` into a number; ``seconds`` is the episode length when
+    ``evaluation_steps`` is 0 (otherwise that many 75 Hz control steps). ``start`` is the first
+    generation's network, ``defaults`` the task's parameter values."""
+
+    name: str
+    summary: str
+    robot: str
+    controller: str
+    evolve: str
+    start: NeuroModule
+    episodes: tuple[Episode, ...]
+    score: Callable[[Measure], float]
+    fitness: str
+    seconds: float = 4.0
+    penalty: float = DEFAULT_PENALTY
+    penalise_upside_down: bool = True
+    rate_hz: float = 75.0
+    defaults: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def n_inputs(self) -> int:
+        return self.start.n_inputs
+
+    @property
+    def n_outputs(self) -> int:
+        return self.start.n_outputs
+
+    def check(self, params: Any) -> None:
+        """Refuse parameters this task cannot run with."""
+        if params.evaluation_steps > 75 * 600:
+            raise ParameterError(f"evaluation_steps = {params.evaluation_steps} control steps is more than ten minutes "
+                                 f"of simulated time per episode for task {self.name!r}; use fewer (0: "
+                                 f"{self.seconds:g} s)")  # fmt: skip
+
+    def steps(self, evaluation_steps: int = 0) -> int:
+        return evaluation_steps or int(round(self.seconds * self.rate_hz))
+
+    # --- evaluation (runs in a worker) --------------------------------------------------------
+
+    def evaluate_individuals(self, population: Population, seeds: np.ndarray, steps: int, resources: dict,
+                             done: Done | None = None) -> Outcome:
+        """Raw fitness (mean episode score) and penalised flag of every individual."""
+        outcome = Outcome.empty(len(population))
+        for k in range(len(population)):
+            scores, penalised = self.evaluate_network(population.to_module(k), int(seeds[k]), steps, resources)
+            outcome.fitness[k] = float(np.mean(scores))
+            outcome.penalised[k] = penalised
+            if done is not None:
+                done(1)
+        return outcome
+
+    def evaluate_network(self, network: NeuroModule, seed: int, steps: int, resources: dict,
+                         episodes: tuple[Episode, ...] | None = None) -> tuple[list[float], bool]:
+        """Every episode's score of ``network`` (episode e seeded with ``sub_seed(seed, e)``) and whether any
+        was penalised. ``episodes`` replaces the task's (held-back arenas for a comparison)."""
+        scores, penalised = [], False
+        for e, episode in enumerate(episodes or self.episodes):
+            score = self._episode(network, episode, sub_seed(seed, e), self.steps(steps), resources)
+            if score is None:
+                scores.append(self.penalty)
+                penalised = True
+            else:
+                scores.append(score)
+        return scores, penalised
+
+    def _episode(self, network: NeuroModule, episode: Episode, seed: int, steps: int, resources: dict) -> float | None:
+        """One episode's score, or None when it blew up."""
+        from yars_compat.controllers import ComposedController
+
+        robot = self._robot(episode, resources)
+        replacement = {"preprocessing" if self.evolve == "preprocessing" else "modular": network}
+        if self.evolve == "preprocessing":
+            replacement["modular"] = self._library(resources, f"modular-controller-{self.robot.removeprefix('amos-')}")
+        try:
+            controller = ComposedController(robot, self.controller, **replacement)
+            controller.reset(seed)
+            measure = run_episode(controller, robot, steps)
+        except Exception:  # a simulator error: the world may be broken, build it again next time
+            self._drop_robot(episode, resources)
+            return None
+        if not np.isfinite(measure.trajectory).all():
+            self._drop_robot(episode, resources)
+            return None
+        if self.penalise_upside_down and measure.upside_down.any():
+            return None
+        score = float(self.score(measure))
+        return score if math.isfinite(score) else None
+
+    def _robot(self, episode: Episode, resources: dict) -> Any:
+        key = ("robot", self.robot, episode.label, repr(episode.arena) if isinstance(episode.arena, Mapping) else "")
+        robot = resources.get(key)
+        if robot is None:
+            from yars_compat.robot import Robot
+
+            robot = resources[key] = Robot(self.robot, rate_hz=self.rate_hz, seed=0, arena=episode.build_arena())
+        return robot
+
+    def _drop_robot(self, episode: Episode, resources: dict) -> None:
+        for key in [k for k in resources if k[0] == "robot" and k[2] == episode.label]:
+            try:
+                resources.pop(key).close()
+            except Exception:
+                pass
+
+    @staticmethod
+    def _library(resources: dict, name: str) -> NeuroModule:
+        key = ("module", name)
+        if key not in resources:
+            from tasks.library import load_module
+
+            resources[key] = load_module(name)
+        return resources[key]

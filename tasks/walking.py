@@ -1,0 +1,101 @@
+"""The simulator evolution tasks of the walking machines (docs/tasks.md): obstacle avoidance and locomotion.
+
+Both keep part of the book's controller fixed and evolve the rest: ``obstacle-avoidance-wd02`` the antenna
+preprocessing of AMOS-WD02 (Fig. 5.20's network, tuned by hand in the book) with the modular controller
+fixed; ``locomotion-wd06`` the oscillator and motor-neuron weights of AMOS-WD06's modular controller
+(Fig. 5.35) on bare ground.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ens3.neuromodule import Neuron, NeuroModule, Synapse, empty
+from tasks.sim_task import Episode, Measure, SimTask
+
+#: the window over which the obstacle-avoidance score measures progress (s)
+WINDOW_S = 1.0
+#: a window with less displacement than this counts as stuck (m)
+STUCK_M = 0.02
+#: score lost per collision and per second stuck (m)
+COLLISION_COST = 0.1
+STUCK_COST = 0.1
+
+#: the arenas and start poses every obstacle-avoidance individual is evaluated on
+OBSTACLE_EPISODES = (
+    Episode("obstacles", (0.3, 0.0, 0.0)),    # a box 0.35 m ahead
+    Episode("corner", (0.6, 0.0, 90.0)),      # a wall 0.25 m ahead, another behind
+    Episode("obstacles", (0.9, -0.4, 0.0)),   # the arena wall 0.5 m ahead
+)  # fmt: skip
+#: held back for comparing evolved and hand-designed networks (benchmarks/compare_controllers.py)
+OBSTACLE_HELD_BACK = (
+    Episode("deadlock"),                      # a dead end 1.2 m ahead
+    Episode("chair-legs"),                    # thin legs
+    Episode("obstacles", (-0.3, 0.3, 180.0)), # a box 0.6 m ahead
+    Episode("obstacles", (0.0, -0.3, -60.0)), # a rotated box to the right
+)  # fmt: skip
+
+
+def obstacle_score(m: Measure) -> float:
+    """Distance covered in 1-s windows without contact − 0.1 per collision − 0.1 per second stuck."""
+    w = max(1, int(round(WINDOW_S * m.rate_hz)))
+    n = len(m.contact) // w
+    xy = m.trajectory[: n * w + 1 : w, :2]
+    moved = np.linalg.norm(np.diff(xy, axis=0), axis=1)
+    clean = ~m.contact[: n * w].reshape(n, w).any(axis=1)
+    distance = float(moved[clean].sum())
+    stuck_s = float(np.count_nonzero(moved < STUCK_M)) * w / m.rate_hz
+    return distance - COLLISION_COST * m.collisions() - STUCK_COST * stuck_s
+
+
+def locomotion_score(m: Measure) -> float:
+    """Progress along the start heading − 0.5 × sideways drift − 0.1 × |heading change| (rad)."""
+    (x0, y0, yaw0), (x1, y1, yaw1) = m.trajectory[0], m.trajectory[-1]
+    heading = np.array([math.cos(yaw0), math.sin(yaw0)])
+    step = np.array([x1 - x0, y1 - y0])
+    forward = float(step @ heading)
+    sideways = abs(float(heading[0] * step[1] - heading[1] * step[0]))
+    return forward - 0.5 * sideways - 0.1 * abs(float(yaw1 - yaw0))
+
+
+def obstacle_avoidance_wd02() -> SimTask:
+    return SimTask(
+        name="obstacle-avoidance-wd02",
+        summary="evolve AMOS-WD02's antenna preprocessing (2 IR in, 2 out, from empty) with the modular controller fixed",
+        robot="amos-wd02", controller="obstacle-avoidance", evolve="preprocessing",
+        start=empty(2, 2, name="antenna-2-evolved"), episodes=OBSTACLE_EPISODES, score=obstacle_score,
+        fitness="mean over 3 episodes of 4 s: distance covered in 1-s windows without contact (m) "
+                "− 0.1 per collision − 0.1 per second stuck; fall or simulator failure: −1",
+        seconds=4.0,
+        defaults={"population": 16, "max_hidden": 2, "p_insert_neuron": 0.05, "p_delete_neuron": 0.05},
+    )  # fmt: skip
+
+
+def _locomotion_start() -> NeuroModule:
+    """WD06's modular controller with everything fixed but the synapses into O1, O2 (the oscillator) and into
+    the motor neurons."""
+    from tasks.library import load_module
+
+    module = load_module("modular-controller-wd06")
+    by_id = {n.id: n for n in module.neurons}
+    mutable = {n.id for n in module.neurons if n.role == "output" or n.label in ("O1", "O2")}
+    neurons = tuple(Neuron(n.id, n.role, n.bias, n.decay, n.label, fixed=n.role != "input") for n in module.neurons)
+    synapses = tuple(Synapse(s.source, s.target, s.weight, fixed=s.target not in mutable) for s in module.synapses)
+    assert all(by_id[s.target].role != "input" for s in synapses)
+    return NeuroModule(neurons, synapses, name="modular-controller-wd06-evolved", meta=dict(module.meta))
+
+
+def locomotion_wd06() -> SimTask:
+    return SimTask(
+        name="locomotion-wd06",
+        summary="evolve the oscillator and motor-neuron weights of AMOS-WD06's modular controller for fast straight walking",
+        robot="amos-wd06", controller="forward", evolve="modular", start=_locomotion_start(),
+        episodes=(Episode(None),), score=locomotion_score,
+        fitness="4 s on bare ground: progress along the start heading (m) − 0.5 × sideways drift (m) "
+                "− 0.1 × |heading change| (rad); upside down or simulator failure: −1",
+        seconds=4.0,
+        defaults={"population": 12, "max_hidden": 12, "p_insert_neuron": 0.0, "p_delete_neuron": 0.0,
+                  "p_insert_synapse": 0.0, "p_delete_synapse": 0.0, "p_weight": 0.2, "sigma_weight": 0.1},
+    )  # fmt: skip

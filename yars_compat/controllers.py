@@ -34,7 +34,7 @@ from yars_compat import fusion
 CONSTANT_INPUTS = {"forward": (-1.0, -1.0), "backward": (1.0, 1.0), "left": (1.0, -1.0), "right": (-1.0, 1.0)}
 CONTROLLERS = tuple(CONSTANT_INPUTS) + ("obstacle-avoidance", "sound-tropism", "behavior-fusion")
 ROBOTS = ("amos-wd02", "amos-wd06")
-_PREPROCESSING = {"amos-wd02": "antenna-2", "amos-wd06": "antenna-6"}
+PREPROCESSING = {"amos-wd02": "antenna-2", "amos-wd06": "antenna-6"}
 _USES_IR = ("obstacle-avoidance", "behavior-fusion")
 _HEARS = ("sound-tropism", "behavior-fusion")
 #: a filtered auditory channel counts as hearing the tone when its output went above this in the control period
@@ -42,9 +42,11 @@ _HEARS = ("sound-tropism", "behavior-fusion")
 DETECTION_THRESHOLD = 0.5
 
 
-def _rate(module, default: float) -> float:
-    rate = module.meta.get("rate_hz", default)
-    return float(rate) if rate else default
+def steps_per_update(module, robot_rate_hz: float, default_hz: float) -> int:
+    """Robot steps per update of ``module``: round(robot rate / the module's ``rate_hz`` meta, else ``default_hz``);
+    its outputs are held in between."""
+    rate = module.meta.get("rate_hz") or default_hz
+    return max(1, round(robot_rate_hz / float(rate)))
 
 
 class Hearing:
@@ -104,21 +106,21 @@ class ComposedController:
         if controller not in CONTROLLERS:
             raise SimulatorError(f"unknown controller {controller!r}; choose one of {', '.join(CONTROLLERS)}")
         name = robot.model.name
-        if name not in _PREPROCESSING:
+        if name not in PREPROCESSING:
             raise SimulatorError(f"no modular controller for {name}")
         self.robot = robot
         self.controller = controller
         modular = modular or load_module(f"modular-controller-{name.removeprefix('amos-')}")
         self.modular = Executor(modular)
-        self.hold = max(1, round(robot.rate_hz / _rate(modular, 25.6)))
+        self.hold = steps_per_update(modular, robot.rate_hz, 25.6)
         self.inputs = np.array(CONSTANT_INPUTS.get(controller, (-1.0, -1.0)))
         self.preprocessing = None
         if controller in _USES_IR:
-            pre = preprocessing or load_module(_PREPROCESSING[name])
+            pre = preprocessing or load_module(PREPROCESSING[name])
             if pre.n_inputs != robot.n_ir:
                 raise SimulatorError(f"{pre.name} takes {pre.n_inputs} inputs but {name} has {robot.n_ir} IR sensors")
             self.preprocessing = Executor(pre)
-            self.pre_every = max(1, round(robot.rate_hz / _rate(pre, 75.0)))
+            self.pre_every = steps_per_update(pre, robot.rate_hz, 75.0)
         self.hearing = None
         if controller in _HEARS:
             if robot.auditory is None:
@@ -187,7 +189,7 @@ class NetworkController:
                                  f"{robot.n_motors} motors")
         self.robot = robot
         self.network = Executor(module)
-        self.hold = max(1, round(robot.rate_hz / _rate(module, robot.rate_hz)))
+        self.hold = steps_per_update(module, robot.rate_hz, robot.rate_hz)
         self.motors = np.zeros(robot.n_motors)
         self._n_in, self._n_out = n_in, n_out
         self._steps = 0

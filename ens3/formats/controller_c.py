@@ -53,7 +53,7 @@ class Controller:
 def controller(name: str) -> Controller:
     """The controller ``KIND-ROBOT`` (see :data:`NAMES`) with the library's networks, as yars_compat runs it."""
     from tasks import load_module
-    from yars_compat.controllers import _PREPROCESSING, _rate
+    from yars_compat.controllers import PREPROCESSING, steps_per_update
     from yars_compat.models import load_model
 
     if name not in NAMES:
@@ -62,10 +62,10 @@ def controller(name: str) -> Controller:
     model = load_model(f"amos-{robot}")
     rate_hz = 75.0
     modular = load_module(f"modular-controller-{robot}")
-    antenna = load_module(_PREPROCESSING[f"amos-{robot}"]) if kind != "sound-tropism" else None
+    antenna = load_module(PREPROCESSING[f"amos-{robot}"]) if kind != "sound-tropism" else None
     hearing = load_module("auditory-signal-processing") if kind != "obstacle-avoidance" else None
-    return Controller(name, kind, len(model.joints), rate_hz, modular, max(1, round(rate_hz / _rate(modular, 25.6))),
-                      antenna, max(1, round(rate_hz / _rate(antenna, 75.0))) if antenna else 1, hearing)
+    return Controller(name, kind, len(model.joints), rate_hz, modular, steps_per_update(modular, rate_hz, 25.6),
+                      antenna, steps_per_update(antenna, rate_hz, 75.0) if antenna else 1, hearing)
 
 
 def generate(ctrl: Controller, prefix: str = "ens3_net", header_name: str | None = None) -> tuple[str, str]:

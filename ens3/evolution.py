@@ -88,16 +88,15 @@ class Evolution:
         """R, V, E, S once; returns the generation's history row."""
         start = time.perf_counter()
         p = self.params
-        everyone, children = self._reproduce(self._room_for(self.population, p.max_hidden))
-        mutate(children, p, self._key)
+        everyone, first_child = self._reproduce(self._room_for(self.population, p.max_hidden))
+        mutate(everyone, p, self._key, start=first_child)
         evaluation_start = time.perf_counter()
         seeds = episode_seeds(self.seed, self.generation, everyone.ids)
         outcome = self.backend.evaluate(self.task, everyone, seeds, p.evaluation_steps, self.on_evaluated)
         raw = outcome.fitness
         evaluation_s = time.perf_counter() - evaluation_start
-        hidden, synapses = everyone.sizes()
         everyone.raw_fitness = raw
-        everyone.system_fitness = raw - p.cost_neuron * hidden - p.cost_synapse * synapses
+        everyone.system_fitness, hidden, synapses = everyone.penalised(raw, p.cost_neuron, p.cost_synapse)
         counts, best = select(
             everyone.system_fitness, everyone.ids, target_size=p.population, pressure=p.selection_pressure,
             keep_best=p.keep_best, mode=p.selection, rng=self.rng,
@@ -105,9 +104,7 @@ class Evolution:
         if self.best is None or everyone.system_fitness[best] > self.best.system_fitness[0]:
             self.best = everyone.take([best])
             self.best_generation = self.generation + 1
-        survivors = np.flatnonzero(counts >= 1)
-        self.population = everyone.take(survivors)
-        self.population.offspring = counts[survivors]
+        self.population = everyone.survivors(counts)
         self.generation += 1
         row = {
             **_center("system", everyone.system_fitness, best),
@@ -115,7 +112,7 @@ class Evolution:
             "best_hidden": int(hidden[best]),
             "best_synapses": int(synapses[best]),
             "population": len(everyone),
-            "parents": len(survivors),
+            "parents": len(self.population),
             "penalised": int(outcome.penalised.sum()),
             "evaluations_per_s": len(everyone) / evaluation_s if evaluation_s > 0 else 0.0,
             "evaluation_s": evaluation_s,
@@ -130,13 +127,12 @@ class Evolution:
         while self.generation < generations:
             self.step()
 
-    def _reproduce(self, parents: Population) -> tuple[Population, Population]:
+    def _reproduce(self, parents: Population) -> tuple[Population, int]:
         """R: the parents, one generation older, followed by their copies (new ids, the parent's id as
-        parent id, age 0, not yet evaluated); returns everyone and a view of the copies."""
+        parent id, age 0, not yet evaluated); returns everyone and where the copies begin."""
         everyone = parents.reproduce(self.next_id)
-        n = len(parents)
-        self.next_id += len(everyone) - n
-        return everyone, everyone.view(slice(n, None))
+        self.next_id += len(everyone) - len(parents)
+        return everyone, len(parents)
 
     @staticmethod
     def _room_for(population: Population, max_hidden: int) -> Population:

@@ -80,6 +80,19 @@ class Population:
         _reproduce(first_id, *self.arrays(), *everyone.arrays())
         return everyone
 
+    def survivors(self, counts: np.ndarray) -> Population:
+        """The individuals with ``counts[i]`` ≥ 1 (copies, in order), each with ``counts[i]`` offspring."""
+        counts = np.asarray(counts, dtype=np.int64)
+        survivors = self._like(int(np.count_nonzero(counts >= 1)))
+        _survivors(counts, *self.arrays(), *survivors.arrays())
+        return survivors
+
+    def penalised(self, raw: np.ndarray, cost_neuron: float, cost_synapse: float) -> tuple[np.ndarray, ...]:
+        """System fitness for raw fitness ``raw`` (SPEC §3): raw − cost_neuron · hidden neurons − cost_synapse ·
+        synapses; returns it with the numbers of hidden neurons and synapses, each (P,)."""
+        return _penalised(np.asarray(raw, dtype=np.float64), self.alive, self.connected,
+                          self.n_inputs + self.n_outputs, float(cost_neuron), float(cost_synapse))  # fmt: skip
+
     def arrays(self) -> tuple[np.ndarray, ...]:
         """The per-individual arrays, in :data:`ARRAYS` order (what the compiled operators take)."""
         return (self.ids, self.parent_ids, self.ages, self.offspring, self.raw_fitness, self.system_fitness,
@@ -95,11 +108,6 @@ class Population:
             np.empty((P, C)), np.empty((P, C)), np.empty((P, C), bool), np.empty((P, C, C)),
             np.empty((P, C, C), bool), np.empty((P, C, C), bool),
         )  # fmt: skip
-
-    def view(self, index: slice) -> Population:
-        """The individuals in ``index`` without copying: changes to the view change this population."""
-        return Population(self.n_inputs, self.n_outputs, self.labels,
-                          **{name: getattr(self, name)[index] for name in ARRAYS})  # fmt: skip
 
     def to_module(self, k: int, name: str = "") -> NeuroModule:
         """Individual k as a neuro-module, neurons in slot order (ids are slot indices)."""
@@ -202,6 +210,27 @@ def _take(index, *arrays):  # pragma: no cover - compiled
     src, dst = arrays[:13], arrays[13:]
     for k in range(index.shape[0]):
         _copy(src, index[k], dst, k)
+
+
+@njit(cache=True)
+def _survivors(counts, *arrays):  # pragma: no cover - compiled
+    """Individuals with counts ≥ 1 of the first 13 arrays into the last 13, ``counts`` as their offspring."""
+    src, dst = arrays[:13], arrays[13:]
+    k = 0
+    for i in range(counts.shape[0]):
+        if counts[i] >= 1:
+            _copy(src, i, dst, k)
+            dst[3][k] = counts[i]
+            k += 1
+
+
+@njit(cache=True)
+def _penalised(raw, alive, connected, first_hidden, cost_neuron, cost_synapse):  # pragma: no cover - compiled
+    hidden, synapses = _sizes(alive, connected, first_hidden)
+    system = np.empty(raw.shape[0])
+    for p in range(raw.shape[0]):
+        system[p] = raw[p] - cost_neuron * hidden[p] - cost_synapse * synapses[p]
+    return system, hidden, synapses
 
 
 @njit(cache=True)

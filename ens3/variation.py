@@ -184,11 +184,13 @@ def run_key(seed: int) -> np.uint64:
     return np.random.SeedSequence(seed).generate_state(1, np.uint64)[0]
 
 
-def mutate(offspring: Population, params, key: np.uint64) -> None:
-    """Apply V to every individual of ``offspring`` in place (their ids seed their streams)."""
-    o = offspring
-    _mutate_all(o.alive, o.bias, o.decay, o.neuron_fixed, o.weights, o.connected, o.synapse_fixed,
-                o.n_inputs, o.n_outputs, _rates(params), np.uint64(key), o.ids)  # fmt: skip
+def mutate(population: Population, params, key: np.uint64, start: int = 0) -> None:
+    """Apply V in place to the individuals of ``population`` from ``start`` on (the offspring; their ids
+    seed their streams)."""
+    o = population
+    _mutate_all(o.alive[start:], o.bias[start:], o.decay[start:], o.neuron_fixed[start:], o.weights[start:],
+                o.connected[start:], o.synapse_fixed[start:], o.n_inputs, o.n_outputs, _rates(params),
+                np.uint64(key), o.ids[start:])  # fmt: skip
 
 
 @functools.lru_cache(maxsize=16)

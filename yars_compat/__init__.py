@@ -2,14 +2,16 @@
 
 ``Robot("amos-wd02")`` is a :class:`hinton.Simulator` (motors in, sensors out, one control step at
 a time); ``load_model(name)`` gives a machine's generated URDF and joint table; ``load_arena(name or
-path)`` an ``ens3.arena/1`` arena (docs/arenas.md) for ``Robot(..., arena=...)``. Importing the
+path)`` an ``ens3.arena/1`` arena (docs/arenas.md) for ``Robot(..., arena=...)``; ``ComposedController`` runs
+the book's controllers on a robot and ``simulate`` measures an episode (docs/controllers.md). Importing the
 package is cheap: PyBullet is loaded only when a robot is built (see docs/robots.md). Importing it registers
 the Gymnasium environments ``ens3/AmosWD02-v0`` and ``ens3/AmosWD06-v0`` (yars_compat.gym_env) by entry point.
 """
 
 from __future__ import annotations
 
-__all__ = ["AmosEnv", "GYM_ENVS", "Arena", "ArenaError", "Robot", "arena_names", "load_arena", "load_model", "model_names", "parse_arena"]
+__all__ = ["AmosEnv", "GYM_ENVS", "Arena", "ArenaError", "ComposedController", "NetworkController", "Robot",
+           "arena_names", "load_arena", "load_model", "model_names", "parse_arena", "simulate"]
 
 
 GYM_ENVS = {"ens3/AmosWD02-v0": "amos-wd02", "ens3/AmosWD06-v0": "amos-wd06"}
@@ -38,6 +40,10 @@ def __getattr__(name: str):
         from yars_compat import models
 
         return getattr(models, name)
+    if name in ("ComposedController", "NetworkController", "simulate"):
+        from yars_compat import controllers
+
+        return getattr(controllers, name)
     if name == "AmosEnv":
         from yars_compat.gym_env import AmosEnv
 

@@ -1,0 +1,240 @@
+"""Evaluation backends: the same run bit for bit on serial, process and Ray with 1 or 2 workers; workers killed
+mid-generation are replaced without changing the run; retries run out with a clear error and an intact checkpoint."""
+
+from __future__ import annotations
+
+import dataclasses
+import multiprocessing
+import os
+import signal
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from ens3.backends import EvaluationFailed, ProcessBackend, SerialBackend, make_backend
+from ens3.checkpoint import load_checkpoint
+from ens3.cli import main
+from ens3.config import task_params
+from ens3.errors import ParameterError
+from ens3.evaluation import Outcome, episode_seeds, evaluate_local
+from ens3.evolution import CLOCK_COLUMNS, HISTORY_COLUMNS, Evolution
+from ens3.population import ARRAYS
+from ens3.runner import RunDirectory, drive
+from tasks import get_task
+from tasks.walking import OBSTACLE_EPISODES
+
+BUFFER = get_task("auditory-lowpass")
+BUFFER_PARAMS = {"population": 20, "evaluation_steps": 2400}
+#: obstacle avoidance cut down to one half-second episode, so a generation takes a second or two
+SIM = dataclasses.replace(get_task("obstacle-avoidance-wd02"), episodes=OBSTACLE_EPISODES[:1])
+SIM_PARAMS = {"population": 4, "evaluation_steps": 40}
+
+
+def evolve(task: Any, params: dict, generations: int, backend=None, seed: int = 5) -> Evolution:
+    run = Evolution(task, task_params(task, params), seed, backend=backend)
+    run.run(generations)
+    return run
+
+
+def same_run(a: Evolution, b: Evolution) -> None:
+    for name in ARRAYS:
+        np.testing.assert_array_equal(getattr(a.population, name), getattr(b.population, name), err_msg=name)
+    for column in HISTORY_COLUMNS:
+        if column not in CLOCK_COLUMNS:
+            assert a.history[column] == b.history[column], column
+    assert a.next_id == b.next_id and a.rng.bit_generator.state == b.rng.bit_generator.state
+
+
+@pytest.fixture(scope="module")
+def serial_buffer() -> Evolution:
+    return evolve(BUFFER, BUFFER_PARAMS, 3)
+
+
+@pytest.fixture(scope="module")
+def serial_sim() -> Evolution:
+    return evolve(SIM, SIM_PARAMS, 2)
+
+
+@pytest.fixture(scope="module")
+def ray_session():
+    ray = pytest.importorskip("ray")
+    started = not ray.is_initialized()
+    if started:
+        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
+    yield ray
+    if started:
+        ray.shutdown()
+
+
+def test_episode_seeds_depend_on_run_seed_generation_and_id_only():
+    ids = np.array([3, 10, 11, 40])
+    seeds = episode_seeds(7, 2, ids)
+    np.testing.assert_array_equal(episode_seeds(7, 2, ids[::-1]), seeds[::-1])  # order or batch does not matter
+    np.testing.assert_array_equal(episode_seeds(7, 2, ids[1:2]), seeds[1:2])
+    assert len(set(seeds)) == 4 and (seeds >= 0).all()
+    assert not set(episode_seeds(7, 3, ids)) & set(seeds) and not set(episode_seeds(8, 2, ids)) & set(seeds)
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_process_backend_gives_the_serial_run_on_a_datareader_task(serial_buffer, workers):
+    with ProcessBackend(workers) as backend:
+        same_run(evolve(BUFFER, BUFFER_PARAMS, 3, backend), serial_buffer)
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_process_backend_gives_the_serial_run_on_a_simulator_task(serial_sim, workers):
+    with ProcessBackend(workers) as backend:
+        run = evolve(SIM, SIM_PARAMS, 2, backend)
+    same_run(run, serial_sim)
+    assert len(run.history["best_raw"]) == 2 and max(run.history["best_raw"]) > -1
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_ray_backend_gives_the_serial_run(serial_buffer, serial_sim, ray_session, workers):
+    with make_backend("ray", workers) as backend:
+        same_run(evolve(BUFFER, BUFFER_PARAMS, 3, backend), serial_buffer)
+        same_run(evolve(SIM, SIM_PARAMS, 2, backend), serial_sim)
+
+
+def _killer(backend: Any, pids, generation_of: Any) -> Any:
+    """An ``on_evaluated`` hook that kills every worker (SIGKILL) once, in the second generation, while
+    they evaluate (the backend sends out new batches before it calls the hook)."""
+    fired = []
+
+    def hook(n: int) -> None:
+        if not fired and generation_of() == 1:
+            fired.extend(pids())
+            for pid in fired:
+                os.kill(pid, signal.SIGKILL)
+
+    hook.fired = fired
+    return hook
+
+
+def test_killed_workers_are_replaced_and_the_run_is_the_undisturbed_one(serial_sim):
+    with ProcessBackend(2) as backend:
+        run = Evolution(SIM, task_params(SIM, SIM_PARAMS), 5, backend=backend)
+        run.on_evaluated = hook = _killer(backend, backend.worker_pids, lambda: run.generation)
+        run.run(2)
+        assert len(hook.fired) == 2 and backend.restarts >= 2
+        assert not set(hook.fired) & set(backend.worker_pids())
+    same_run(run, serial_sim)
+
+
+def test_a_killed_ray_actor_is_replaced_and_the_run_is_the_undisturbed_one(serial_sim, ray_session):
+    with make_backend("ray", 2) as backend:
+        run = Evolution(SIM, task_params(SIM, SIM_PARAMS), 5, backend=backend)
+        run.on_evaluated = hook = _killer(backend, backend.actor_pids, lambda: run.generation)
+        run.run(2)
+        assert len(hook.fired) == 2 and backend.restarts >= 1
+    same_run(run, serial_sim)
+
+
+@dataclass(frozen=True, eq=False)
+class PoisonedTask:
+    """The buffer task, except that a worker process evaluating an individual with id ≥ ``poison`` dies
+    (SIGKILL), every time: a simulator that always crashes on some network."""
+
+    inner: Any
+    poison: int
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("__") or name in ("inner", "poison"):  # unpickling looks for these before they exist
+            raise AttributeError(name)
+        return getattr(self.inner, name)
+
+    def evaluate_individuals(self, population, seeds, steps, resources, done=None) -> Outcome:
+        if multiprocessing.parent_process() is not None and (population.ids >= self.poison).any():
+            os.kill(os.getpid(), signal.SIGKILL)
+        return evaluate_local(self.inner, population, seeds, steps, resources, done)
+
+
+def test_retries_exhausted_stop_the_run_with_a_clear_error_and_the_checkpoint_intact(tmp_path, capsys):
+    reference = evolve(BUFFER, {"population": 6, "evaluation_steps": 600}, 2)
+    task = PoisonedTask(BUFFER, poison=reference.next_id)  # the children of generation 3
+    directory = RunDirectory(tmp_path / "run")
+    directory.path.mkdir()
+    run = Evolution(task, task_params(BUFFER, {"population": 6, "evaluation_steps": 600}), 5,
+                    backend=ProcessBackend(2, max_retries=2))
+    from ens3.cli import _drive
+
+    with pytest.raises(SystemExit) as stopped:
+        _drive(run, directory, 4, quiet=True)
+    assert stopped.value.code == 3
+    message = capsys.readouterr().err
+    assert "generation 3 could not be evaluated" in message and "died 3 times" in message
+    assert "max_retries = 2" in message and f"ens3 resume {directory.path}" in message
+    saved = load_checkpoint(directory.checkpoint)
+    assert saved.generation == 2
+    np.testing.assert_array_equal(saved.population.weights, reference.population.weights)
+    assert run.backend.worker_pids() == []  # the workers were stopped
+
+
+def test_retries_exhausted_raise_evaluation_failed_in_python():
+    task = PoisonedTask(BUFFER, poison=0)
+    run = Evolution(task, task_params(BUFFER, {"population": 4, "evaluation_steps": 100}), 1,
+                    backend=ProcessBackend(1, max_retries=0))
+    with pytest.raises(EvaluationFailed, match="died 1 times"):
+        run.step()
+    assert run.generation == 0
+
+
+def test_backend_choices_are_checked():
+    with pytest.raises(ParameterError, match="serial backend has one worker"):
+        make_backend("serial", 2)
+    with pytest.raises(ParameterError, match="unknown backend"):
+        make_backend("mpi")
+    with pytest.raises(ParameterError, match="needs --backend ray"):
+        make_backend("process", 2, ray_address="localhost:6379")
+    assert isinstance(make_backend("serial"), SerialBackend)
+
+
+def test_cli_backend_errors_exit_2_naming_the_problem(tmp_path):
+    runner = CliRunner()
+    result = runner.invoke(main, ["evolve", "tactile", "--backend", "serial", "--workers", "2", "--out",
+                                  str(tmp_path / "a"), "--generations", "1"])
+    assert result.exit_code == 2 and "serial backend has one worker" in result.output
+    result = runner.invoke(main, ["evolve", "tactile", "--ray-address", "x:1", "--out", str(tmp_path / "b")])
+    assert result.exit_code == 2 and "needs --backend ray" in result.output
+    config = tmp_path / "bad.toml"
+    config.write_text('task = "tactile"\nbackend = "gpu"\n')
+    result = runner.invoke(main, ["evolve", str(config), "--out", str(tmp_path / "c")])
+    assert result.exit_code == 2 and "backend must be one of serial, process, ray" in result.output
+
+
+def test_cli_process_run_from_toml_then_serial_resume_equals_a_serial_run(tmp_path):
+    runner = CliRunner()
+    config = tmp_path / "run.toml"
+    config.write_text('task = "auditory-lowpass"\nseed = 4\nbackend = "process"\nworkers = 2\n\n'
+                      '[params]\npopulation = 10\nevaluation_steps = 1200\n')
+    result = runner.invoke(main, ["evolve", str(config), "--generations", "2", "--out", str(tmp_path / "p")])
+    assert result.exit_code == 0, result.output
+    assert "process with 2 worker(s)" in result.output
+    result = runner.invoke(main, ["resume", str(tmp_path / "p"), "--generations", "3", "--quiet"])
+    assert result.exit_code == 0, result.output
+    result = runner.invoke(main, ["evolve", str(config), "--generations", "3", "--backend", "serial",
+                                  "--out", str(tmp_path / "s"), "--quiet"])
+    assert result.exit_code == 0, result.output
+    a, b = load_checkpoint(tmp_path / "p"), load_checkpoint(tmp_path / "s")
+    for name in ARRAYS:
+        np.testing.assert_array_equal(getattr(a.population, name), getattr(b.population, name), err_msg=name)
+    for column in HISTORY_COLUMNS:
+        if column not in CLOCK_COLUMNS:
+            np.testing.assert_array_equal(a.history[column], b.history[column], err_msg=column)
+
+
+def test_a_checkpoint_without_the_penalised_column_still_resumes(tmp_path):
+    from ens3.checkpoint import save_checkpoint
+
+    run = evolve(BUFFER, {"population": 6, "evaluation_steps": 300}, 2)
+    old = run.checkpoint()
+    del old.history["penalised"]  # as written before the column existed
+    save_checkpoint(tmp_path / "old.h5", old)
+    resumed = Evolution.from_checkpoint(load_checkpoint(tmp_path / "old.h5"), BUFFER)
+    assert resumed.history["penalised"] == [0, 0]
+    resumed.run(3)
+    assert len(resumed.history["penalised"]) == 3

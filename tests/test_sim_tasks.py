@@ -1,0 +1,141 @@
+"""Simulator evolution tasks: fitness measures, the penalty path (simulator errors, non-finite states, falls), and
+short runs of each task that improve on their first generation."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from ens3.config import task_params
+from ens3.evaluation import DEFAULT_PENALTY, Outcome, guard
+from ens3.evolution import Evolution
+from tasks import get_task, load_module
+from tasks.sim_task import Episode, Measure
+from tasks.walking import OBSTACLE_EPISODES, locomotion_score, obstacle_score
+
+OBSTACLE = get_task("obstacle-avoidance-wd02")
+LOCOMOTION = get_task("locomotion-wd06")
+
+
+def measure(xy, contact=None, yaw=None, rate_hz=75.0) -> Measure:
+    xy = np.asarray(xy, dtype=float)
+    T = len(xy) - 1
+    yaw = np.zeros(T + 1) if yaw is None else np.asarray(yaw, dtype=float)
+    contact = np.zeros(T, dtype=bool) if contact is None else np.asarray(contact, dtype=bool)
+    return Measure(np.column_stack([xy, yaw]), contact, np.zeros(T, dtype=bool), rate_hz)
+
+
+def test_obstacle_score_counts_distance_without_contact_collisions_and_time_stuck():
+    t = np.arange(4 * 75 + 1) / 75.0
+    walking = measure(np.column_stack([0.1 * t, 0 * t]))  # 0.1 m/s for 4 s
+    assert obstacle_score(walking) == pytest.approx(0.4)
+    standing = measure(np.zeros((301, 2)))
+    assert obstacle_score(standing) == pytest.approx(-0.4)  # 4 s stuck
+    contact = np.zeros(300, dtype=bool)
+    contact[80:90] = contact[200:210] = True  # two collisions, in the second and third windows
+    bumping = measure(np.column_stack([0.1 * t, 0 * t]), contact)
+    assert bumping.collisions() == 2
+    assert obstacle_score(bumping) == pytest.approx(0.2 - 0.2)
+
+
+def test_locomotion_score_rewards_straight_progress():
+    t = np.linspace(0, 1, 301)
+    straight = measure(np.column_stack([0.5 * t, 0 * t]))
+    drifting = measure(np.column_stack([0.5 * t, 0.2 * t]), yaw=0.5 * t)
+    assert locomotion_score(straight) == pytest.approx(0.5)
+    assert locomotion_score(drifting) == pytest.approx(0.5 - 0.1 - 0.05)
+
+
+def test_an_episode_start_pose_overrides_the_arena_start():
+    arena = Episode("obstacles", (0.3, -0.2, 90.0)).build_arena()
+    assert arena.start.position == pytest.approx((0.3, -0.2)) and arena.start.yaw_deg == 90.0
+    assert len(arena.obstacles) == 6
+    assert Episode(None).build_arena() is None
+
+
+def test_the_book_networks_score_as_expected():
+    """The hand-designed antenna network walks and avoids the box ahead; the empty one (outputs 0: the thoracic
+    motors stopped) shuffles on the spot, stuck most of the time."""
+    task = dataclasses.replace(OBSTACLE, episodes=OBSTACLE_EPISODES[:1])
+    resources: dict = {}
+    (book,), bad = task.evaluate_network(load_module("antenna-2"), 1, 0, resources)
+    (still,), _ = task.evaluate_network(OBSTACLE.start, 1, 0, resources)
+    assert not bad and book > 0.2 and -0.4 <= still < 0
+
+
+class _Boom(RuntimeError):
+    pass
+
+
+def _short_run(task, generations=1):
+    run = Evolution(task, task_params(task, {"population": 3, "evaluation_steps": 20}), 2)
+    run.run(generations)
+    return run
+
+
+@pytest.mark.parametrize("fault", ["exception", "nan", "upside-down"])
+def test_episodes_that_blow_up_get_the_penalty_and_are_counted(monkeypatch, fault):
+    from yars_compat.robot import Robot
+
+    task = dataclasses.replace(OBSTACLE, episodes=OBSTACLE_EPISODES[:1])
+    if fault == "exception":
+        def step(self, motors):
+            raise _Boom("the physics server went away")
+        monkeypatch.setattr(Robot, "step", step)
+    elif fault == "nan":
+        monkeypatch.setattr(Robot, "base_position", lambda self: np.full(3, np.nan))
+    else:
+        monkeypatch.setattr(Robot, "upside_down", lambda self: True)
+    run = _short_run(task)
+    n = run.history["population"][0]
+    assert run.history["penalised"] == [n]
+    assert run.history["best_raw"] == [DEFAULT_PENALTY] and np.isfinite(run.population.raw_fitness).all()
+    monkeypatch.undo()
+    run.run(2)  # the robots rebuilt, the run goes on normally
+    assert run.history["penalised"][1] == 0 and run.history["best_raw"][1] > DEFAULT_PENALTY
+
+
+def test_a_fall_is_not_penalised_when_the_task_allows_it(monkeypatch):
+    from yars_compat.robot import Robot
+
+    task = dataclasses.replace(OBSTACLE, episodes=OBSTACLE_EPISODES[:1], penalise_upside_down=False)
+    monkeypatch.setattr(Robot, "upside_down", lambda self: True)
+    assert _short_run(task).history["penalised"] == [0]
+
+
+def test_non_finite_fitness_from_any_task_becomes_the_penalty():
+    outcome = guard(OBSTACLE, Outcome(np.array([1.0, np.nan, np.inf]), np.array([False, False, False])))
+    np.testing.assert_array_equal(outcome.fitness, [1.0, DEFAULT_PENALTY, DEFAULT_PENALTY])
+    np.testing.assert_array_equal(outcome.penalised, [False, True, True])
+
+
+def test_locomotion_evolves_only_the_oscillator_and_motor_weights():
+    start = LOCOMOTION.start
+    labels = {n.id: n.label for n in start.neurons}
+    free = {(labels[s.source], labels[s.target]) for s in start.synapses if not s.fixed}
+    assert all(n.fixed for n in start.neurons if n.role != "input")
+    assert {t for _, t in free} == {"O1", "O2"} | {f"M{k}" for k in range(18)}
+    run = Evolution(LOCOMOTION, task_params(LOCOMOTION, {"population": 4, "evaluation_steps": 10}), 1)
+    run.run(1)
+    p = run.population
+    assert (p.n_hidden == 12).all() and (p.n_synapses == len(start.synapses)).all()
+    np.testing.assert_array_equal(p.bias, np.repeat(p.bias[:1], len(p), axis=0))
+
+
+@pytest.mark.slow
+def test_obstacle_avoidance_improves_on_its_first_generation():
+    task = dataclasses.replace(OBSTACLE, episodes=OBSTACLE_EPISODES[:2])
+    run = Evolution(task, task_params(task, {"population": 6, "evaluation_steps": 150}), 3)
+    run.run(4)
+    best = run.history["best_raw"]
+    assert best[-1] > best[0] + 0.05 and run.history["penalised"] == [0] * 4
+
+
+@pytest.mark.slow
+def test_locomotion_improves_on_its_first_generation():
+    run = Evolution(LOCOMOTION, task_params(LOCOMOTION, {"population": 6, "evaluation_steps": 150}), 3)
+    run.run(4)
+    best = run.history["best_raw"]
+    assert best[-1] > best[0] and run.history["penalised"] == [0] * 4

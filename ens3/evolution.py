@@ -20,7 +20,7 @@ from numba import njit
 import ens3
 from ens3.backends import Backend, SerialBackend
 from ens3.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
-from ens3.evaluation import Done, episode_seeds
+from ens3.evaluation import Done, episode_seeds, is_simulator_task
 from ens3.neuromodule import NeuroModule
 from ens3.params import Params, changes
 from ens3.population import Population
@@ -91,7 +91,9 @@ class Evolution:
         everyone, first_child = self._reproduce(self._room_for(self.population, p.max_hidden))
         mutate(everyone, p, self._key, start=first_child)
         evaluation_start = time.perf_counter()
-        seeds = episode_seeds(self.seed, self.generation, everyone.ids)
+        # a population task is deterministic and takes no seeds (their SeedSequences would cost ~8 µs each)
+        seeds = (episode_seeds(self.seed, self.generation, everyone.ids) if is_simulator_task(self.task)
+                 else np.zeros(len(everyone), dtype=np.int64))  # fmt: skip
         outcome = self.backend.evaluate(self.task, everyone, seeds, p.evaluation_steps, self.on_evaluated)
         raw = outcome.fitness
         evaluation_s = time.perf_counter() - evaluation_start

@@ -38,10 +38,19 @@ from yars_compat.controllers import ComposedController  # noqa: E402
 from yars_compat.robot import Robot  # noqa: E402
 
 
-def full_run(ctrl: ComposedController, steps: int, record: np.ndarray | None = None) -> float:
+def _clock() -> tuple[float, float]:
+    return time.perf_counter(), time.process_time()
+
+
+def _since(start: tuple[float, float]) -> tuple[float, float]:
+    wall, cpu = _clock()
+    return wall - start[0], cpu - start[1]
+
+
+def full_run(ctrl: ComposedController, steps: int, record: np.ndarray | None = None) -> tuple[float, float]:
     r = ctrl.robot
     ctrl.reset(0)
-    start = time.perf_counter()
+    start = _clock()
     if record is None:
         for _ in range(steps):
             ctrl.step()
@@ -49,12 +58,12 @@ def full_run(ctrl: ComposedController, steps: int, record: np.ndarray | None = N
         for t in range(steps):
             ctrl.step()
             record[t] = ctrl.motors
-    elapsed = time.perf_counter() - start
+    elapsed = _since(start)
     assert not r.upside_down()
     return elapsed
 
 
-def bare_run(r: Robot, targets: np.ndarray, per_joint: bool = False) -> float:
+def bare_run(r: Robot, targets: np.ndarray, per_joint: bool = False) -> tuple[float, float]:
     p, c, body = r._p, r._client, r.body
     joints = [int(j) for j in r.joint_indices]
     forces = [float(spec.effort) for spec in r.model.joints]
@@ -62,7 +71,7 @@ def bare_run(r: Robot, targets: np.ndarray, per_joint: bool = False) -> float:
     substeps = r.substeps
     rows = targets.tolist()
     r.reset(0)
-    start = time.perf_counter()
+    start = _clock()
     if per_joint:
         mode = p.POSITION_CONTROL
         for row in rows:
@@ -77,7 +86,7 @@ def bare_run(r: Robot, targets: np.ndarray, per_joint: bool = False) -> float:
                                         physicsClientId=c)
             for _ in range(substeps):
                 p.stepSimulation(physicsClientId=c)
-    return time.perf_counter() - start
+    return _since(start)
 
 
 def measure(robot: str = "amos-wd06", arena: str = "obstacles", steps: int = 1500, repeats: int = 5) -> dict:
@@ -94,14 +103,18 @@ def measure(robot: str = "amos-wd06", arena: str = "obstacles", steps: int = 150
             times["bare_per_joint"].append(bare_run(bare, targets, per_joint=True))
         rate = full.rate_hz
     out = {"robot": robot, "arena": arena, "steps": steps, "repeats": repeats, "rate_hz": rate}
-    for key, values in times.items():
+    wall = {key: [w for w, _ in values] for key, values in times.items()}
+    cpu = {key: [c for _, c in values] for key, values in times.items()}
+    for key, values in wall.items():
         out[key] = {"best_ms_per_step": 1e3 * min(values) / steps,
                     "median_ms_per_step": 1e3 * statistics.median(values) / steps,
+                    "best_cpu_ms_per_step": 1e3 * min(cpu[key]) / steps,
                     "best_steps_per_s": steps / min(values),
                     "realtime_factor": steps / rate / min(values)}
-    out["overhead_best"] = min(times["full"]) / min(times["bare"])
-    out["overhead_median"] = statistics.median(times["full"]) / statistics.median(times["bare"])
-    out["overhead_vs_per_joint_best"] = min(times["full"]) / min(times["bare_per_joint"])
+    out["overhead_best"] = min(wall["full"]) / min(wall["bare"])
+    out["overhead_median"] = statistics.median(wall["full"]) / statistics.median(wall["bare"])
+    out["overhead_cpu_best"] = min(cpu["full"]) / min(cpu["bare"])
+    out["overhead_vs_per_joint_best"] = min(wall["full"]) / min(wall["bare_per_joint"])
     return out
 
 
@@ -119,15 +132,18 @@ def main(argv=None) -> None:
         return
     print(f"{res['robot']} in {res['arena']}, {res['steps']} control steps at {res['rate_hz']:g} Hz, "
           f"best / median of {res['repeats']}")
-    print("  variant                            ms/step (best)  ms/step (median)  steps/s (best)  × real time")
+    print("  variant                            ms/step (best)  ms/step (median)  CPU ms/step (best)  steps/s (best)"
+          "  × real time")
     names = {"full": "controller + all sensors", "bare": "bare (setJointMotorControlArray)",
              "bare_per_joint": "bare (setJointMotorControl2)"}
     for key, label in names.items():
         v = res[key]
-        print(f"  {label:<34} {v['best_ms_per_step']:8.3f}        {v['median_ms_per_step']:8.3f}        "
-              f"{v['best_steps_per_s']:8.0f}       {v['realtime_factor']:6.1f}")
-    print(f"  overhead full / bare: {res['overhead_best']:.2f}× (best), {res['overhead_median']:.2f}× (median); "
-          f"against the per-joint replay {res['overhead_vs_per_joint_best']:.2f}× (goal ≤ 1.3×)")
+        print(f"  {label:<34} {v['best_ms_per_step']:8.3f}        {v['median_ms_per_step']:8.3f}          "
+              f"{v['best_cpu_ms_per_step']:8.3f}          {v['best_steps_per_s']:8.0f}       "
+              f"{v['realtime_factor']:6.1f}")
+    print(f"  overhead full / bare: {res['overhead_best']:.2f}× (best wall), {res['overhead_median']:.2f}× (median "
+          f"wall), {res['overhead_cpu_best']:.2f}× (best CPU time); against the per-joint replay "
+          f"{res['overhead_vs_per_joint_best']:.2f}× (goal ≤ 1.3×)")
 
 
 if __name__ == "__main__":

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 SPEED_OF_SOUND = 343.0
+_SQRT2 = math.sqrt(2.0)
 
 
 @dataclass(frozen=True)
@@ -97,15 +98,16 @@ class StereoAuditory:
 
     # -- geometry ---------------------------------------------------------------------------------------------------
 
-    def mic_positions(self) -> np.ndarray:
-        """World positions (2, 3) of the microphones (right, left) in the current pose."""
-        p, c = self._p, self._client
-        states = p.getLinkStates(self._body, self._links, computeForwardKinematics=1, physicsClientId=c)
-        out = np.empty((2, 3))
-        for i, state in enumerate(states):
-            rotation = np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
-            out[i] = np.asarray(state[4]) + rotation @ self._origin[i]
-        return out
+    def mic_positions(self, frames=None) -> np.ndarray:
+        """World positions (2, 3) of the microphones (right, left) in the current pose (``frames``: the links' world
+        frames already read this step, as :func:`yars_compat.sensors.link_frames` gives them)."""
+        from yars_compat.sensors import link_frames
+
+        if frames is None:
+            frames = link_frames(self._p, self._client, self._body, self._links, True)
+        positions, rotations, row = frames
+        rows = [row[link] for link in self._links]
+        return positions[rows] + (rotations[rows] @ self._origin[:, :, None])[:, :, 0]
 
     def spacing(self) -> float:
         """Distance (m) between the two microphones now."""
@@ -146,26 +148,33 @@ class StereoAuditory:
         self.block = np.zeros((0, 2))
         self.times = np.zeros(0)
 
-    def advance(self, step: int, rng: np.random.Generator) -> np.ndarray:
+    def advance(self, step: int, rng: np.random.Generator, frames=None, angles=None) -> np.ndarray:
         """The samples (k, 2) of control period ``step`` (from step / rate_hz to (step + 1) / rate_hz), which the
-        physics has just simulated; draws k × 2 normal numbers from ``rng``."""
+        physics has just simulated; draws k × 2 normal numbers from ``rng``. ``frames`` and ``angles`` (the joint
+        angles in motor order) are the new state when the robot has already read it."""
         k0 = first_sample(step, self.rate_hz, self.sample_rate_hz)
         k1 = first_sample(step + 1, self.rate_hz, self.sample_rate_hz)
         times = np.arange(k0, k1) / self.sample_rate_hz
         frac = (times - step / self.rate_hz) * self.rate_hz
-        start, end = self._positions, self.mic_positions()
-        positions = start[None] + frac[:, None, None] * (end - start)[None]
-        signal = self.tone(times, positions)
-        angles = self._angles()
+        if self.sources:
+            start, end = self._positions, self.mic_positions(frames)
+            positions = start[None] + frac[:, None, None] * (end - start)[None]
+            signal = self.tone(times, positions)
+        else:  # no tone: the microphones' positions do not matter
+            end, signal = self._positions, np.zeros((len(times), 2))
+        if angles is None:
+            angles = self._angles()
         speed = np.abs(angles - self._angles_prev) * self.rate_hz / self._speed
-        envelope = float(min(1.0, np.mean(speed))) if len(speed) else 0.0
+        envelope = float(min(1.0, speed.sum() / len(speed))) if len(speed) else 0.0  # the mean, as np.mean
         white = rng.standard_normal((len(times), 2))
-        chain = np.concatenate([self._last_white[None], white])
-        high = (chain[1:] - chain[:-1]) / math.sqrt(2.0)
+        high = np.empty_like(white)
         if len(times):
+            high[0] = white[0] - self._last_white
+            np.subtract(white[1:], white[:-1], out=high[1:])
             self._last_white = white[-1]
+        high /= _SQRT2
         sigma = self.ambient_noise + self.motor_noise * (self._envelope + frac * (envelope - self._envelope))
-        x = np.clip(signal + sigma[:, None] * high, -1.0, 1.0)
+        x = np.minimum(np.maximum(signal + sigma[:, None] * high, -1.0), 1.0)
         if self.quantize:
             x = np.clip(np.round(x * 64.0), -64.0, 63.0) / 64.0
         self._positions, self._angles_prev, self._envelope = end, angles, envelope

@@ -25,7 +25,7 @@ from ens3.errors import SimulatorError
 from yars_compat.arenas import Arena, Box, Cylinder, load_arena
 from yars_compat.auditory import MIC_MOUNTS, StereoAuditory
 from yars_compat.models import Model, load_model
-from yars_compat.sensors import IR_MOUNTS, IRSensors
+from yars_compat.sensors import IR_MOUNTS, IRSensors, link_frames
 
 _SETTLE_SECONDS = 1.0
 
@@ -102,8 +102,11 @@ class Robot:
         self.foot_links = tuple(links[name] for name in self.model.feet)
         self._lower = np.array([spec.lower for spec in self.model.joints])
         self._upper = np.array([spec.upper for spec in self.model.joints])
+        self._span = self._upper - self._lower
         self._forces = [spec.effort for spec in self.model.joints]
         self._speeds = [spec.velocity for spec in self.model.joints]
+        self._joint_list = [int(j) for j in self.joint_indices]
+        self._applied = None  # the motor values last sent to the servos
         for link in self.foot_links:
             p.changeDynamics(self.body, link, lateralFriction=self.model.foot_friction, physicsClientId=c)
         # the base's inertial frame is offset from the link frame (the body's middle)
@@ -129,9 +132,13 @@ class Robot:
                                                self._speeds, self._rate_hz, **self._auditory_options)
             except (TypeError, ValueError) as exc:
                 raise SimulatorError(f"bad auditory options: {exc}") from None
+        frame_links = set(self.ir._unique_links)
+        if self.auditory is not None and self.auditory.sources:  # without a source the positions do not matter
+            frame_links |= set(self.auditory._links)
+        self._frame_links = sorted(frame_links)
         for j, angle in zip(self.joint_indices, self.targets_for(np.zeros(self.n_motors))):
             p.resetJointState(self.body, int(j), float(angle), 0.0, physicsClientId=c)
-        self._apply(np.zeros(self.n_motors))
+        self._apply(np.zeros(self.n_motors), force=True)
         for _ in range(int(round(_SETTLE_SECONDS * self._rate_hz * self.substeps))):
             p.stepSimulation(physicsClientId=c)
         self._state = p.saveState(physicsClientId=c)
@@ -192,7 +199,7 @@ class Robot:
         self._require_open()
         self.rng = np.random.default_rng(self._seed if seed is None else seed)
         self._p.restoreState(self._state, physicsClientId=self._client)
-        self._apply(np.zeros(self.n_motors))
+        self._apply(np.zeros(self.n_motors), force=True)
         self._steps = 0
         if self.auditory is not None:
             self.auditory.reset()
@@ -206,31 +213,41 @@ class Robot:
             raise SimulatorError(f"{self.model.name} takes {self.n_motors} motor values, got shape {m.shape}")
         if not np.all(np.isfinite(m)):
             raise SimulatorError(f"motor values must be finite, got {m}")
-        self._apply(np.clip(m, -1.0, 1.0))
+        self._apply(np.minimum(np.maximum(m, -1.0), 1.0))
         p, c = self._p, self._client
         for _ in range(self.substeps):
             p.stepSimulation(physicsClientId=c)
+        # what the sensors need of the new state, read once: the joint angles and the frames of the links the IR
+        # sensors and the microphones sit on (by forward kinematics: the frames the physics step leaves cached
+        # differ from them by up to 2e-5 m)
+        angles = self.joint_angles()
+        frames = link_frames(p, c, self.body, self._frame_links, True)
         if self.auditory is not None:
-            self.auditory.advance(self._steps, self.rng)
+            self.auditory.advance(self._steps, self.rng, frames=frames, angles=angles)
         self._steps += 1
-        return self.sensors()
+        return self._sensor_vector(angles, frames)
 
     # -- motors and sensors -----------------------------------------------------------------------------------------
 
     def targets_for(self, motors: np.ndarray) -> np.ndarray:
         """Joint angles (rad) that the motor values command."""
-        return self._lower + (np.asarray(motors, dtype=float) + 1.0) * 0.5 * (self._upper - self._lower)
+        return self._lower + (np.asarray(motors, dtype=float) + 1.0) * 0.5 * self._span
 
-    def _apply(self, motors: np.ndarray) -> None:
-        p = self._p
-        targets = self.targets_for(motors)
-        for j, target, force, speed in zip(self.joint_indices, targets, self._forces, self._speeds):
-            p.setJointMotorControl2(self.body, int(j), p.POSITION_CONTROL, targetPosition=float(target), force=force,
-                                    maxVelocity=speed, physicsClientId=self._client)
+    def _apply(self, motors: np.ndarray, force: bool = False) -> None:
+        # the servos keep their commands between steps: sending the same ones again changes nothing (the modular
+        # controller holds its outputs over 3 robot steps), so they are sent only when they change
+        if not force and self._applied is not None and np.array_equal(motors, self._applied):
+            return
+        self._applied = np.array(motors, dtype=float)
+        p, body, client = self._p, self.body, self._client
+        control, mode = p.setJointMotorControl2, p.POSITION_CONTROL
+        for j, target, force, speed in zip(self._joint_list, self.targets_for(motors).tolist(), self._forces,
+                                           self._speeds):
+            control(body, j, mode, targetPosition=target, force=force, maxVelocity=speed, physicsClientId=client)
 
     def joint_angles(self) -> np.ndarray:
         """The active joints' angles (rad) in motor order."""
-        states = self._p.getJointStates(self.body, [int(j) for j in self.joint_indices], physicsClientId=self._client)
+        states = self._p.getJointStates(self.body, self._joint_list, physicsClientId=self._client)
         return np.array([s[0] for s in states])
 
     def upside_down(self) -> bool:
@@ -246,10 +263,16 @@ class Robot:
     def sensors(self) -> np.ndarray:
         """IR readings, joint angles mapped onto [−1, 1] over their ranges (motor order), then upside-down (+1 / −1);
         see :attr:`sensor_names`."""
-        angles = self.joint_angles()
-        scaled = 2.0 * (angles - self._lower) / (self._upper - self._lower) - 1.0
-        return np.concatenate([self.ir_readings(), np.clip(scaled, -1.0, 1.0),
-                               [1.0 if self.upside_down() else -1.0]])
+        return self._sensor_vector(self.joint_angles(), None)
+
+    def _sensor_vector(self, angles: np.ndarray, frames) -> np.ndarray:
+        scaled = 2.0 * (angles - self._lower) / self._span - 1.0
+        out = np.empty(self.n_sensors)
+        n_ir = len(self.ir.names)
+        out[:n_ir] = self.ir.read(self.rng, frames)
+        out[n_ir:-1] = np.minimum(np.maximum(scaled, -1.0), 1.0)
+        out[-1] = 1.0 if self.upside_down() else -1.0
+        return out
 
     @property
     def auditory_block(self) -> np.ndarray:

@@ -19,6 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 
 _DEG = math.pi / 180.0
+#: rayTestBatch's collisionFilterMask for "everything but the robot": PyBullet puts a multibody's links in collision
+#: group 1 and static bodies (ground, walls, obstacles) in group 2
+_NOT_ROBOT = -2
 
 
 @dataclass(frozen=True)
@@ -72,6 +75,21 @@ IR_MOUNTS: dict[str, tuple[IRMount, ...]] = {
 }
 
 
+def link_frames(p, client: int, body: int, links, forward_kinematics: bool):
+    """World frames of ``links`` in one ``getLinkStates`` call: positions (L, 3), rotations (L, 3, 3) and a dict
+    link id → row. Without ``forward_kinematics`` the frames are those the last physics step left (the same numbers
+    as recomputing them; not valid after a ``restoreState``)."""
+    links = list(links)
+    if not links:
+        return np.zeros((0, 3)), np.zeros((0, 3, 3)), {}
+    states = p.getLinkStates(body, links, computeForwardKinematics=1 if forward_kinematics else 0,
+                             physicsClientId=client)
+    matrix = p.getMatrixFromQuaternion
+    positions = np.array([state[4] for state in states])
+    rotations = np.array([matrix(state[5]) for state in states]).reshape(-1, 3, 3)
+    return positions, rotations, {link: k for k, link in enumerate(links)}
+
+
 class IRSensors:
     """The IR sensors of one robot in one PyBullet world."""
 
@@ -87,59 +105,87 @@ class IRSensors:
         self._direction = np.array([m.direction for m in mounts])
         self._lo = np.array([m.min_range for m in mounts])
         self._hi = np.array([m.max_range for m in mounts])
+        self._hi_list = self._hi.tolist()
+        self._span = self._hi - self._lo
+        self._sigma = self.noise * self._span
+        self._row_source, self._rows = None, np.zeros(0, dtype=np.intp)
 
-    def rays(self) -> tuple[np.ndarray, np.ndarray]:
-        """World coordinates of each ray's start and end (at the maximum range) in the current pose."""
-        p, c = self._p, self._client
+    def rays(self, frames=None) -> tuple[np.ndarray, np.ndarray]:
+        """World coordinates of each ray's start and end (at the maximum range) in the current pose.
+
+        ``frames`` (positions (L, 3), rotations (L, 3, 3), row of each link id) are the links' world frames when the
+        robot has already read them this step (:meth:`yars_compat.Robot.step`); otherwise they are computed here by
+        forward kinematics."""
         if not self.mounts:
             return np.zeros((0, 3)), np.zeros((0, 3))
-        states = p.getLinkStates(self._body, self._unique_links, computeForwardKinematics=1, physicsClientId=c)
-        frames = {}
-        for link, state in zip(self._unique_links, states):
-            frames[link] = (np.asarray(state[4]), np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3))
-        start = np.empty((len(self.mounts), 3))
-        end = np.empty_like(start)
-        for i, link in enumerate(self._links):
-            position, rotation = frames[link]
-            start[i] = position + rotation @ self._origin[i]
-            end[i] = start[i] + rotation @ self._direction[i] * self._hi[i]
+        if frames is None:
+            frames = link_frames(self._p, self._client, self._body, self._unique_links, True)
+        positions, rotations, row = frames
+        rows = self._rows if row is self._row_source else self._rows_for(row)
+        rotation = rotations[rows]
+        start = positions[rows] + (rotation @ self._origin[:, :, None])[:, :, 0]
+        end = start + (rotation @ self._direction[:, :, None])[:, :, 0] * self._hi[:, None]
         return start, end
 
-    def distances(self) -> np.ndarray:
-        """Noise-free distance (m) along each ray to the first thing it meets; ``inf`` when nothing is in range."""
+    def _rows_for(self, row: dict) -> np.ndarray:
+        self._row_source, self._rows = row, np.array([row[link] for link in self._links], dtype=np.intp)
+        return self._rows
+
+    def distances(self, frames=None) -> np.ndarray:
+        """Noise-free distance (m) along each ray to the first thing it meets; ``inf`` when nothing is in range.
+
+        The robot's own body is transparent: a ray that hits it is cast again from just beyond the hit, up to 8 times.
+        Only rays that hit the robot first and have something else behind it need those casts (rare): whether they
+        do is found by one cast that ignores the robot (``collisionFilterMask``: the robot's links are in collision
+        group 1, the ground, walls and obstacles, all static, in group 2)."""
         p, c = self._p, self._client
         if not self.mounts:
             return np.zeros(0)
-        start, end = self.rays()
-        distance = np.full(len(self.mounts), np.inf)
+        start, end = self.rays(frames)
+        hi = self._hi_list
+        distance = [math.inf] * len(hi)
         hits = p.rayTestBatch(start.tolist(), end.tolist(), physicsClientId=c)
+        through = []
         for i, hit in enumerate(hits):
             if hit[0] < 0:
                 continue
-            d = hit[2] * self._hi[i]
-            # the robot's own body is transparent: cast again from just beyond the hit (rarely needed)
-            for _ in range(8):
-                if hit[0] != self._body:
-                    distance[i] = d
-                    break
-                d += 1e-4
-                if d >= self._hi[i]:
-                    break
-                frm = start[i] + (end[i] - start[i]) * (d / self._hi[i])
-                hit = p.rayTestBatch([frm.tolist()], [end[i].tolist()], physicsClientId=c)[0]
-                if hit[0] < 0:
-                    break
-                d += hit[2] * (self._hi[i] - d)
-        return distance
+            if hit[0] != self._body:
+                distance[i] = hit[2] * hi[i]
+            else:
+                through.append(i)
+        if through:
+            behind = p.rayTestBatch(start[through].tolist(), end[through].tolist(), collisionFilterMask=_NOT_ROBOT,
+                                    physicsClientId=c)
+            for i, hit in zip(through, behind):
+                if hit[0] >= 0:  # something behind the robot's own links: find it as the casts from the hits do
+                    distance[i] = self._cast_through(i, start[i], end[i], hits[i][2] * hi[i])
+        return np.array(distance)
 
-    def read(self, rng: np.random.Generator) -> np.ndarray:
+    def _cast_through(self, i: int, start: np.ndarray, end: np.ndarray, d: float) -> float:
+        """The distance beyond the robot's own body, cast again from just beyond each hit (at most 8 casts; the
+        eighth one's hit is not used, as before)."""
+        p, c, hi = self._p, self._client, self._hi_list[i]
+        for k in range(8):
+            d += 1e-4
+            if d >= hi:
+                return math.inf
+            frm = start + (end - start) * (d / hi)
+            hit = p.rayTestBatch([frm.tolist()], [end.tolist()], physicsClientId=c)[0]
+            if hit[0] < 0:
+                return math.inf
+            d += hit[2] * (hi - d)
+            if hit[0] != self._body and k < 7:
+                return d
+        return math.inf
+
+    def read(self, rng: np.random.Generator, frames=None) -> np.ndarray:
         """The readings in [−1, 1]; one normal draw per sensor from ``rng`` on every call (hit or not)."""
-        d = self.distances()
-        noise = rng.standard_normal(len(self.mounts)) * (self.noise * (self._hi - self._lo))
+        d = self.distances(frames)
+        noise = rng.standard_normal(len(self.mounts)) * self._sigma
         measured = d + noise
-        reading = 1.0 - 2.0 * (measured - self._lo) / (self._hi - self._lo)
+        reading = 1.0 - 2.0 * (measured - self._lo) / self._span
         reading = np.where(np.isfinite(d) & (measured <= self._hi), reading, -1.0)
-        return np.clip(reading, -1.0, 1.0)
+        return np.minimum(np.maximum(reading, -1.0), 1.0)
 
     def expected(self, distance) -> np.ndarray:
         """The noise-free reading for given distances (m) per sensor."""

@@ -453,6 +453,53 @@ def test_runs_with_noisy_sensors_are_deterministic_and_seeded():
     assert np.array_equal(first[:, 2:], other_seed[:, 2:])  # the noise does not touch the physics
 
 
+def _distances_casting_through_the_robot(r: Robot) -> np.ndarray:
+    """The IR distances as first written: every ray that hits the robot is cast again from just beyond the hit."""
+    p, c, ir = r._p, r._client, r.ir
+    start, end = ir.rays()
+    distance = np.full(len(ir.mounts), np.inf)
+    for i, hit in enumerate(p.rayTestBatch(start.tolist(), end.tolist(), physicsClientId=c)):
+        if hit[0] < 0:
+            continue
+        d = hit[2] * ir._hi[i]
+        for _ in range(8):
+            if hit[0] != r.body:
+                distance[i] = d
+                break
+            d += 1e-4
+            if d >= ir._hi[i]:
+                break
+            frm = start[i] + (end[i] - start[i]) * (d / ir._hi[i])
+            hit = p.rayTestBatch([frm.tolist()], [end[i].tolist()], physicsClientId=c)[0]
+            if hit[0] < 0:
+                break
+            d += hit[2] * (ir._hi[i] - d)
+    return distance
+
+
+def test_the_fast_sensing_gives_the_same_bits_as_the_plain_one():
+    """The optimisations of Robot.step (shared link and joint reads, IR casts through the robot only when something
+    is behind it, servos re-sent only when their commands change) change no bit: WD06 walking among chair legs (its
+    middle leg sensors look past the front legs), against the IR distances cast the plain way and a twin robot whose
+    servos get every command again."""
+    from yars_compat.controllers import ComposedController
+
+    with Robot("amos-wd06", arena="chair-legs") as r, Robot("amos-wd06", arena="chair-legs") as twin:
+        ctrl = ComposedController(r, "obstacle-avoidance")
+        ctrl.reset(0)
+        twin.reset(0)
+        through = 0
+        for _ in range(300):
+            sensors = ctrl.step()
+            twin._applied = None  # force re-sending every command
+            assert np.array_equal(twin.step(ctrl.motors), sensors)
+            assert np.array_equal(r.ir.distances(), _distances_casting_through_the_robot(r))
+            first = r._p.rayTestBatch(*[x.tolist() for x in r.ir.rays()], physicsClientId=r._client)
+            through += sum(hit[0] == r.body for hit in first)
+        assert through > 50  # the shortcut was exercised
+        assert np.array_equal(r.joint_angles(), twin.joint_angles())
+
+
 def test_reset_in_an_arena_restores_the_start_pose_exactly():
     arena = parse_arena(arena_dict(obstacles=[wall_ahead(0.9)], start=(-0.4, 0.3), yaw=90.0))
     with Robot("amos-wd06", arena=arena, seed=1) as r:

@@ -1,0 +1,99 @@
+"""Evaluation backends on obstacle-avoidance-wd02: throughput, scaling and per-generation overhead (issue 6).
+
+    python benchmarks/bench_backends.py [--population 16] [--generations 3] [--steps 0] [--no-ray]
+
+For serial and for process and Ray with 1 and 2 workers, the same population (the task's start network
+mutated for a few generations, so the networks differ) is evaluated ``--generations`` times, each time
+with that generation's episode seeds, after one warm-up generation (workers started, robots built, numba
+compiled). Reported per backend: episodes per second, simulated seconds per wall second, and the median
+wall time of a generation. Scaling efficiency is rate(2 workers) / (2 × rate(1 worker)).
+
+Overheads: *engine* is what an ``Evolution.step`` costs besides the evaluation (reproduction, variation,
+selection, bookkeeping: ``wall_s − evaluation_s`` of the history); *backend* is the time a generation
+with ``evaluation_steps = 1`` takes on each backend (dispatching one batch per individual, pickling,
+collecting), i.e. the fixed cost of a generation that the backend adds to the episodes themselves.
+Every backend's fitness values are checked to equal the serial ones, bit for bit.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+from ens3.backends import make_backend
+from ens3.config import task_params
+from ens3.evaluation import episode_seeds
+from ens3.evolution import Evolution
+from tasks import get_task
+
+TASK = get_task("obstacle-avoidance-wd02")
+
+
+def _population(size: int):
+    """A varied population: the evaluated individuals of a short serial run."""
+    run = Evolution(TASK, task_params(TASK, {"population": size, "evaluation_steps": 1,
+                                             "p_insert_synapse": 0.5}), 11)  # fmt: skip
+    run.run(3)
+    return run, run.population.take(np.arange(min(size, len(run.population))))
+
+
+def _measure(backend, population, generations: int, steps: int) -> tuple[list[float], np.ndarray]:
+    backend.evaluate(TASK, population, episode_seeds(1, 0, population.ids), steps)  # warm-up
+    times, fitness = [], None
+    for g in range(1, generations + 1):
+        start = time.perf_counter()
+        fitness = backend.evaluate(TASK, population, episode_seeds(1, g, population.ids), steps).fitness
+        times.append(time.perf_counter() - start)
+    return times, fitness
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--population", type=int, default=16)
+    parser.add_argument("--generations", type=int, default=3)
+    parser.add_argument("--steps", type=int, default=0, help="control steps per episode (0: the task's 4 s)")
+    parser.add_argument("--no-ray", action="store_true")
+    args = parser.parse_args()
+
+    engine_run, population = _population(args.population)
+    P = len(population)
+    steps = TASK.steps(args.steps)
+    episodes = P * len(TASK.episodes)
+    sim_seconds = episodes * steps / TASK.rate_hz
+    print(f"obstacle-avoidance-wd02: {P} individuals × {len(TASK.episodes)} episodes × {steps / TASK.rate_hz:g} s "
+          f"per generation, {args.generations} generations after a warm-up")
+    history = engine_run.history
+    engine = [w - e for w, e in zip(history["wall_s"], history["evaluation_s"])]
+    print(f"engine overhead per generation (R, V, S, bookkeeping): {1e3 * statistics.median(engine):.2f} ms")
+
+    configs = [("serial", None), ("process", 1), ("process", 2)]
+    if not args.no_ray:
+        configs += [("ray", 1), ("ray", 2)]
+    rates: dict[tuple[str, int | None], float] = {}
+    reference = None
+    print(f"\n{'backend':<10} {'workers':>7} {'s/generation':>13} {'episodes/s':>11} {'sim s/wall s':>13} "
+          f"{'overhead ms':>12}")
+    for name, workers in configs:
+        with make_backend(name, workers) as backend:
+            times, fitness = _measure(backend, population, args.generations, steps)
+            idle, _ = _measure(backend, population, args.generations, 1)
+        if reference is None:
+            reference = fitness
+        assert np.array_equal(fitness, reference), f"{name} {workers}: fitness differs from serial"
+        t = statistics.median(times)
+        rates[(name, workers)] = episodes / t
+        print(f"{name:<10} {workers or 1:>7} {t:>13.2f} {episodes / t:>11.2f} {sim_seconds / t:>13.1f} "
+              f"{1e3 * statistics.median(idle):>12.1f}")
+    print()
+    for name in ("process", "ray"):
+        if (name, 1) in rates:
+            efficiency = rates[(name, 2)] / (2 * rates[(name, 1)])
+            print(f"{name}: scaling efficiency 1 -> 2 workers {efficiency:.2f} (speed-up {2 * efficiency:.2f}×)")
+    print("all backends gave the serial fitness values bit for bit")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,123 @@
+"""Evolved against hand-designed controllers on held-back episodes and seeds (issue 6, docs/tasks.md).
+
+    python benchmarks/compare_controllers.py [--obstacle RUN_DIR] [--locomotion RUN_DIR] [--seeds 5] [--seconds 6]
+
+For each run given, the best network ever found (its checkpoint's ``best``) and the book's hand-designed
+network are evaluated on episodes evolution never saw, with the same seeds (1000, 1001, …) for both:
+
+- ``obstacle-avoidance-wd02``: the evolved antenna preprocessing vs ``antenna-2`` (Fig. 5.20), on the held-back
+  arenas and start poses ``tasks.walking.OBSTACLE_HELD_BACK``;
+- ``locomotion-wd06``: the evolved modular controller vs ``modular-controller-wd06`` (Fig. 5.35), walking from
+  start headings of 45°, 135° and −90° on bare ground.
+
+Each row gives the mean score over episodes and seeds (the task's own score, docs/tasks.md), with the mean of its
+parts: distance (m), collisions and seconds stuck, or forward progress, sideways drift (m) and heading change (°).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from ens3.checkpoint import load_checkpoint
+from tasks import get_task, load_module
+from tasks.sim_task import Episode, Measure, run_episode
+from tasks.walking import OBSTACLE_HELD_BACK, STUCK_M, WINDOW_S
+
+LOCOMOTION_HELD_BACK = (Episode(None, (0.0, 0.0, 45.0)), Episode(None, (0.0, 0.0, 135.0)),
+                        Episode(None, (0.0, 0.0, -90.0)))  # fmt: skip
+
+
+def _obstacle_parts(m: Measure) -> dict[str, float]:
+    w = int(round(WINDOW_S * m.rate_hz))
+    n = len(m.contact) // w
+    moved = np.linalg.norm(np.diff(m.trajectory[: n * w + 1 : w, :2], axis=0), axis=1)
+    clean = ~m.contact[: n * w].reshape(n, w).any(axis=1)
+    return {"distance_m": float(moved[clean].sum()), "collisions": m.collisions(),
+            "stuck_s": float(np.count_nonzero(moved < STUCK_M)) * w / m.rate_hz}  # fmt: skip
+
+
+def _locomotion_parts(m: Measure) -> dict[str, float]:
+    (x0, y0, yaw0), (x1, y1, yaw1) = m.trajectory[0], m.trajectory[-1]
+    h = np.array([math.cos(yaw0), math.sin(yaw0)])
+    d = np.array([x1 - x0, y1 - y0])
+    return {"forward_m": float(d @ h), "sideways_m": abs(float(h[0] * d[1] - h[1] * d[0])),
+            "heading_deg": abs(math.degrees(float(yaw1 - yaw0)))}  # fmt: skip
+
+
+def _evaluate(task, network, episodes, seeds, seconds, parts) -> dict[str, float]:
+    """Mean score and mean parts of ``network`` over ``episodes`` × ``seeds``."""
+    from yars_compat.controllers import ComposedController
+    from yars_compat.robot import Robot
+
+    steps = int(round(seconds * task.rate_hz))
+    scores, rows, penalised = [], [], 0
+    for episode in episodes:
+        with Robot(task.robot, rate_hz=task.rate_hz, seed=0, arena=episode.build_arena()) as robot:
+            for seed in seeds:
+                key = "preprocessing" if task.evolve == "preprocessing" else "modular"
+                controller = ComposedController(robot, task.controller, **{key: network})
+                controller.reset(seed)
+                m = run_episode(controller, robot, steps)
+                if not np.isfinite(m.trajectory).all() or (task.penalise_upside_down and m.upside_down.any()):
+                    scores.append(task.penalty)
+                    penalised += 1
+                    continue
+                scores.append(task.score(m))
+                rows.append(parts(m))
+    mean = {k: float(np.mean([r[k] for r in rows])) for k in rows[0]} if rows else {}
+    return {"score": float(np.mean(scores)), "penalised": penalised, **mean}
+
+
+def _report(title: str, results: dict[str, dict[str, float]]) -> None:
+    print(title)
+    keys = list(next(iter(results.values())))
+    print(f"  {'network':<34}" + "".join(f"{k:>13}" for k in keys))
+    for name, r in results.items():
+        print(f"  {name:<34}" + "".join(f"{r[k]:>13.3f}" if isinstance(r[k], float) else f"{r[k]:>13}" for k in keys))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--obstacle", metavar="RUN_DIR", help="a run of obstacle-avoidance-wd02")
+    parser.add_argument("--locomotion", metavar="RUN_DIR", help="a run of locomotion-wd06")
+    parser.add_argument("--seeds", type=int, default=5, help="seeds per episode (1000, 1001, …)")
+    parser.add_argument("--seconds", type=float, default=6.0, help="episode length (s); evolution used 4")
+    args = parser.parse_args()
+    seeds = list(range(1000, 1000 + args.seeds))
+    if args.obstacle:
+        task = get_task("obstacle-avoidance-wd02")
+        c = load_checkpoint(args.obstacle)
+        evolved = c.best.to_module(0, name="evolved")
+        print(f"evolved: {args.obstacle}, generation {c.generation}, best found in generation {c.best_generation}, "
+              f"{len(evolved.hidden)} hidden, {len(evolved.synapses)} synapses:")
+        for s in evolved.synapses:
+            print(f"    {evolved.labels()[evolved.index_of(s.source)]} -> "
+                  f"{evolved.labels()[evolved.index_of(s.target)]}: {s.weight:+.3f}")
+        _report(f"obstacle-avoidance-wd02, held-back episodes × {len(seeds)} seeds, {args.seconds:g} s:", {
+            "evolved": _evaluate(task, evolved, OBSTACLE_HELD_BACK, seeds, args.seconds, _obstacle_parts),
+            "antenna-2 (book, Fig. 5.20)": _evaluate(task, load_module("antenna-2"), OBSTACLE_HELD_BACK, seeds,
+                                                     args.seconds, _obstacle_parts),
+            "empty (start of evolution)": _evaluate(task, task.start, OBSTACLE_HELD_BACK, seeds, args.seconds,
+                                                    _obstacle_parts),
+        })  # fmt: skip
+    if args.locomotion:
+        task = get_task("locomotion-wd06")
+        c = load_checkpoint(args.locomotion)
+        evolved = c.best.to_module(0, name="evolved")
+        print(f"evolved: {args.locomotion}, generation {c.generation}, best found in generation {c.best_generation}")
+        book = load_module("modular-controller-wd06")
+        _report(f"locomotion-wd06, held-back start headings × {len(seeds)} seeds, {args.seconds:g} s:", {
+            "evolved": _evaluate(task, evolved, LOCOMOTION_HELD_BACK, seeds, args.seconds, _locomotion_parts),
+            "modular-controller-wd06 (book)": _evaluate(task, book, LOCOMOTION_HELD_BACK, seeds, args.seconds,
+                                                        _locomotion_parts),
+        })  # fmt: skip
+    if not (args.obstacle or args.locomotion):
+        parser.error("give --obstacle RUN_DIR and/or --locomotion RUN_DIR")
+
+
+if __name__ == "__main__":
+    main()

@@ -12,12 +12,15 @@ Overheads: *engine* is what an ``Evolution.step`` costs besides the evaluation (
 selection, bookkeeping: ``wall_s − evaluation_s`` of the history); *backend* is the time a generation
 with ``evaluation_steps = 1`` takes on each backend (dispatching one batch per individual, pickling,
 collecting), i.e. the fixed cost of a generation that the backend adds to the episodes themselves.
-Every backend's fitness values are checked to equal the serial ones, bit for bit.
+"episodes/CPU s" divides by the CPU time the evaluating processes used (from /proc): it shows the cost of an
+episode independent of other load on the machine, which the wall-clock columns include. Every backend's
+fitness values are checked to equal the serial ones, bit for bit.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 
@@ -37,17 +40,38 @@ def _population(size: int):
     run = Evolution(TASK, task_params(TASK, {"population": size, "evaluation_steps": 1,
                                              "p_insert_synapse": 0.5}), 11)  # fmt: skip
     run.run(3)
-    return run, run.population.take(np.arange(min(size, len(run.population))))
+    return run, run.population.take(np.arange(size) % len(run.population))
 
 
-def _measure(backend, population, generations: int, steps: int) -> tuple[list[float], np.ndarray]:
+def _cpu_seconds(pids: list[int]) -> float:
+    """User + system CPU time of processes so far (Linux /proc)."""
+    total = 0
+    for pid in pids:
+        with open(f"/proc/{pid}/stat") as fh:
+            fields = fh.read().rsplit(")", 1)[1].split()
+        total += int(fields[11]) + int(fields[12])
+    return total / os.sysconf("SC_CLK_TCK")
+
+
+def _pids(backend) -> list[int]:
+    if hasattr(backend, "worker_pids"):
+        return backend.worker_pids()
+    if hasattr(backend, "actor_pids"):
+        return backend.actor_pids()
+    return [os.getpid()]
+
+
+def _measure(backend, population, generations: int, steps: int) -> tuple[list[float], float, np.ndarray]:
+    """Wall time of each generation, CPU seconds the evaluating processes used, the last fitness values."""
     backend.evaluate(TASK, population, episode_seeds(1, 0, population.ids), steps)  # warm-up
+    pids = _pids(backend)
+    cpu = _cpu_seconds(pids)
     times, fitness = [], None
     for g in range(1, generations + 1):
         start = time.perf_counter()
         fitness = backend.evaluate(TASK, population, episode_seeds(1, g, population.ids), steps).fitness
         times.append(time.perf_counter() - start)
-    return times, fitness
+    return times, _cpu_seconds(pids) - cpu, fitness
 
 
 def main() -> None:
@@ -74,24 +98,26 @@ def main() -> None:
         configs += [("ray", 1), ("ray", 2)]
     rates: dict[tuple[str, int | None], float] = {}
     reference = None
+    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} CPUs")
     print(f"\n{'backend':<10} {'workers':>7} {'s/generation':>13} {'episodes/s':>11} {'sim s/wall s':>13} "
-          f"{'overhead ms':>12}")
+          f"{'episodes/CPU s':>15} {'1-step gen ms':>14}")
     for name, workers in configs:
         with make_backend(name, workers) as backend:
-            times, fitness = _measure(backend, population, args.generations, steps)
-            idle, _ = _measure(backend, population, args.generations, 1)
+            times, cpu, fitness = _measure(backend, population, args.generations, steps)
+            idle, _, _ = _measure(backend, population, args.generations, 1)
         if reference is None:
             reference = fitness
         assert np.array_equal(fitness, reference), f"{name} {workers}: fitness differs from serial"
         t = statistics.median(times)
         rates[(name, workers)] = episodes / t
         print(f"{name:<10} {workers or 1:>7} {t:>13.2f} {episodes / t:>11.2f} {sim_seconds / t:>13.1f} "
-              f"{1e3 * statistics.median(idle):>12.1f}")
+              f"{episodes * args.generations / cpu:>15.2f} {1e3 * statistics.median(idle):>14.1f}")
     print()
     for name in ("process", "ray"):
         if (name, 1) in rates:
             efficiency = rates[(name, 2)] / (2 * rates[(name, 1)])
             print(f"{name}: scaling efficiency 1 -> 2 workers {efficiency:.2f} (speed-up {2 * efficiency:.2f}×)")
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print("all backends gave the serial fitness values bit for bit")
 
 

@@ -1,6 +1,6 @@
 """Evolved against hand-designed controllers on held-back episodes and seeds (issue 6, docs/tasks.md).
 
-    python benchmarks/compare_controllers.py [--obstacle RUN_DIR] [--locomotion RUN_DIR] [--seeds 5] [--seconds 6]
+    python benchmarks/compare_controllers.py [--obstacle DIR] [--locomotion DIR] [--tropism DIR] [--seeds 5] [--seconds 6]
 
 For each run given, the best network ever found (its checkpoint's ``best``) and the book's hand-designed
 network are evaluated on episodes evolution never saw, with the same seeds (1000, 1001, …) for both:
@@ -8,7 +8,9 @@ network are evaluated on episodes evolution never saw, with the same seeds (1000
 - ``obstacle-avoidance-wd02``: the evolved antenna preprocessing vs ``antenna-2`` (Fig. 5.20), on the held-back
   arenas and start poses ``tasks.walking.OBSTACLE_HELD_BACK``;
 - ``locomotion-wd06``: the evolved modular controller vs ``modular-controller-wd06`` (Fig. 5.35), walking from
-  start headings of 45°, 135° and −90° on bare ground.
+  start headings of 45°, 135° and −90° on bare ground;
+- ``sound-tropism-wd02``: the evolved auditory signal processing vs the book's ``auditory-signal-processing``
+  (its direction stage evolved offline, Fig. 5.10), on ``tasks.sound_tropism.TROPISM_HELD_BACK``.
 
 Each row gives the mean score over episodes and seeds (the task's own score, docs/tasks.md), with the mean of its
 parts: distance (m), collisions and seconds stuck, or forward progress, sideways drift (m) and heading change (°).
@@ -25,6 +27,7 @@ import numpy as np
 from ens3.checkpoint import load_checkpoint
 from tasks import get_task, load_module
 from tasks.sim_task import Episode, Measure, run_episode
+from tasks.sound_tropism import TROPISM_HELD_BACK
 from tasks.walking import OBSTACLE_HELD_BACK, STUCK_M, WINDOW_S
 
 LOCOMOTION_HELD_BACK = (Episode(None, (0.0, 0.0, 45.0)), Episode(None, (0.0, 0.0, 135.0)),
@@ -48,18 +51,22 @@ def _locomotion_parts(m: Measure) -> dict[str, float]:
             "heading_deg": abs(math.degrees(float(yaw1 - yaw0)))}  # fmt: skip
 
 
+def _tropism_parts(m: Measure) -> dict[str, float]:
+    d = np.linalg.norm(m.trajectory[:, :2] - np.asarray(m.source), axis=1)
+    return {"start_m": float(d[0]), "closest_m": float(d.min()), "end_m": float(d[-1])}
+
+
 def _evaluate(task, network, episodes, seeds, seconds, parts) -> dict[str, float]:
     """Mean score and mean parts of ``network`` over ``episodes`` × ``seeds``."""
-    from yars_compat.controllers import ComposedController
     from yars_compat.robot import Robot
 
     steps = int(round(seconds * task.rate_hz))
     scores, rows, penalised = [], [], 0
     for episode in episodes:
-        with Robot(task.robot, rate_hz=task.rate_hz, seed=0, arena=episode.build_arena()) as robot:
+        with Robot(task.robot, rate_hz=task.rate_hz, seed=0, arena=episode.build_arena(),
+                   auditory=task.auditory) as robot:
             for seed in seeds:
-                key = "preprocessing" if task.evolve == "preprocessing" else "modular"
-                controller = ComposedController(robot, task.controller, **{key: network})
+                controller = task.controller_for(robot, network)
                 controller.reset(seed)
                 m = run_episode(controller, robot, steps)
                 if not np.isfinite(m.trajectory).all() or (task.penalise_upside_down and m.upside_down.any()):
@@ -84,6 +91,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--obstacle", metavar="RUN_DIR", help="a run of obstacle-avoidance-wd02")
     parser.add_argument("--locomotion", metavar="RUN_DIR", help="a run of locomotion-wd06")
+    parser.add_argument("--tropism", metavar="RUN_DIR", help="a run of sound-tropism-wd02")
     parser.add_argument("--seeds", type=int, default=5, help="seeds per episode (1000, 1001, …)")
     parser.add_argument("--seconds", type=float, default=6.0, help="episode length (s); evolution used 4")
     args = parser.parse_args()
@@ -115,8 +123,20 @@ def main() -> None:
             "modular-controller-wd06 (book)": _evaluate(task, book, LOCOMOTION_HELD_BACK, seeds, args.seconds,
                                                         _locomotion_parts),
         })  # fmt: skip
-    if not (args.obstacle or args.locomotion):
-        parser.error("give --obstacle RUN_DIR and/or --locomotion RUN_DIR")
+    if args.tropism:
+        task = get_task("sound-tropism-wd02")
+        c = load_checkpoint(args.tropism)
+        evolved = c.best.to_module(0, name="evolved")
+        print(f"evolved: {args.tropism}, generation {c.generation}, best found in generation {c.best_generation}")
+        _report(f"sound-tropism-wd02, held-back start poses × {len(seeds)} seeds, {args.seconds:g} s:", {
+            "evolved": _evaluate(task, evolved, TROPISM_HELD_BACK, seeds, args.seconds, _tropism_parts),
+            "auditory-signal-processing (book)": _evaluate(task, load_module("auditory-signal-processing"),
+                                                           TROPISM_HELD_BACK, seeds, args.seconds, _tropism_parts),
+            "zero direction stage (start)": _evaluate(task, task.start, TROPISM_HELD_BACK, seeds, args.seconds,
+                                                      _tropism_parts),
+        })  # fmt: skip
+    if not (args.obstacle or args.locomotion or args.tropism):
+        parser.error("give --obstacle, --locomotion and/or --tropism RUN_DIR")
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ from tasks.auditory import auditory_lowpass, evolved_advanced_auditory
 from tasks.buffer_task import BufferTask
 from tasks.direction import sound_direction
 from tasks.sim_task import SimTask
+from tasks.sound_tropism import sound_tropism_wd02
 from tasks.tactile import tactile
 from tasks.walking import locomotion_wd06, obstacle_avoidance_wd02
 
@@ -21,6 +22,7 @@ _TASKS: dict[str, Callable[[], Task]] = {
     "locomotion-wd06": locomotion_wd06,
     "obstacle-avoidance-wd02": obstacle_avoidance_wd02,
     "sound-direction": sound_direction,
+    "sound-tropism-wd02": sound_tropism_wd02,
     "tactile": tactile,
 }
 

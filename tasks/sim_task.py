@@ -61,12 +61,13 @@ class Episode:
 @dataclass
 class Measure:
     """What an episode did, per control step: poses (T+1, 3: x, y, unwrapped yaw), obstacle contact (T),
-    upside down (T)."""
+    upside down (T); ``source`` is the (x, y) of the arena's first sound source, if it has one."""
 
     trajectory: np.ndarray
     contact: np.ndarray
     upside_down: np.ndarray
     rate_hz: float
+    source: tuple[float, float] | None = None
 
     @property
     def seconds(self) -> float:
@@ -98,12 +99,14 @@ def run_episode(controller: Any, robot: Any, steps: int) -> Measure:
         if not math.isfinite(yaw) or not np.isfinite(pos).all():
             trajectory[t + 1:] = np.nan
             break
-    return Measure(trajectory, contact, upside, robot.rate_hz)
+    sources = robot.arena.sound_sources if robot.arena is not None else ()
+    return Measure(trajectory, contact, upside, robot.rate_hz, tuple(sources[0].position) if sources else None)
 
 
 @dataclass(frozen=True, eq=False)
 class SimTask:
-    """Evolve the ``evolve`` network ("preprocessing" or "modular") of the ``controller`` on ``robot``.
+    """Evolve the ``evolve`` network ("preprocessing", "modular" or "hearing": the auditory signal processing)
+    of the ``controller`` on ``robot`` (built with the stereo auditory sensor when ``auditory``).
 
     ``score`` turns an episode's :class:`Measure` into a number; ``seconds`` is the episode length when
     ``evaluation_steps`` is 0 (otherwise that many 75 Hz control steps). ``start`` is the first
@@ -122,6 +125,7 @@ class SimTask:
     penalty: float = DEFAULT_PENALTY
     penalise_upside_down: bool = True
     rate_hz: float = 75.0
+    auditory: bool = False
     defaults: Mapping[str, Any] = field(default_factory=dict)
 
     @property
@@ -172,14 +176,9 @@ class SimTask:
 
     def _episode(self, network: NeuroModule, episode: Episode, seed: int, steps: int, resources: dict) -> float | None:
         """One episode's score, or None when it blew up."""
-        from yars_compat.controllers import ComposedController
-
         robot = self._robot(episode, resources)
-        replacement = {"preprocessing" if self.evolve == "preprocessing" else "modular": network}
-        if self.evolve == "preprocessing":
-            replacement["modular"] = self._library(resources, f"modular-controller-{self.robot.removeprefix('amos-')}")
         try:
-            controller = ComposedController(robot, self.controller, **replacement)
+            controller = self.controller_for(robot, network, resources)
             controller.reset(seed)
             measure = run_episode(controller, robot, steps)
         except Exception:  # a simulator error: the world may be broken, build it again next time
@@ -193,13 +192,28 @@ class SimTask:
         score = float(self.score(measure))
         return score if math.isfinite(score) else None
 
+    def controller_for(self, robot: Any, network: NeuroModule, resources: dict | None = None) -> Any:
+        """The book's composed controller on ``robot`` with ``network`` in place of the evolved part."""
+        from yars_compat.controllers import ComposedController, Hearing
+
+        resources = {} if resources is None else resources
+        modular = self._library(resources, f"modular-controller-{self.robot.removeprefix('amos-')}")
+        if self.evolve == "modular":
+            return ComposedController(robot, self.controller, modular=network)
+        if self.evolve == "preprocessing":
+            return ComposedController(robot, self.controller, modular=modular, preprocessing=network)
+        controller = ComposedController(robot, self.controller, modular=modular)
+        controller.hearing = Hearing(network)  # ComposedController builds the library's; this replaces it
+        return controller
+
     def _robot(self, episode: Episode, resources: dict) -> Any:
         key = ("robot", self.robot, episode.label, repr(episode.arena) if isinstance(episode.arena, Mapping) else "")
         robot = resources.get(key)
         if robot is None:
             from yars_compat.robot import Robot
 
-            robot = resources[key] = Robot(self.robot, rate_hz=self.rate_hz, seed=0, arena=episode.build_arena())
+            robot = resources[key] = Robot(self.robot, rate_hz=self.rate_hz, seed=0, arena=episode.build_arena(),
+                                           auditory=self.auditory)  # fmt: skip
         return robot
 
     def _drop_robot(self, episode: Episode, resources: dict) -> None:

@@ -139,3 +139,52 @@ def test_locomotion_improves_on_its_first_generation():
     run.run(4)
     best = run.history["best_raw"]
     assert best[-1] > best[0] and run.history["penalised"] == [0] * 4
+
+
+def test_sound_tropism_evolves_only_the_direction_stage():
+    from tasks.sound_tropism import TROPISM_EPISODES
+
+    task = get_task("sound-tropism-wd02")
+    start = task.start
+    labels = {n.id: n.label for n in start.neurons}
+    assert {labels[s.target] for s in start.synapses if not s.fixed} == {"O1", "O2"}
+    assert all(s.weight == 0.0 for s in start.synapses if not s.fixed)
+    assert {labels[n.id] for n in start.neurons if n.fixed} == {"O1R", "H1R", "O1L", "H1L"}
+    one = dataclasses.replace(task, episodes=TROPISM_EPISODES[:1])
+    (book,), bad = one.evaluate_network(load_module("auditory-signal-processing"), 1, 150, {})
+    assert not bad and book > 0  # the book's network turns towards the source on the right and gets closer
+
+
+@pytest.mark.slow
+def test_sound_tropism_improves_on_its_first_generation():
+    from tasks.sound_tropism import TROPISM_EPISODES
+
+    # the source 45° to the right: walking straight on (the first generation) gets no closer
+    task = dataclasses.replace(get_task("sound-tropism-wd02"), episodes=TROPISM_EPISODES[:1])
+    run = Evolution(task, task_params(task, {"population": 6}), 3)
+    run.run(4)
+    best, mean = run.history["best_raw"], run.history["mean_raw"]
+    assert best[-1] > best[0] and mean[-1] > mean[0] + 0.1 and run.history["penalised"] == [0] * 4
+
+
+def test_the_progress_bar_counts_the_individuals_of_a_simulator_generation(monkeypatch, capsys):
+    import sys
+
+    from ens3.progress import Progress
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    task = dataclasses.replace(OBSTACLE, episodes=OBSTACLE_EPISODES[:1])
+    run = Evolution(task, task_params(task, {"population": 3, "evaluation_steps": 5}), 2)
+    progress = Progress(2)
+    calls = []
+    progress.begin_generation(run)
+    run.on_evaluated = lambda n: (calls.append(n), progress.evaluated(n))
+    done = run.step()
+    progress.generation(run, done)
+    inner = progress._bar.tasks[progress._inner]
+    assert calls == [1] * done.row["population"] and inner.completed == inner.total == done.row["population"]
+    assert "episodes/s" in inner.description
+    progress.close()
+    quiet = Progress(2, quiet=True)
+    quiet.begin_generation(run)
+    quiet.evaluated(1)  # nothing shown, nothing fails

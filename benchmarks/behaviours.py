@@ -19,11 +19,14 @@ Sections (``--only``):
   change, turning rate, net displacement, and for backward the speed along the start heading.
 - ``obstacles``: ``simulate(robot, "obstacle-avoidance", arena="obstacles", seconds=120)``: contact events with
   walls and obstacles, path length, falls; with ``forward`` for comparison.
-- ``escape``: obstacle avoidance in ``corner`` and ``deadlock`` for up to 60 s. The trap's inner point P is the
-  corner's apex (1.0, 0) and the middle of the dead end's inner face (0.6, 0). With d(t) the distance of the body's
-  middle from P and m(t) = min over s ≤ t of d(s) (the closest approach so far), the machine has **escaped** at the
-  first t with d(t) ≥ m(t) + 0.5 m: it has come back out by half a metre (≈ 2 WD02 body lengths) from the deepest
-  point it reached. Reported: that time, the closest approach, and contact events until then.
+- ``escape``: obstacle avoidance in ``corner`` and ``deadlock`` for up to 60 s, five sensor-noise seeds. The trap
+  is a region of the floor: the corner's V (the triangle of its apex (1.0, 0) and its walls' open ends
+  (0.134, ±0.5)) and the dead end's corridor (x = −0.3 … 0.6, |y| ≤ 0.2). The machine **enters** the trap when the
+  front of its head (14 cm ahead of the body's middle on both machines, along the heading) first comes inside the
+  region, and has **escaped** at the first time after that when the front of its head is ``ESCAPE_M`` = 0.3 m or
+  more outside the region. Time to escape = escaped − entered; a machine that never enters (it turned away at the
+  mouth) is reported as not trapped. Also: how deep the head got (its largest distance inside the region's edge)
+  and contact events with the walls until the escape.
 - ``chair``: AMOS-WD06, obstacle avoidance in ``chair-legs`` for 60 s: contact events (steps with a contact after a
   step without) and steps with a contact between a **leg link** (coxa, femur, tibia, foot) and a chair or desk leg,
   and the same for the body.
@@ -44,6 +47,7 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from yars_compat.arenas import load_arena, parse_arena  # noqa: E402
 from yars_compat.controllers import ComposedController, simulate  # noqa: E402
 from yars_compat.robot import Robot  # noqa: E402
 
@@ -51,9 +55,15 @@ ROBOTS = ("amos-wd02", "amos-wd06")
 Y_VALUES = (0.0, -0.2, -0.4, -0.6, -0.8, -1.0, 0.2, 0.4, 0.6, 0.8, 1.0)
 #: the book's Fig. 5.33 (AMOS-WD02): forward speed (m/s) at |y|
 BOOK_SPEED = {0.2: 0.027, 1.0: 0.127}
-#: the trap's inner point (m) and the distance (m) the machine must come back out by (see the module docstring)
-TRAPS = {"corner": (1.0, 0.0), "deadlock": (0.6, 0.0)}
-ESCAPE_M = 0.5
+#: the traps as convex floor regions, counter-clockwise (m), and how far (m) outside the front of the head must be to
+#: have escaped (see the module docstring)
+TRAPS = {"corner": ((1.0, 0.0), (0.134, 0.5), (0.134, -0.5)),
+         "deadlock": ((-0.3, -0.2), (0.6, -0.2), (0.6, 0.2), (-0.3, 0.2))}
+ESCAPE_M = 0.3
+HEAD_FRONT_M = 0.14
+#: starts in the traps, facing in: 45 cm in front of the corner's apex (the V 64 cm wide there), and in the middle of
+#: the corridor 60 cm from its dead end
+INSIDE_STARTS = {"corner": ((0.55, 0.0), 0.0), "deadlock": ((0.0, 0.0), 0.0)}
 #: WD02 trot: diagonal pairs; WD06 tripods (right front, left middle, right hind) and (left front, right middle,
 #: left hind), as foot names
 PHASE_GROUPS = {"amos-wd02": (("fr", "hl"), ("hr", "fl")), "amos-wd06": (("fr", "ml", "hr"), ("fl", "mr", "hl"))}
@@ -153,29 +163,54 @@ def _contacts(p, client, body, others) -> list:
     return [cp for b in others for cp in p.getContactPoints(body, b, physicsClientId=client)]
 
 
-def escape(robot: str, arena: str, max_seconds: float = 60.0, seed: int = 0, controller="obstacle-avoidance") -> dict:
-    """Time to escape ``corner`` or ``deadlock`` (definition in the module docstring); ``None`` if not within
-    ``max_seconds``."""
-    inner = np.array(TRAPS[arena])
-    with Robot(robot, seed=seed, arena=arena) as r:
+def signed_distance(point, polygon) -> float:
+    """Distance (m) of ``point`` from a convex counter-clockwise ``polygon``'s boundary: negative inside."""
+    q = np.asarray(polygon, dtype=float)
+    x = np.asarray(point, dtype=float)
+    edges = np.roll(q, -1, axis=0) - q
+    rel = x - q
+    cross = edges[:, 0] * rel[:, 1] - edges[:, 1] * rel[:, 0]
+    t = np.clip(np.einsum("ij,ij->i", rel, edges) / np.einsum("ij,ij->i", edges, edges), 0.0, 1.0)
+    nearest = float(np.min(np.linalg.norm(rel - t[:, None] * edges, axis=1)))
+    return -nearest if np.all(cross >= 0.0) else nearest
+
+
+def escape(robot: str, arena: str, max_seconds: float = 60.0, seed: int = 0, controller="obstacle-avoidance",
+           inside: bool = False) -> dict:
+    """Entering and escaping ``corner`` or ``deadlock`` (definitions in the module docstring); ``escape_s`` (the
+    time from entering to escaping) is ``None`` if the machine is still in the trap after ``max_seconds``.
+    ``inside``: start in the trap (:data:`INSIDE_STARTS`) instead of at the arena's start."""
+    region = TRAPS[arena]
+    world = load_arena(arena)
+    if inside:
+        doc = world.to_dict()
+        (x, y), yaw = INSIDE_STARTS[arena]
+        doc["start"] = {"position": [x, y], "yaw_deg": yaw}
+        world = parse_arena(doc, source=f"{arena} (started inside)", name=f"{arena}-inside")
+    with Robot(robot, seed=seed, arena=world) as r:
         ctrl = ComposedController(r, controller)
         ctrl.reset(seed)
         p, c = r._p, r._client
-        closest = float(np.linalg.norm(r.base_position()[:2] - inner))
-        closest_t, escaped, events, touching = 0.0, None, 0, False
+        entered = escaped = None
+        deepest, nearest, events, touching = 0.0, math.inf, 0, False
         for _ in range(int(round(max_seconds * r.rate_hz))):
             ctrl.step()
-            d = float(np.linalg.norm(r.base_position()[:2] - inner))
+            head = r.base_position()[:2] + HEAD_FRONT_M * _heading(r.base_yaw())
+            d = signed_distance(head, region)
+            nearest = min(nearest, d)
             now = bool(_contacts(p, c, r.body, r.obstacle_bodies))
             events += now and not touching
             touching = now
-            if d < closest:
-                closest, closest_t = d, r.time
-            if d >= closest + ESCAPE_M:
-                escaped = r.time
-                break
-        return {"arena": arena, "escape_s": escaped, "closest_m": closest, "closest_at_s": closest_t,
-                "collisions": int(events), "max_seconds": max_seconds,
+            if entered is None and d < 0.0:
+                entered = r.time
+            if entered is not None:
+                deepest = max(deepest, -d)
+                if d >= ESCAPE_M:
+                    escaped = r.time
+                    break
+        return {"arena": arena, "inside": inside, "trapped": entered is not None, "entered_s": entered, "escaped_at_s": escaped,
+                "escape_s": None if entered is None or escaped is None else escaped - entered,
+                "deepest_m": deepest, "nearest_m": nearest, "collisions": int(events), "max_seconds": max_seconds,
                 "final_position": [float(v) for v in r.base_position()[:2]]}
 
 
@@ -213,8 +248,8 @@ SECTIONS = ("speed", "gait", "turning", "obstacles", "escape", "chair")
 
 
 def measure(robots=ROBOTS, only=SECTIONS, seconds: float = 10.0, obstacle_seconds: float = 120.0,
-            seed: int = 0) -> dict:
-    out: dict = {"seed": seed, "robots": {}}
+            seed: int = 0, trap_seeds=(0,)) -> dict:
+    out: dict = {"seed": seed, "trap_seeds": list(trap_seeds), "robots": {}}
     for robot in robots:
         res: dict = {}
         started = time.perf_counter()
@@ -227,9 +262,10 @@ def measure(robots=ROBOTS, only=SECTIONS, seconds: float = 10.0, obstacle_second
         if "obstacles" in only:
             res["obstacles"] = obstacles(robot, seconds=obstacle_seconds, seed=seed)
         if "escape" in only:
-            res["escape"] = [escape(robot, arena, seed=seed) for arena in TRAPS]
+            res["escape"] = [dict(escape(robot, arena, seed=s, inside=inside), seed=s)
+                             for inside in (False, True) for arena in TRAPS for s in trap_seeds]
         if "chair" in only and robot == "amos-wd06":
-            res["chair"] = chair_legs(robot, seed=seed)
+            res["chair"] = [dict(chair_legs(robot, seed=s), seed=s) for s in trap_seeds]
         res["wall_seconds"] = time.perf_counter() - started
         out["robots"][robot] = res
     return out
@@ -271,16 +307,24 @@ def _print(data: dict) -> None:
                 print(f"  {name:<19} collisions {o['collisions']:4d}  path {o['path_length_m']:5.1f} m  "
                       f"falls {o['falls']}")
         if "escape" in res:
-            print(f"escaping traps (escaped = {ESCAPE_M} m back out from the closest approach to the inner point)")
+            print(f"escaping traps (entered: the head's front inside the trap; escaped: {ESCAPE_M} m outside again)")
             for e in res["escape"]:
-                when = "not within %g s" % e["max_seconds"] if e["escape_s"] is None else f"{e['escape_s']:.1f} s"
-                print(f"  {e['arena']:<9} escaped {when:<16} closest {e['closest_m']:.2f} m at {e['closest_at_s']:.1f} s"
-                      f"  collisions {e['collisions']}")
+                if not e["trapped"]:
+                    what = f"not trapped: turned away, head {e['nearest_m']:.2f} m from the trap at the nearest"
+                elif e["escape_s"] is None:
+                    what = (f"entered at {e['entered_s']:4.1f} s, {e['deepest_m']:.2f} m deep, still in after "
+                            f"{e['max_seconds']:g} s")
+                else:
+                    what = (f"entered at {e['entered_s']:4.1f} s, {e['deepest_m']:.2f} m deep, escaped after "
+                            f"{e['escape_s']:4.1f} s")
+                where = e["arena"] + (" (started inside)" if e["inside"] else "")
+                print(f"  {where:<26} seed {e['seed']}  {what:<62} collisions {e['collisions']:3d}")
         if "chair" in res:
-            ch = res["chair"]
-            print(f"chair-legs, {ch['seconds']:g} s: leg-link contacts {ch['leg_contact_events']} events "
-                  f"({ch['leg_contact_steps']} steps), body {ch['body_contact_events']} events "
-                  f"({ch['body_contact_steps']} steps); links touching: {', '.join(ch['links_touching']) or 'none'}")
+            for ch in res["chair"]:
+                print(f"chair-legs, seed {ch['seed']}, {ch['seconds']:g} s: leg-link contacts "
+                      f"{ch['leg_contact_events']} events ({ch['leg_contact_steps']} steps), body "
+                      f"{ch['body_contact_events']} events ({ch['body_contact_steps']} steps); touching: "
+                      f"{', '.join(ch['links_touching']) or 'nothing'}")
         print()
 
 
@@ -291,13 +335,16 @@ def main(argv=None) -> None:
     ap.add_argument("--seconds", type=float, default=10.0, help="walking time of speed, gait and turning (10)")
     ap.add_argument("--obstacle-seconds", type=float, default=120.0)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--trap-seeds", default="0,1,2,3,4",
+                    help="sensor-noise seeds of the escape and chair-legs runs (0,1,2,3,4)")
     ap.add_argument("--json", action="store_true", help="print one JSON object instead of the tables")
     args = ap.parse_args(argv)
     only = tuple(s.strip() for s in args.only.split(",") if s.strip())
     unknown = set(only) - set(SECTIONS)
     if unknown:
         ap.error(f"unknown sections {', '.join(sorted(unknown))}")
-    data = measure(tuple(args.robot or ROBOTS), only, args.seconds, args.obstacle_seconds, args.seed)
+    trap_seeds = tuple(int(v) for v in args.trap_seeds.split(",") if v.strip())
+    data = measure(tuple(args.robot or ROBOTS), only, args.seconds, args.obstacle_seconds, args.seed, trap_seeds)
     if args.json:
         print(json.dumps(data, indent=1))
     else:

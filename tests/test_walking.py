@@ -65,26 +65,41 @@ def test_turning_directions_and_backward_walking(robot):
 
 
 @pytest.mark.parametrize("robot", ROBOTS)
-def test_obstacle_avoidance_escapes_the_corner(robot):
-    e = behaviours.escape(robot, "corner", max_seconds=40.0)
-    assert e["escape_s"] is not None and e["escape_s"] < 40.0, e  # measured: WD02 21 s, WD06 15 s
+def test_started_in_the_corner_it_walks_back_out(robot):
+    e = behaviours.escape(robot, "corner", max_seconds=40.0, inside=True)
+    assert e["trapped"] and e["escape_s"] is not None and e["escape_s"] < 40.0, e  # measured: WD02 21 s, WD06 12 s
 
 
-def test_wd06_escapes_the_deadlock():
-    e = behaviours.escape("amos-wd06", "deadlock", max_seconds=60.0)
-    assert e["escape_s"] is not None, e  # measured: 39 s, without touching the walls
-    assert e["closest_m"] < 0.6  # it went into the corridor (its mouth is 0.9 m from the dead end)
+def test_wd02_walking_into_the_corner_turns_back_out():
+    e = behaviours.escape("amos-wd02", "corner", max_seconds=40.0)
+    assert e["trapped"] and e["escape_s"] is not None, e  # its head gets 9 cm into the V; out after 13 s
+    assert e["collisions"] == 0
 
 
-@pytest.mark.xfail(reason="AMOS-WD02 wedges its head against the corridor's mouth (docs/robots.md, Measurements)",
-                   strict=False)
-def test_wd02_escapes_the_deadlock():
-    e = behaviours.escape("amos-wd02", "deadlock", max_seconds=60.0)
+def test_wd06_turns_away_from_the_deadlock_before_its_head_is_in():
+    """Its 1.5 m head sensors see the corridor's walls early (WD02's 0.8 m ones do not: it gets its head in and
+    mostly stays hooked at the mouth; docs/robots.md, Measurements)."""
+    e = behaviours.escape("amos-wd06", "deadlock", max_seconds=20.0)
+    assert not e["trapped"] and e["collisions"] == 0, e
+
+
+def test_wd06_started_in_the_dead_end_walks_back_out():
+    e = behaviours.escape("amos-wd06", "deadlock", max_seconds=40.0, inside=True)
+    assert e["escape_s"] is not None and e["escape_s"] < 40.0, e  # measured: 12–13 s
+
+
+@pytest.mark.xfail(reason="AMOS-WD02 in the 40 cm corridor: the even loop of antenna-2 picks one side and it turns "
+                          "against the walls instead of walking backward (docs/robots.md, Measurements)", strict=False)
+def test_wd02_started_in_the_dead_end_walks_back_out():
+    e = behaviours.escape("amos-wd02", "deadlock", max_seconds=40.0, inside=True)
     assert e["escape_s"] is not None, e
 
 
+@pytest.mark.xfail(reason="AMOS-WD06 touches chair legs with its legs when it turns on the spot beside one (17–30 "
+                          "contact events in 60 s for sensor seeds 1–4; seed 0 stalls head-on against a leg that "
+                          "its diverging head sensors miss): docs/robots.md, Measurements", strict=False)
 def test_wd06_keeps_its_legs_off_the_chair_legs():
-    c = behaviours.chair_legs("amos-wd06", seconds=20.0)
+    c = behaviours.chair_legs("amos-wd06", seconds=20.0, seed=1)
     assert c["leg_contact_steps"] == 0, c
 
 

@@ -1,49 +1,119 @@
-"""How much of an ENS³ generation is not evaluation (selection, variation, packing, bookkeeping).
+"""How much of an ENS³ generation is not evaluation, and where that time goes.
 
 Issue 3 asks that, for a DataReader task at N = 50 and T = 6000, everything but the one
-``hinton.execute_population`` call costs at most 5 % of the generation.
+``hinton.execute_population`` call (selection, variation, packing, bookkeeping) costs at most 5 %
+of the generation.
 
-    python benchmarks/bench_engine.py [--generations 200] [--population 50] [--steps 6000]
+    python benchmarks/bench_engine.py [--generations 300] [--repeats 5] [--population 50] [--steps 6000]
+
+Each phase is timed by wrapping the function ``Evolution.step`` calls for it (found by name where
+``ens3.evolution`` and ``ens3.evaluation`` look it up); "bookkeeping" is what is left of the
+generation's wall time: the Python of ``step`` itself (history row, best-ever, ids). Timings are
+per generation, medians over all generations of all repeats; the share of the rest is also given
+per repeat (median generation), so that noise from other processes on the machine shows.
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+from collections import defaultdict
 
 import numba
 import numpy as np
 
+import ens3.evaluation
+import ens3.evolution
+import hinton
 from ens3.config import task_params
 from ens3.evolution import Evolution
 from tasks import get_task
 
+#: phase -> (module, attribute) of the functions timed for it, where they exist
+PHASES = {
+    "evaluation": [(hinton, "execute_population")],
+    "reproduction": [(Evolution, "_reproduce")],
+    "variation": [(ens3.evolution, "mutate")],
+    "packing": [(ens3.evolution, "pack_dense"), (ens3.evaluation, "pack_dense")],
+    "selection": [(ens3.evolution, name) for name in ("offspring_counts", "ranking", "select")],
+    "seeds": [(ens3.evolution, "episode_seeds")],
+}
+
+
+def instrument(spent: dict[str, float]) -> None:
+    """Wrap every function of :data:`PHASES` so that it adds its time to ``spent[phase]`` (and, for the
+    evaluation, the CPU time of this thread to ``spent["evaluation_cpu"]``)."""
+    clock, cpu = time.perf_counter, time.thread_time
+    for phase, places in PHASES.items():
+        for owner, name in places:
+            original = owner.__dict__.get(name) if isinstance(owner, type) else getattr(owner, name, None)
+            if original is None:
+                continue
+
+            def timed(*args, _f=original, _phase=phase, **kwargs):
+                start, start_cpu = clock(), cpu()
+                try:
+                    return _f(*args, **kwargs)
+                finally:
+                    spent[_phase] += clock() - start
+                    if _phase == "evaluation":
+                        spent["evaluation_cpu"] += cpu() - start_cpu
+
+            setattr(owner, name, timed)
+
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--generations", type=int, default=200)
+    parser.add_argument("--generations", type=int, default=300)
+    parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--population", type=int, default=50)
     parser.add_argument("--steps", type=int, default=6000)
-    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--task", default="auditory-lowpass")
     args = parser.parse_args()
-    task = get_task("auditory-lowpass")
+    task = get_task(args.task)
     params = task_params(task, {"population": args.population, "evaluation_steps": args.steps})
-    run = Evolution(task, params, args.seed)
-    run.run(3)  # compile / load every kernel first
-    start = time.perf_counter()
-    run.run(3 + args.generations)
-    elapsed = time.perf_counter() - start
-    wall = np.array(run.history["wall_s"][3:])
-    evaluation = np.array(run.history["evaluation_s"][3:])
-    rest = wall - evaluation
-    evaluated = np.array(run.history["population"][3:])
-    print(f"numba {numba.__version__}, {numba.get_num_threads()} threads; auditory-lowpass, N = {args.population}, "
-          f"T = {args.steps}, {args.generations} generations in {elapsed:.2f} s")
-    print(f"  individuals evaluated per generation: mean {evaluated.mean():.1f}")
-    print(f"  per generation: {1e3 * wall.mean():.3f} ms, of which evaluation {1e3 * evaluation.mean():.3f} ms and "
-          f"the rest {1e3 * rest.mean():.3f} ms (median {1e3 * np.median(rest):.3f} ms)")
-    print(f"  the rest is {100 * rest.sum() / wall.sum():.2f} % of the generation time (goal <= 5 %)")
-    print(f"  evaluation throughput: {evaluated.sum() * args.steps / evaluation.sum() / 1e6:.1f} M network-steps/s")
+    spent: dict[str, float] = defaultdict(float)
+    instrument(spent)
+    rows: list[dict[str, float]] = []
+    shares, evaluated = [], []
+    for repeat in range(args.repeats):
+        run = Evolution(task, params, seed=1 + repeat)
+        run.run(3)  # compile / load every kernel first
+        first = len(rows)
+        for _ in range(args.generations):
+            spent.clear()
+            start, start_cpu = time.perf_counter(), time.thread_time()
+            run.step()
+            wall, cpu = time.perf_counter() - start, time.thread_time() - start_cpu
+            row = {"wall": wall, **spent}
+            row["rest_cpu"] = cpu - row.pop("evaluation_cpu", 0.0)
+            row["bookkeeping"] = wall - sum(v for k, v in spent.items() if k != "evaluation_cpu")
+            rows.append(row)
+            evaluated.append(run.history["population"][-1])
+        wall = np.array([r["wall"] for r in rows[first:]])
+        rest = wall - np.array([r.get("evaluation", 0.0) for r in rows[first:]])
+        shares.append(100 * np.median(rest) / np.median(wall))
+    phases = ["evaluation", *[p for p in PHASES if p != "evaluation"], "bookkeeping"]
+    median = {p: np.median([r.get(p, 0.0) for r in rows]) for p in ["wall", *phases]}
+    rest = np.array([r["wall"] - r.get("evaluation", 0.0) for r in rows])
+    print(f"numba {numba.__version__}, {numba.get_num_threads()} threads; {args.task}, N = {args.population}, "
+          f"T = {args.steps}; {args.repeats} runs x {args.generations} generations, "
+          f"{np.mean(evaluated):.1f} individuals evaluated per generation")
+    print(f"  median per generation (us): wall {1e6 * median['wall']:.1f}")
+    for p in phases:
+        if any(p in r for r in rows):
+            print(f"    {p:13s} {1e6 * median[p]:8.1f}")
+    print(f"    {'rest':13s} {1e6 * np.median(rest):8.1f}  (everything but evaluation)")
+    rest_cpu = np.median([r["rest_cpu"] for r in rows])
+    print(f"    {'rest, CPU':13s} {1e6 * rest_cpu:8.1f}  (this thread's CPU time: less disturbed by other processes)")
+    print(f"  the rest is {100 * np.median(rest) / median['wall']:.2f} % of the median generation "
+          f"(per run: {', '.join(f'{s:.2f}' for s in shares)} %; goal <= 5 %)")
+    evaluation = np.array([r.get("evaluation", 0.0) for r in rows])
+    low = np.percentile(evaluation, 10)
+    print(f"  with the least disturbed evaluations (10th percentile, {1e6 * low:.0f} us) and the rest's CPU time: "
+          f"{100 * rest_cpu / (rest_cpu + low):.2f} %")
+    print(f"  evaluation throughput: {np.median(np.array(evaluated) * args.steps / evaluation) / 1e6:.0f} "
+          "M network-steps/s (median)")
 
 
 if __name__ == "__main__":

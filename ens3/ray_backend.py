@@ -10,6 +10,7 @@ worlds) across generations. An actor that dies is replaced and its batch sent ag
 from __future__ import annotations
 
 import os
+import socket
 from collections import deque
 from typing import Any
 
@@ -27,6 +28,20 @@ def _ray() -> Any:
     except ImportError:
         raise ParameterError("the ray backend needs Ray: pip install -e '.[ray]' (or pip install ray)") from None
     return ray
+
+
+def check_reachable(address: str, timeout: float = 5.0) -> None:
+    """Refuse a cluster address nothing listens on at once (Ray itself retries for minutes)."""
+    if address == "auto":
+        return
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    if not host or not port.isdigit():
+        raise ParameterError(f"--ray-address {address!r}: give HOST:PORT, as `ray start --head` prints it")
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout).close()
+    except OSError as exc:
+        raise ParameterError(f"cannot reach a Ray cluster at {address} ({exc.strerror or exc}); start one with "
+                             "`ray start --head` (README, \"Evaluation backends\") or check the address") from None
 
 
 class _Actor:
@@ -69,6 +84,7 @@ class RayBackend(Backend):
         options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "configure_logging": False}
         try:
             if self.address:
+                check_reachable(self.address)
                 ray.init(address=self.address, **options)
             else:
                 ray.init(num_cpus=max(self.workers, os.cpu_count() or 1), **options)

@@ -7,6 +7,7 @@ import dataclasses
 import multiprocessing
 import os
 import signal
+import socket
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -238,3 +239,16 @@ def test_a_checkpoint_without_the_penalised_column_still_resumes(tmp_path):
     assert resumed.history["penalised"] == [0, 0]
     resumed.run(3)
     assert len(resumed.history["penalised"]) == 3
+
+
+def test_an_unreachable_ray_cluster_is_refused_at_once(tmp_path):
+    pytest.importorskip("ray")
+    with socket.socket() as s:  # a port nothing listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    result = CliRunner().invoke(main, ["evolve", "tactile", "--backend", "ray", "--ray-address", f"127.0.0.1:{port}",
+                                       "--generations", "1", "--out", str(tmp_path / "r")])
+    assert result.exit_code == 2 and f"cannot reach a Ray cluster at 127.0.0.1:{port}" in result.output
+    result = CliRunner().invoke(main, ["evolve", "tactile", "--backend", "ray", "--ray-address", "nowhere",
+                                       "--generations", "1", "--out", str(tmp_path / "r")])
+    assert result.exit_code == 2 and "give HOST:PORT" in result.output

@@ -146,6 +146,72 @@ def test_mutation_depends_only_on_the_run_key_and_the_id():
     assert len({a.weights[k].tobytes() for k in range(20)}) == 20  # every id has its own stream
 
 
+def test_mutate_from_start_changes_only_the_individuals_from_there_on():
+    before = Population.from_module(network(), 6, max_hidden=5)
+    before.ids = np.arange(6)
+    whole = before.take(np.arange(6))
+    mutate(whole, Params(**{**NOTHING, "p_weight": 1.0, "p_insert_synapse": 0.5}), run_key(7), start=2)
+    tail = before.take(np.arange(2, 6))
+    mutate(tail, Params(**{**NOTHING, "p_weight": 1.0, "p_insert_synapse": 0.5}), run_key(7))
+    np.testing.assert_array_equal(whole.weights[:2], before.weights[:2])
+    np.testing.assert_array_equal(whole.weights[2:], tail.weights)
+    np.testing.assert_array_equal(whole.connected[2:], tail.connected)
+
+
+# --- reproduction and the population store -----------------------------------------------------------
+
+
+def parents_with_offspring(offspring: list[int]) -> Population:
+    parents = Population.from_module(network(), len(offspring), max_hidden=5)
+    parents.ids = np.array([10, 4, 7, 30][: len(offspring)])
+    parents.parent_ids = np.arange(len(offspring)) - 1
+    parents.ages = np.array([0, 3, 1, 2][: len(offspring)])
+    parents.offspring = np.array(offspring)
+    parents.weights = parents.weights * np.arange(1, len(offspring) + 1)[:, None, None]  # tell them apart
+    parents.raw_fitness = parents.system_fitness = np.arange(len(offspring), dtype=float)
+    return parents
+
+
+def test_reproduction_keeps_the_parents_older_then_their_copies_in_order():
+    parents = parents_with_offspring([2, 0, 1, 3])
+    everyone = parents.reproduce(first_id=100)
+    assert len(everyone) == 4 + 6
+    source = [0, 1, 2, 3, 0, 0, 2, 3, 3, 3]
+    np.testing.assert_array_equal(everyone.ids, [10, 4, 7, 30, 100, 101, 102, 103, 104, 105])
+    np.testing.assert_array_equal(everyone.parent_ids, [-1, 0, 1, 2, 10, 10, 7, 30, 30, 30])
+    np.testing.assert_array_equal(everyone.ages, [1, 4, 2, 3, 0, 0, 0, 0, 0, 0])
+    assert (everyone.offspring == 0).all() and np.isnan(everyone.raw_fitness).all()
+    assert np.isnan(everyone.system_fitness).all()
+    for name in ("alive", "bias", "decay", "neuron_fixed", "weights", "connected", "synapse_fixed"):
+        np.testing.assert_array_equal(getattr(everyone, name), getattr(parents, name)[source], err_msg=name)
+    assert parents.ages.tolist() == [0, 3, 1, 2]  # the parents themselves are left as they were
+
+
+def test_take_and_survivors_copy_whole_individuals():
+    parents = parents_with_offspring([1, 1, 1, 1])
+    taken = parents.take([3, 0, 3])
+    for name in ("ids", "ages", "raw_fitness", "weights", "connected"):
+        np.testing.assert_array_equal(getattr(taken, name), getattr(parents, name)[[3, 0, 3]], err_msg=name)
+    taken.weights[0, 0, 0] = 99.0
+    assert parents.weights[3, 0, 0] != 99.0
+    survivors = parents.survivors(np.array([0, 2, 0, 1]))
+    np.testing.assert_array_equal(survivors.ids, [4, 30])
+    np.testing.assert_array_equal(survivors.offspring, [2, 1])
+    np.testing.assert_array_equal(survivors.weights, parents.weights[[1, 3]])
+
+
+def test_system_fitness_is_raw_fitness_minus_the_costs_of_size():
+    population = parents_with_offspring([1, 1, 1])
+    population.alive[1, 5] = True  # one more hidden neuron
+    population.connected[2, 5, 0] = True  # one more synapse
+    hidden, synapses = population.sizes()
+    raw = np.array([1.0, 2.0, 3.0])
+    system, h, s = population.penalised(raw, 0.1, 0.03)
+    np.testing.assert_array_equal(h, hidden)
+    np.testing.assert_array_equal(s, synapses)
+    np.testing.assert_array_equal(system, raw - 0.1 * hidden - 0.03 * synapses)
+
+
 # --- selection ---------------------------------------------------------------------------------------
 
 

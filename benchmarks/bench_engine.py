@@ -35,7 +35,7 @@ PHASES = {
     "reproduction": [(Evolution, "_reproduce")],
     "variation": [(ens3.evolution, "mutate")],
     "packing": [(ens3.evolution, "pack_dense"), (ens3.evaluation, "pack_dense")],
-    "selection": [(ens3.evolution, name) for name in ("offspring_counts", "ranking", "select")],
+    "selection": [(ens3.evolution, name) for name in ("offspring_counts", "ranking", "select", "select_generation")],
     "seeds": [(ens3.evolution, "episode_seeds")],
 }
 

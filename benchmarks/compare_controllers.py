@@ -13,7 +13,7 @@ network are evaluated on episodes evolution never saw, with the same seeds (1000
   (its direction stage evolved offline, Fig. 5.10), on ``tasks.sound_tropism.TROPISM_HELD_BACK``.
 
 Each row gives the mean score over episodes and seeds (the task's own score, docs/tasks.md), with the mean of its
-parts: distance (m), collisions and seconds stuck, or forward progress, sideways drift (m) and heading change (°).
+parts: forward progress (m), collisions and seconds stuck, or forward progress, sideways drift (m) and heading change (°).
 """
 
 from __future__ import annotations
@@ -28,19 +28,16 @@ from ens3.checkpoint import load_checkpoint
 from tasks import get_task, load_module
 from tasks.sim_task import Episode, Measure, run_episode
 from tasks.sound_tropism import TROPISM_HELD_BACK
-from tasks.walking import OBSTACLE_HELD_BACK, STUCK_M, WINDOW_S
+from tasks.walking import OBSTACLE_HELD_BACK, STUCK_M, WINDOW_S, window_progress
 
 LOCOMOTION_HELD_BACK = (Episode(None, (0.0, 0.0, 45.0)), Episode(None, (0.0, 0.0, 135.0)),
                         Episode(None, (0.0, 0.0, -90.0)))  # fmt: skip
 
 
 def _obstacle_parts(m: Measure) -> dict[str, float]:
-    w = int(round(WINDOW_S * m.rate_hz))
-    n = len(m.contact) // w
-    moved = np.linalg.norm(np.diff(m.trajectory[: n * w + 1 : w, :2], axis=0), axis=1)
-    clean = ~m.contact[: n * w].reshape(n, w).any(axis=1)
-    return {"distance_m": float(moved[clean].sum()), "collisions": m.collisions(),
-            "stuck_s": float(np.count_nonzero(moved < STUCK_M)) * w / m.rate_hz}  # fmt: skip
+    forward, moved, clean = window_progress(m)
+    return {"forward_m": float(forward[clean].sum()), "collisions": m.collisions(),
+            "stuck_s": float(np.count_nonzero(moved < STUCK_M)) * WINDOW_S}  # fmt: skip
 
 
 def _locomotion_parts(m: Measure) -> dict[str, float]:

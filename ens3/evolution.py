@@ -15,7 +15,6 @@ from datetime import datetime
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 import ens3
 from ens3.backends import Backend, SerialBackend
@@ -24,7 +23,7 @@ from ens3.evaluation import Done, episode_seeds, is_simulator_task
 from ens3.neuromodule import NeuroModule
 from ens3.params import Params, changes
 from ens3.population import Population
-from ens3.selection import select
+from ens3.selection import select_generation
 from ens3.variation import mutate, run_key
 from tasks.buffer_task import BufferTask
 from tasks.registry import get_task
@@ -38,16 +37,6 @@ HISTORY_COLUMNS = (
 #: columns that measure the clock: the only ones a resumed run may differ in
 CLOCK_COLUMNS = ("evaluations_per_s", "evaluation_s", "wall_s")
 _INT_COLUMNS = ("best_hidden", "best_synapses", "population", "parents", "penalised")
-
-
-@njit(cache=True)
-def _mean_median(values):  # pragma: no cover - compiled
-    return values.mean(), np.median(values)
-
-
-def _center(kind: str, values: np.ndarray, best: int) -> dict[str, float]:
-    mean, median = _mean_median(values)
-    return {f"best_{kind}": float(values[best]), f"mean_{kind}": float(mean), f"median_{kind}": float(median)}
 
 
 @dataclass(frozen=True)
@@ -97,22 +86,20 @@ class Evolution:
         outcome = self.backend.evaluate(self.task, everyone, seeds, p.evaluation_steps, self.on_evaluated)
         raw = outcome.fitness
         evaluation_s = time.perf_counter() - evaluation_start
-        everyone.raw_fitness = raw
-        everyone.system_fitness, hidden, synapses = everyone.penalised(raw, p.cost_neuron, p.cost_synapse)
-        counts, best = select(
-            everyone.system_fitness, everyone.ids, target_size=p.population, pressure=p.selection_pressure,
-            keep_best=p.keep_best, mode=p.selection, rng=self.rng,
-        )  # fmt: skip
+        selected = select_generation(everyone, raw, p, self.rng)
+        best = selected.best
         if self.best is None or everyone.system_fitness[best] > self.best.system_fitness[0]:
             self.best = everyone.take([best])
             self.best_generation = self.generation + 1
-        self.population = everyone.survivors(counts)
+        self.population = selected.parents
         self.generation += 1
+        mean_system, median_system, mean_raw, median_raw = selected.centers
         row = {
-            **_center("system", everyone.system_fitness, best),
-            **_center("raw", everyone.raw_fitness, best),
-            "best_hidden": int(hidden[best]),
-            "best_synapses": int(synapses[best]),
+            "best_system": float(everyone.system_fitness[best]), "mean_system": mean_system,
+            "median_system": median_system, "best_raw": float(everyone.raw_fitness[best]), "mean_raw": mean_raw,
+            "median_raw": median_raw,
+            "best_hidden": int(selected.hidden[best]),
+            "best_synapses": int(selected.synapses[best]),
             "population": len(everyone),
             "parents": len(self.population),
             "penalised": int(outcome.penalised.sum()),

@@ -80,10 +80,11 @@ class Population:
         _reproduce(first_id, *self.arrays(), *everyone.arrays())
         return everyone
 
-    def survivors(self, counts: np.ndarray) -> Population:
-        """The individuals with ``counts[i]`` ≥ 1 (copies, in order), each with ``counts[i]`` offspring."""
+    def survivors(self, counts: np.ndarray, n: int | None = None) -> Population:
+        """The individuals with ``counts[i]`` ≥ 1 (copies, in order), each with ``counts[i]`` offspring
+        (``n``: how many they are, when the caller knows)."""
         counts = np.asarray(counts, dtype=np.int64)
-        survivors = self._like(int(np.count_nonzero(counts >= 1)))
+        survivors = self._like(int(np.count_nonzero(counts >= 1)) if n is None else n)
         _survivors(counts, *self.arrays(), *survivors.arrays())
         return survivors
 

@@ -1,9 +1,19 @@
-"""ENS³'s selection operator S (SPEC §3): expected offspring by ISEE's formula, Poisson counts, elitism."""
+"""ENS³'s selection operator S (SPEC §3): expected offspring by ISEE's formula, Poisson counts, elitism.
+
+:func:`select` is S on arrays of fitness. :func:`select_generation` is what the run loop calls once an
+evaluated generation's raw fitness is known: the cost penalty, S and the survivors in three compiled
+calls and one Poisson draw, since every Python operation between two evaluations counts (issue 3: the
+rest of a generation must cost ≤ 5 % of it).
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from numba import njit
+
+from ens3.population import Population, _penalised
 
 
 @njit(cache=True)
@@ -52,6 +62,59 @@ def select(
     counts = rng.poisson(expected_offspring(np.asarray(values, dtype=np.float64), target_size, pressure))
     best = _keep_best(counts, system_fitness, ids, keep_best)
     return counts, best
+
+
+@dataclass(frozen=True, eq=False)
+class Selection:
+    """What S made of an evaluated generation: the next ``parents`` (everyone with n_i ≥ 1, n_i as their
+    offspring), the index of the ``best``, everyone's ``hidden`` neurons and ``synapses``, and
+    ``centers``: mean and median of the system fitness, then of the raw fitness (the history row's)."""
+
+    parents: Population
+    best: int
+    hidden: np.ndarray
+    synapses: np.ndarray
+    centers: tuple[float, float, float, float]
+
+
+def select_generation(everyone: Population, raw: np.ndarray, params, rng: np.random.Generator) -> Selection:
+    """Cost-penalise and select a generation whose raw fitness is ``raw`` (SPEC §3, E's end and S).
+
+    Sets everyone's raw and system fitness (raw − ``cost_neuron`` · hidden − ``cost_synapse`` ·
+    synapses); the counts are :func:`select`'s, drawn from ``rng`` in the same order.
+    """
+    p = params
+    rank = p.selection == "rank"
+    raw = np.asarray(raw, dtype=np.float64)
+    system, hidden, synapses, lam = _penalise_and_expect(
+        raw, everyone.alive, everyone.connected, everyone.n_inputs + everyone.n_outputs, float(p.cost_neuron),
+        float(p.cost_synapse), p.population, float(p.selection_pressure), rank,
+    )  # fmt: skip
+    if rank:
+        lam = expected_offspring(-average_ranks(system), p.population, float(p.selection_pressure))
+    counts = rng.poisson(lam)
+    best, n_parents, *centers = _elect(counts, system, raw, everyone.ids, p.keep_best)
+    everyone.raw_fitness, everyone.system_fitness = raw, system
+    return Selection(everyone.survivors(counts, n_parents), best, hidden, synapses, tuple(centers))
+
+
+@njit(cache=True)
+def _penalise_and_expect(raw, alive, connected, first_hidden, cost_neuron, cost_synapse, target_size, pressure,
+                         rank):  # pragma: no cover - compiled
+    """System fitness, sizes, and (unless ``rank``: the ranks need scipy) λ of :func:`expected_offspring`."""
+    system, hidden, synapses = _penalised(raw, alive, connected, first_hidden, cost_neuron, cost_synapse)
+    lam = system if rank else expected_offspring(system, target_size, pressure)
+    return system, hidden, synapses, lam
+
+
+@njit(cache=True)
+def _elect(counts, system, raw, ids, keep_best):  # pragma: no cover - compiled
+    """Elitism on ``counts``; the best, how many become parents, and the centers of :class:`Selection`."""
+    best = _keep_best(counts, system, ids, keep_best)
+    parents = 0
+    for n in counts:
+        parents += n >= 1
+    return best, parents, system.mean(), np.median(system), raw.mean(), np.median(raw)
 
 
 @njit(cache=True)

@@ -38,16 +38,24 @@ OBSTACLE_HELD_BACK = (
 )  # fmt: skip
 
 
-def obstacle_score(m: Measure) -> float:
-    """Distance covered in 1-s windows without contact − 0.1 per collision − 0.1 per second stuck."""
+def window_progress(m: Measure) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per 1-s window: forward progress (displacement along the heading at the window's start, never below 0),
+    displacement, and whether the window was free of contact."""
     w = max(1, int(round(WINDOW_S * m.rate_hz)))
     n = len(m.contact) // w
-    xy = m.trajectory[: n * w + 1 : w, :2]
-    moved = np.linalg.norm(np.diff(xy, axis=0), axis=1)
+    poses = m.trajectory[: n * w + 1 : w]
+    step = np.diff(poses[:, :2], axis=0)
+    heading = np.column_stack([np.cos(poses[:-1, 2]), np.sin(poses[:-1, 2])])
+    forward = np.maximum(0.0, np.einsum("ij,ij->i", step, heading))
     clean = ~m.contact[: n * w].reshape(n, w).any(axis=1)
-    distance = float(moved[clean].sum())
-    stuck_s = float(np.count_nonzero(moved < STUCK_M)) * w / m.rate_hz
-    return distance - COLLISION_COST * m.collisions() - STUCK_COST * stuck_s
+    return forward, np.linalg.norm(step, axis=1), clean
+
+
+def obstacle_score(m: Measure) -> float:
+    """Forward progress in 1-s windows without contact − 0.1 per collision − 0.1 per second stuck."""
+    forward, moved, clean = window_progress(m)
+    stuck_s = float(np.count_nonzero(moved < STUCK_M)) * WINDOW_S
+    return float(forward[clean].sum()) - COLLISION_COST * m.collisions() - STUCK_COST * stuck_s
 
 
 def locomotion_score(m: Measure) -> float:
@@ -66,7 +74,7 @@ def obstacle_avoidance_wd02() -> SimTask:
         summary="evolve AMOS-WD02's antenna preprocessing (2 IR in, 2 out, from empty) with the modular controller fixed",
         robot="amos-wd02", controller="obstacle-avoidance", evolve="preprocessing",
         start=empty(2, 2, name="antenna-2-evolved"), episodes=OBSTACLE_EPISODES, score=obstacle_score,
-        fitness="mean over 3 episodes of 4 s: distance covered in 1-s windows without contact (m) "
+        fitness="mean over 3 episodes of 4 s: forward progress in 1-s windows without contact (m) "
                 "− 0.1 per collision − 0.1 per second stuck; fall or simulator failure: −1",
         seconds=4.0,
         defaults={"population": 16, "max_hidden": 2, "p_insert_neuron": 0.05, "p_delete_neuron": 0.05},

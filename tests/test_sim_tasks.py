@@ -27,7 +27,7 @@ def measure(xy, contact=None, yaw=None, rate_hz=75.0) -> Measure:
     return Measure(np.column_stack([xy, yaw]), contact, np.zeros(T, dtype=bool), rate_hz)
 
 
-def test_obstacle_score_counts_distance_without_contact_collisions_and_time_stuck():
+def test_obstacle_score_counts_forward_progress_without_contact_collisions_and_time_stuck():
     t = np.arange(4 * 75 + 1) / 75.0
     walking = measure(np.column_stack([0.1 * t, 0 * t]))  # 0.1 m/s for 4 s
     assert obstacle_score(walking) == pytest.approx(0.4)
@@ -38,6 +38,10 @@ def test_obstacle_score_counts_distance_without_contact_collisions_and_time_stuc
     bumping = measure(np.column_stack([0.1 * t, 0 * t]), contact)
     assert bumping.collisions() == 2
     assert obstacle_score(bumping) == pytest.approx(0.2 - 0.2)
+    backwards = measure(np.column_stack([-0.1 * t, 0 * t]))  # walking away from what is ahead is no progress
+    assert obstacle_score(backwards) == pytest.approx(0.0)
+    turned = measure(np.column_stack([-0.1 * t, 0 * t]), yaw=np.full(301, np.pi))  # unless it faces that way
+    assert obstacle_score(turned) == pytest.approx(0.4)
 
 
 def test_locomotion_score_rewards_straight_progress():
@@ -62,7 +66,7 @@ def test_the_book_networks_score_as_expected():
     resources: dict = {}
     (book,), bad = task.evaluate_network(load_module("antenna-2"), 1, 0, resources)
     (still,), _ = task.evaluate_network(OBSTACLE.start, 1, 0, resources)
-    assert not bad and book > 0.2 and -0.4 <= still < 0
+    assert not bad and book > 0.15 and -0.4 <= still < 0
 
 
 class _Boom(RuntimeError):

@@ -192,3 +192,22 @@ def test_the_progress_bar_counts_the_individuals_of_a_simulator_generation(monke
     quiet = Progress(2, quiet=True)
     quiet.begin_generation(run)
     quiet.evaluated(1)  # nothing shown, nothing fails
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["obstacle-avoidance-wd02", "locomotion-wd06", "sound-tropism-wd02"])
+def test_the_shipped_run_configuration_evolves_from_the_command_line(tmp_path, name):
+    from pathlib import Path
+
+    from click.testing import CliRunner
+
+    from ens3.checkpoint import load_checkpoint
+    from ens3.cli import main
+
+    config = Path(__file__).resolve().parent.parent / "runs" / f"{name}.toml"
+    result = CliRunner().invoke(main, ["evolve", str(config), "--generations", "1", "--population", "2",
+                                       "--set", "evaluation_steps=6", "--out", str(tmp_path / "run")])
+    assert result.exit_code == 0, result.output
+    assert "process with 2 worker(s)" in result.output  # as the configuration says
+    c = load_checkpoint(tmp_path / "run")
+    assert c.task == name and c.generation == 1 and c.history["penalised"].tolist() == [0]

@@ -1,8 +1,8 @@
 """How much of an ENS³ generation is not evaluation, and where that time goes.
 
 Issue 3 asks that, for a DataReader task at N = 50 and T = 6000, everything but the one
-``hinton.execute_population`` call (selection, variation, packing, bookkeeping) costs at most 5 %
-of the generation.
+``hinton.execute_population`` call (reproduction, variation, packing, selection, bookkeeping) costs
+at most 5 % of the generation.
 
     python benchmarks/bench_engine.py [--generations 300] [--repeats 5] [--population 50] [--steps 6000]
 
@@ -32,8 +32,7 @@ from tasks import get_task
 #: phase -> (module, attribute) of the functions timed for it, where they exist
 PHASES = {
     "evaluation": [(hinton, "execute_population")],
-    "reproduction": [(Evolution, "_reproduce")],
-    "variation": [(ens3.evolution, "mutate")],
+    "breeding": [(Evolution, "_reproduce")],  # R and V, one compiled call
     "packing": [(ens3.evolution, "pack_dense"), (ens3.evaluation, "pack_dense")],
     "selection": [(ens3.evolution, name) for name in ("offspring_counts", "ranking", "select", "select_generation")],
     "seeds": [(ens3.evolution, "episode_seeds")],

@@ -24,7 +24,7 @@ from ens3.neuromodule import NeuroModule
 from ens3.params import Params, changes
 from ens3.population import Population
 from ens3.selection import select_generation
-from ens3.variation import mutate, run_key
+from ens3.variation import breed, run_key
 from tasks.buffer_task import BufferTask
 from tasks.registry import get_task
 
@@ -77,8 +77,7 @@ class Evolution:
         """R, V, E, S once; returns the generation's history row."""
         start = time.perf_counter()
         p = self.params
-        everyone, first_child = self._reproduce(self._room_for(self.population, p.max_hidden))
-        mutate(everyone, p, self._key, start=first_child)
+        everyone = self._reproduce(self._room_for(self.population, p.max_hidden))
         evaluation_start = time.perf_counter()
         # a population task is deterministic and takes no seeds (their SeedSequences would cost ~8 µs each)
         seeds = (episode_seeds(self.seed, self.generation, everyone.ids) if is_simulator_task(self.task)
@@ -116,12 +115,12 @@ class Evolution:
         while self.generation < generations:
             self.step()
 
-    def _reproduce(self, parents: Population) -> tuple[Population, int]:
-        """R: the parents, one generation older, followed by their copies (new ids, the parent's id as
-        parent id, age 0, not yet evaluated); returns everyone and where the copies begin."""
-        everyone = parents.reproduce(self.next_id)
+    def _reproduce(self, parents: Population) -> Population:
+        """R and V: the parents, one generation older, followed by their copies (new ids, the parent's id
+        as parent id, age 0, not yet evaluated), the copies mutated; one compiled call."""
+        everyone = breed(parents, self.params, self._key, self.next_id)
         self.next_id += len(everyone) - len(parents)
-        return everyone, len(parents)
+        return everyone
 
     @staticmethod
     def _room_for(population: Population, max_hidden: int) -> Population:

@@ -68,31 +68,17 @@ class Population:
     def take(self, index: np.ndarray | Sequence[int]) -> Population:
         """The individuals at ``index`` (copies), in that order."""
         index = np.asarray(index, dtype=np.int64)
-        taken = self._like(index.shape[0])
+        taken = self.blank(index.shape[0])
         _take(index, *self.arrays(), *taken.arrays())
         return taken
-
-    def reproduce(self, first_id: int) -> Population:
-        """R (SPEC §3): these individuals, one generation older, followed by their copies — ``offspring[i]``
-        of individual i, in order — with new ids from ``first_id`` on, their parent's id, age 0. Nobody is
-        evaluated yet (fitness NaN) and nobody has offspring yet."""
-        everyone = self._like(len(self) + int(self.offspring.sum()))
-        _reproduce(first_id, *self.arrays(), *everyone.arrays())
-        return everyone
 
     def survivors(self, counts: np.ndarray, n: int | None = None) -> Population:
         """The individuals with ``counts[i]`` ≥ 1 (copies, in order), each with ``counts[i]`` offspring
         (``n``: how many they are, when the caller knows)."""
         counts = np.asarray(counts, dtype=np.int64)
-        survivors = self._like(int(np.count_nonzero(counts >= 1)) if n is None else n)
+        survivors = self.blank(int(np.count_nonzero(counts >= 1)) if n is None else n)
         _survivors(counts, *self.arrays(), *survivors.arrays())
         return survivors
-
-    def penalised(self, raw: np.ndarray, cost_neuron: float, cost_synapse: float) -> tuple[np.ndarray, ...]:
-        """System fitness for raw fitness ``raw`` (SPEC §3): raw − cost_neuron · hidden neurons − cost_synapse ·
-        synapses; returns it with the numbers of hidden neurons and synapses, each (P,)."""
-        return _penalised(np.asarray(raw, dtype=np.float64), self.alive, self.connected,
-                          self.n_inputs + self.n_outputs, float(cost_neuron), float(cost_synapse))  # fmt: skip
 
     def arrays(self) -> tuple[np.ndarray, ...]:
         """The per-individual arrays, in :data:`ARRAYS` order (what the compiled operators take)."""
@@ -100,8 +86,8 @@ class Population:
                 self.alive, self.bias, self.decay, self.neuron_fixed, self.weights, self.connected,
                 self.synapse_fixed)  # fmt: skip
 
-    def _like(self, P: int) -> Population:
-        """P uninitialised individuals of this layout."""
+    def blank(self, P: int) -> Population:
+        """P uninitialised individuals of this layout (for the compiled operators to fill)."""
         C = self.capacity
         return Population(
             self.n_inputs, self.n_outputs, list(self.labels), np.empty(P, np.int64), np.empty(P, np.int64),
@@ -226,7 +212,8 @@ def _survivors(counts, *arrays):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _penalised(raw, alive, connected, first_hidden, cost_neuron, cost_synapse):  # pragma: no cover - compiled
+def _system_fitness(raw, alive, connected, first_hidden, cost_neuron, cost_synapse):  # pragma: no cover - compiled
+    """System fitness raw − cost_neuron · hidden − cost_synapse · synapses (SPEC §3), hidden, synapses."""
     hidden, synapses = _sizes(alive, connected, first_hidden)
     system = np.empty(raw.shape[0])
     for p in range(raw.shape[0]):
@@ -236,7 +223,8 @@ def _penalised(raw, alive, connected, first_hidden, cost_neuron, cost_synapse): 
 
 @njit(cache=True)
 def _reproduce(first_id, *arrays):  # pragma: no cover - compiled
-    """Parents (the first 13 arrays) then their copies into the last 13 (see :meth:`Population.reproduce`)."""
+    """R: parents (the first 13 arrays), one generation older, then their copies into the last 13
+    (see :func:`ens3.variation.breed`)."""
     src, dst = arrays[:13], arrays[13:]
     ids, parent_ids, ages, offspring, raw, system = dst[:6]
     n = src[0].shape[0]

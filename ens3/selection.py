@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from ens3.population import Population, _penalised
+from ens3.population import Population, _system_fitness
 
 
 @njit(cache=True)
@@ -102,7 +102,7 @@ def select_generation(everyone: Population, raw: np.ndarray, params, rng: np.ran
 def _penalise_and_expect(raw, alive, connected, first_hidden, cost_neuron, cost_synapse, target_size, pressure,
                          rank):  # pragma: no cover - compiled
     """System fitness, sizes, and (unless ``rank``: the ranks need scipy) λ of :func:`expected_offspring`."""
-    system, hidden, synapses = _penalised(raw, alive, connected, first_hidden, cost_neuron, cost_synapse)
+    system, hidden, synapses = _system_fitness(raw, alive, connected, first_hidden, cost_neuron, cost_synapse)
     lam = system if rank else expected_offspring(system, target_size, pressure)
     return system, hidden, synapses, lam
 

@@ -7,7 +7,7 @@ deleted, and no synapse is inserted at a fixed neuron. Parents are never passed 
 Randomness: each offspring draws from its own stream, seeded by the run's key and the offspring's
 id (SplitMix64, the way SeedSequence children are independent of one another), so a network's
 mutations do not depend on which other networks exist, on their order or on the number of workers.
-The whole offspring batch is mutated in one numba call.
+The whole offspring batch is mutated in one numba call; :func:`breed` makes and mutates it in one.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ens3.population import Population
+from ens3.population import Population, _reproduce
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 
@@ -184,13 +184,31 @@ def run_key(seed: int) -> np.uint64:
     return np.random.SeedSequence(seed).generate_state(1, np.uint64)[0]
 
 
-def mutate(population: Population, params, key: np.uint64, start: int = 0) -> None:
-    """Apply V in place to the individuals of ``population`` from ``start`` on (the offspring; their ids
-    seed their streams)."""
-    o = population
-    _mutate_all(o.alive[start:], o.bias[start:], o.decay[start:], o.neuron_fixed[start:], o.weights[start:],
-                o.connected[start:], o.synapse_fixed[start:], o.n_inputs, o.n_outputs, _rates(params),
-                np.uint64(key), o.ids[start:])  # fmt: skip
+def mutate(offspring: Population, params, key: np.uint64) -> None:
+    """Apply V to every individual of ``offspring`` in place (their ids seed their streams)."""
+    o = offspring
+    _mutate_all(o.alive, o.bias, o.decay, o.neuron_fixed, o.weights, o.connected, o.synapse_fixed,
+                o.n_inputs, o.n_outputs, _rates(params), np.uint64(key), o.ids)  # fmt: skip
+
+
+def breed(parents: Population, params, key: np.uint64, first_id: int) -> Population:
+    """R then V (SPEC §3) in one compiled call: the parents, one generation older, followed by their
+    copies — ``offspring[i]`` of parent i, in order — with new ids from ``first_id`` on, their parent's
+    id and age 0, mutated by :func:`mutate`'s rules. Nobody is evaluated yet (fitness NaN) and nobody
+    has offspring yet."""
+    everyone = parents.blank(len(parents) + int(parents.offspring.sum()))
+    _breed(first_id, parents.n_inputs, parents.n_outputs, _rates(params), np.uint64(key), *parents.arrays(),
+           *everyone.arrays())  # fmt: skip
+    return everyone
+
+
+@njit(cache=True)
+def _breed(first_id, n_in, n_out, rates, key, *arrays):  # pragma: no cover - compiled
+    _reproduce(first_id, *arrays)
+    n = arrays[0].shape[0]
+    o = arrays[13:]  # everyone, in ARRAYS order; the copies from n on
+    _mutate_all(o[6][n:], o[7][n:], o[8][n:], o[9][n:], o[10][n:], o[11][n:], o[12][n:], n_in, n_out, rates, key,
+                o[0][n:])  # fmt: skip
 
 
 @functools.lru_cache(maxsize=16)

@@ -11,7 +11,7 @@ from ens3 import Neuron, NeuroModule, Synapse
 from ens3.params import Params
 from ens3.population import Population
 from ens3.selection import average_ranks, expected_offspring, ranking, select
-from ens3.variation import _normal, _perturb, mutate, run_key
+from ens3.variation import _normal, _perturb, breed, mutate, run_key
 
 NOTHING = dict(p_weight=0.0, p_bias=0.0, p_insert_synapse=0.0, p_insert_neuron=0.0, p_delete_synapse=0.0,
                p_delete_neuron=0.0, decay=False)  # fmt: skip
@@ -146,18 +146,6 @@ def test_mutation_depends_only_on_the_run_key_and_the_id():
     assert len({a.weights[k].tobytes() for k in range(20)}) == 20  # every id has its own stream
 
 
-def test_mutate_from_start_changes_only_the_individuals_from_there_on():
-    before = Population.from_module(network(), 6, max_hidden=5)
-    before.ids = np.arange(6)
-    whole = before.take(np.arange(6))
-    mutate(whole, Params(**{**NOTHING, "p_weight": 1.0, "p_insert_synapse": 0.5}), run_key(7), start=2)
-    tail = before.take(np.arange(2, 6))
-    mutate(tail, Params(**{**NOTHING, "p_weight": 1.0, "p_insert_synapse": 0.5}), run_key(7))
-    np.testing.assert_array_equal(whole.weights[:2], before.weights[:2])
-    np.testing.assert_array_equal(whole.weights[2:], tail.weights)
-    np.testing.assert_array_equal(whole.connected[2:], tail.connected)
-
-
 # --- reproduction and the population store -----------------------------------------------------------
 
 
@@ -174,7 +162,7 @@ def parents_with_offspring(offspring: list[int]) -> Population:
 
 def test_reproduction_keeps_the_parents_older_then_their_copies_in_order():
     parents = parents_with_offspring([2, 0, 1, 3])
-    everyone = parents.reproduce(first_id=100)
+    everyone = breed(parents, Params(**NOTHING), run_key(7), first_id=100)
     assert len(everyone) == 4 + 6
     source = [0, 1, 2, 3, 0, 0, 2, 3, 3, 3]
     np.testing.assert_array_equal(everyone.ids, [10, 4, 7, 30, 100, 101, 102, 103, 104, 105])
@@ -198,18 +186,6 @@ def test_take_and_survivors_copy_whole_individuals():
     np.testing.assert_array_equal(survivors.ids, [4, 30])
     np.testing.assert_array_equal(survivors.offspring, [2, 1])
     np.testing.assert_array_equal(survivors.weights, parents.weights[[1, 3]])
-
-
-def test_system_fitness_is_raw_fitness_minus_the_costs_of_size():
-    population = parents_with_offspring([1, 1, 1])
-    population.alive[1, 5] = True  # one more hidden neuron
-    population.connected[2, 5, 0] = True  # one more synapse
-    hidden, synapses = population.sizes()
-    raw = np.array([1.0, 2.0, 3.0])
-    system, h, s = population.penalised(raw, 0.1, 0.03)
-    np.testing.assert_array_equal(h, hidden)
-    np.testing.assert_array_equal(s, synapses)
-    np.testing.assert_array_equal(system, raw - 0.1 * hidden - 0.03 * synapses)
 
 
 # --- selection ---------------------------------------------------------------------------------------
@@ -260,3 +236,15 @@ def test_the_best_and_the_elite_follow_the_ranking_ties_and_nan_included(keep_be
         order = ranking(f, ids)
         assert best == order[0]
         assert (counts[order[:keep_best]] >= 1).all() and (counts[order[keep_best:]] == 0).all()
+
+
+def test_breeding_mutates_the_copies_exactly_as_mutate_does_and_never_the_parents():
+    parents = parents_with_offspring([2, 0, 1, 3])
+    params = Params(**{**NOTHING, "p_weight": 1.0, "p_insert_synapse": 0.5, "p_insert_neuron": 0.5})
+    everyone = breed(parents, params, run_key(7), first_id=100)
+    unmutated = breed(parents, Params(**NOTHING), run_key(7), first_id=100)
+    copies = unmutated.take(np.arange(4, 10))
+    mutate(copies, params, run_key(7))
+    for name in ("alive", "bias", "decay", "weights", "connected"):
+        np.testing.assert_array_equal(getattr(everyone, name)[4:], getattr(copies, name), err_msg=name)
+        np.testing.assert_array_equal(getattr(everyone, name)[:4], getattr(parents, name), err_msg=name)

@@ -25,6 +25,7 @@ import numpy as np
 import ens3.evaluation
 import ens3.evolution
 import hinton
+import tasks.buffer_task
 from ens3.config import task_params
 from ens3.evolution import Evolution
 from tasks import get_task
@@ -32,7 +33,9 @@ from tasks import get_task
 #: phase -> (module, attribute) of the functions timed for it, where they exist
 PHASES = {
     "evaluation": [(hinton, "execute_population")],
-    "breeding": [(Evolution, "_reproduce")],  # R and V, one compiled call
+    "fitness": [(tasks.buffer_task, "fitness")],  # the formula of E (before 47c9e70: also a kernel summing E)
+    "breeding": [(Evolution, "_reproduce")],  # R and V, one compiled call (before 7967d6e: R only)
+    "variation": [(ens3.evolution, "mutate")],  # before 7967d6e
     "packing": [(ens3.evolution, "pack_dense"), (ens3.evaluation, "pack_dense")],
     "selection": [(ens3.evolution, name) for name in ("offspring_counts", "ranking", "select", "select_generation")],
     "seeds": [(ens3.evolution, "episode_seeds")],

@@ -30,8 +30,9 @@ TROPISM_EPISODES = (
     Episode("sound-source", (0.4, 0.9, 0.0)),     # 0.85 m, 45° to the right
 )  # fmt: skip
 TROPISM_HELD_BACK = (
+    Episode("sound-source", (0.2, 0.6, 20.0)),    # 0.85 m, 41° to the right
+    Episode("sound-source", (0.5, -0.2, 80.0)),   # 0.71 m, 35° to the right
     Episode("sound-source", (0.4, -0.3, 0.0)),    # 0.85 m, 45° to the left
-    Episode("sound-source", (0.3, -0.4, 30.0)),   # 0.99 m, 15° to the left
     Episode("sound-source", (0.2, 0.3, -70.0)),   # 0.8 m, 70° to the left
     Episode("sound-source"),                      # the arena's own start: 1.53 m, 11° to the left
 )  # fmt: skip

@@ -10,7 +10,7 @@ import pytest
 from ens3 import Neuron, NeuroModule, Synapse
 from ens3.params import Params
 from ens3.population import Population
-from ens3.selection import average_ranks, expected_offspring, ranking, select
+from ens3.selection import average_ranks, expected_offspring, ranking, select, select_generation
 from ens3.variation import _normal, _perturb, breed, mutate, run_key
 
 NOTHING = dict(p_weight=0.0, p_bias=0.0, p_insert_synapse=0.0, p_insert_neuron=0.0, p_delete_synapse=0.0,
@@ -248,3 +248,24 @@ def test_breeding_mutates_the_copies_exactly_as_mutate_does_and_never_the_parent
     for name in ("alive", "bias", "decay", "weights", "connected"):
         np.testing.assert_array_equal(getattr(everyone, name)[4:], getattr(copies, name), err_msg=name)
         np.testing.assert_array_equal(getattr(everyone, name)[:4], getattr(parents, name), err_msg=name)
+
+
+@pytest.mark.parametrize("mode", ["poisson", "rank"])
+def test_selecting_a_generation_penalises_size_and_draws_what_select_draws(mode):
+    everyone = parents_with_offspring([1, 1, 1, 1])
+    everyone.alive[1, 5] = True  # one more hidden neuron
+    everyone.connected[2, 5, 0] = everyone.connected[3, 4, 0] = True  # and synapses
+    raw = np.array([2.0, 2.5, 2.5, 1.0])
+    params = Params(population=6, cost_neuron=0.25, cost_synapse=0.125, selection=mode, keep_best=2)
+    chosen = select_generation(everyone, raw, params, np.random.default_rng(5))
+    hidden, synapses = everyone.sizes()
+    np.testing.assert_array_equal(everyone.system_fitness, raw - 0.25 * hidden - 0.125 * synapses)
+    np.testing.assert_array_equal(chosen.hidden, hidden)
+    np.testing.assert_array_equal(chosen.synapses, synapses)
+    counts, best = select(everyone.system_fitness, everyone.ids, target_size=6, pressure=params.selection_pressure,
+                          keep_best=2, mode=mode, rng=np.random.default_rng(5))  # fmt: skip
+    assert chosen.best == best
+    np.testing.assert_array_equal(chosen.parents.ids, everyone.ids[counts >= 1])
+    np.testing.assert_array_equal(chosen.parents.offspring, counts[counts >= 1])
+    f = everyone.system_fitness
+    assert chosen.centers == (f.mean(), np.median(f), raw.mean(), np.median(raw))

@@ -68,6 +68,10 @@ class Progress:
         self._bar.update(self._inner, advance=n, description=f"individuals, {rate:.1f} episodes/s")
 
     def generation(self, run: Evolution, done: Generation) -> None:
+        r = done.row
+        if r.get("penalised") and r["penalised"] == r["population"]:
+            self.say(f"warning: every individual of generation {done.generation} blew up and got the penalty "
+                     f"fitness (simulator errors, NaN states or falls: docs/tasks.md); is the task set up right?")
         if self.quiet:
             return
         if self._live is not None:

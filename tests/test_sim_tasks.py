@@ -80,7 +80,7 @@ def _short_run(task, generations=1):
 
 
 @pytest.mark.parametrize("fault", ["exception", "nan", "upside-down"])
-def test_episodes_that_blow_up_get_the_penalty_and_are_counted(monkeypatch, fault):
+def test_episodes_that_blow_up_get_the_penalty_and_are_counted(monkeypatch, capsys, fault):
     from yars_compat.robot import Robot
 
     task = dataclasses.replace(OBSTACLE, episodes=OBSTACLE_EPISODES[:1])
@@ -95,6 +95,11 @@ def test_episodes_that_blow_up_get_the_penalty_and_are_counted(monkeypatch, faul
     run = _short_run(task)
     n = run.history["population"][0]
     assert run.history["penalised"] == [n]
+    from ens3.evolution import Generation
+    from ens3.progress import Progress
+
+    Progress(1, quiet=True).generation(run, Generation(1, {k: v[0] for k, v in run.history.items()}))
+    assert "warning: every individual of generation 1 blew up" in capsys.readouterr().err
     assert run.history["best_raw"] == [DEFAULT_PENALTY] and np.isfinite(run.population.raw_fitness).all()
     monkeypatch.undo()
     run.run(2)  # the robots rebuilt, the run goes on normally

@@ -132,6 +132,7 @@ class Robot:
                                                self._speeds, self._rate_hz, **self._auditory_options)
             except (TypeError, ValueError) as exc:
                 raise SimulatorError(f"bad auditory options: {exc}") from None
+        self._n_ir = len(self.ir.names)
         frame_links = set(self.ir._unique_links)
         if self.auditory is not None and self.auditory.sources:  # without a source the positions do not matter
             frame_links |= set(self.auditory._links)
@@ -211,7 +212,7 @@ class Robot:
         m = np.asarray(motors, dtype=np.float64)
         if m.shape != (self.n_motors,):
             raise SimulatorError(f"{self.model.name} takes {self.n_motors} motor values, got shape {m.shape}")
-        if not np.all(np.isfinite(m)):
+        if not np.isfinite(m).all():
             raise SimulatorError(f"motor values must be finite, got {m}")
         self._apply(np.minimum(np.maximum(m, -1.0), 1.0))
         p, c = self._p, self._client
@@ -236,7 +237,7 @@ class Robot:
     def _apply(self, motors: np.ndarray, force: bool = False) -> None:
         # the servos keep their commands between steps: sending the same ones again changes nothing (the modular
         # controller holds its outputs over 3 robot steps), so they are sent only when they change
-        if not force and self._applied is not None and np.array_equal(motors, self._applied):
+        if not force and self._applied is not None and (motors == self._applied).all():
             return
         self._applied = np.array(motors, dtype=float)
         p, body, client = self._p, self.body, self._client
@@ -267,8 +268,8 @@ class Robot:
 
     def _sensor_vector(self, angles: np.ndarray, frames) -> np.ndarray:
         scaled = 2.0 * (angles - self._lower) / self._span - 1.0
-        out = np.empty(self.n_sensors)
-        n_ir = len(self.ir.names)
+        n_ir = self._n_ir
+        out = np.empty(n_ir + len(angles) + 1)
         out[:n_ir] = self.ir.read(self.rng, frames)
         out[n_ir:-1] = np.minimum(np.maximum(scaled, -1.0), 1.0)
         out[-1] = 1.0 if self.upside_down() else -1.0

@@ -88,12 +88,11 @@ class Population:
 
     def blank(self, P: int) -> Population:
         """P uninitialised individuals of this layout (for the compiled operators to fill)."""
-        C = self.capacity
+        e, i, f, b = np.empty, _INT, _FLOAT, _BOOL  # dtype objects: np.empty looks them up faster
+        one, two, three = P, (P, self.capacity), (P, self.capacity, self.capacity)
         return Population(
-            self.n_inputs, self.n_outputs, list(self.labels), np.empty(P, np.int64), np.empty(P, np.int64),
-            np.empty(P, np.int64), np.empty(P, np.int64), np.empty(P), np.empty(P), np.empty((P, C), bool),
-            np.empty((P, C)), np.empty((P, C)), np.empty((P, C), bool), np.empty((P, C, C)),
-            np.empty((P, C, C), bool), np.empty((P, C, C), bool),
+            self.n_inputs, self.n_outputs, list(self.labels), e(one, i), e(one, i), e(one, i), e(one, i), e(one, f),
+            e(one, f), e(two, b), e(two, f), e(two, f), e(two, b), e(three, f), e(three, b), e(three, b),
         )  # fmt: skip
 
     def to_module(self, k: int, name: str = "") -> NeuroModule:
@@ -158,6 +157,8 @@ class Population:
         labels = list(self.labels) + [f"H{c - hidden + 1}" for c in range(C, capacity)]
         return Population(self.n_inputs, self.n_outputs, labels, **grown)
 
+
+_INT, _FLOAT, _BOOL = np.dtype(np.int64), np.dtype(np.float64), np.dtype(np.bool_)
 
 #: the per-individual arrays (every field after the layout), in checkpoint order
 ARRAYS = tuple(f.name for f in fields(Population))[3:]

@@ -68,6 +68,8 @@ class Population:
     def take(self, index: np.ndarray | Sequence[int]) -> Population:
         """The individuals at ``index`` (copies), in that order."""
         index = np.asarray(index, dtype=np.int64)
+        if index.size and (index.min() < -len(self) or index.max() >= len(self)):  # the compiled copy does not check
+            raise IndexError(f"individual index out of range for a population of {len(self)}")
         taken = self.blank(index.shape[0])
         _take(index, *self.arrays(), *taken.arrays())
         return taken

@@ -227,10 +227,13 @@ def _system_fitness(raw, alive, connected, first_hidden, cost_neuron, cost_synap
 @njit(cache=True)
 def _reproduce(first_id, *arrays):  # pragma: no cover - compiled
     """R: parents (the first 13 arrays), one generation older, then their copies into the last 13
-    (see :func:`ens3.variation.breed`)."""
+    (see :func:`ens3.variation.breed`); False, with nothing written, if an offspring count is negative."""
     src, dst = arrays[:13], arrays[13:]
     ids, parent_ids, ages, offspring, raw, system = dst[:6]
     n = src[0].shape[0]
+    for i in range(n):  # before any write: the caller sized dst by the sum of the counts
+        if src[3][i] < 0:
+            return False
     k = n
     for i in range(n):
         _copy(src, i, dst, i)
@@ -244,6 +247,7 @@ def _reproduce(first_id, *arrays):  # pragma: no cover - compiled
     offspring[:] = 0
     raw[:] = np.nan
     system[:] = np.nan
+    return True
 
 
 @njit(cache=True)

@@ -197,18 +197,21 @@ def breed(parents: Population, params, key: np.uint64, first_id: int) -> Populat
     id and age 0, mutated by :func:`mutate`'s rules. Nobody is evaluated yet (fitness NaN) and nobody
     has offspring yet."""
     everyone = parents.blank(len(parents) + int(parents.offspring.sum()))
-    _breed(first_id, parents.n_inputs, parents.n_outputs, _rates(params), np.uint64(key), *parents.arrays(),
-           *everyone.arrays())  # fmt: skip
+    if not _breed(first_id, parents.n_inputs, parents.n_outputs, _rates(params), np.uint64(key), *parents.arrays(),
+                  *everyone.arrays()):  # fmt: skip
+        raise ValueError(f"offspring counts must not be negative: {parents.offspring.min()}")
     return everyone
 
 
 @njit(cache=True)
 def _breed(first_id, n_in, n_out, rates, key, *arrays):  # pragma: no cover - compiled
-    _reproduce(first_id, *arrays)
+    if not _reproduce(first_id, *arrays):
+        return False
     n = arrays[0].shape[0]
     o = arrays[13:]  # everyone, in ARRAYS order; the copies from n on
     _mutate_all(o[6][n:], o[7][n:], o[8][n:], o[9][n:], o[10][n:], o[11][n:], o[12][n:], n_in, n_out, rates, key,
                 o[0][n:])  # fmt: skip
+    return True
 
 
 @functools.lru_cache(maxsize=16)

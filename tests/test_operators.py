@@ -269,3 +269,11 @@ def test_selecting_a_generation_penalises_size_and_draws_what_select_draws(mode)
     np.testing.assert_array_equal(chosen.parents.offspring, counts[counts >= 1])
     f = everyone.system_fitness
     assert chosen.centers == (f.mean(), np.median(f), raw.mean(), np.median(raw))
+
+
+def test_breeding_refuses_negative_offspring_counts_and_take_an_index_out_of_range():
+    parents = parents_with_offspring([1, -1, 2, 0])
+    with pytest.raises(ValueError, match="offspring counts must not be negative"):
+        breed(parents, Params(**NOTHING), run_key(7), first_id=100)
+    with pytest.raises(IndexError):
+        parents.take([4])

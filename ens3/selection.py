@@ -1,9 +1,11 @@
 """ENS³'s selection operator S (SPEC §3): expected offspring by ISEE's formula, Poisson counts, elitism.
 
 :func:`select` is S on arrays of fitness. :func:`select_generation` is what the run loop calls once an
-evaluated generation's raw fitness is known: the cost penalty, S and the survivors in three compiled
+evaluated generation's raw fitness is known: the cost penalty, S and the survivors in four compiled
 calls and one Poisson draw, since every Python operation between two evaluations counts (issue 3: the
-rest of a generation must cost ≤ 5 % of it).
+rest of a generation must cost ≤ 5 % of it). Compiled functions here call compiled functions of this
+file only: numba caches a function per source file, and would not notice a change in another file's
+function compiled into one of these.
 """
 
 from __future__ import annotations
@@ -84,27 +86,15 @@ def select_generation(everyone: Population, raw: np.ndarray, params, rng: np.ran
     synapses); the counts are :func:`select`'s, drawn from ``rng`` in the same order.
     """
     p = params
-    rank = p.selection == "rank"
     raw = np.asarray(raw, dtype=np.float64)
-    system, hidden, synapses, lam = _penalise_and_expect(
-        raw, everyone.alive, everyone.connected, everyone.n_inputs + everyone.n_outputs, float(p.cost_neuron),
-        float(p.cost_synapse), p.population, float(p.selection_pressure), rank,
-    )  # fmt: skip
-    if rank:
-        lam = expected_offspring(-average_ranks(system), p.population, float(p.selection_pressure))
-    counts = rng.poisson(lam)
+    system, hidden, synapses = _system_fitness(raw, everyone.alive, everyone.connected,
+                                               everyone.n_inputs + everyone.n_outputs, float(p.cost_neuron),
+                                               float(p.cost_synapse))  # fmt: skip
+    values = -average_ranks(system) if p.selection == "rank" else system
+    counts = rng.poisson(expected_offspring(values, p.population, float(p.selection_pressure)))
     best, n_parents, *centers = _elect(counts, system, raw, everyone.ids, p.keep_best)
     everyone.raw_fitness, everyone.system_fitness = raw, system
     return Selection(everyone.survivors(counts, n_parents), best, hidden, synapses, tuple(centers))
-
-
-@njit(cache=True)
-def _penalise_and_expect(raw, alive, connected, first_hidden, cost_neuron, cost_synapse, target_size, pressure,
-                         rank):  # pragma: no cover - compiled
-    """System fitness, sizes, and (unless ``rank``: the ranks need scipy) λ of :func:`expected_offspring`."""
-    system, hidden, synapses = _system_fitness(raw, alive, connected, first_hidden, cost_neuron, cost_synapse)
-    lam = system if rank else expected_offspring(system, target_size, pressure)
-    return system, hidden, synapses, lam
 
 
 @njit(cache=True)

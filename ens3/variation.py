@@ -7,7 +7,7 @@ deleted, and no synapse is inserted at a fixed neuron. Parents are never passed 
 Randomness: each offspring draws from its own stream, seeded by the run's key and the offspring's
 id (SplitMix64, the way SeedSequence children are independent of one another), so a network's
 mutations do not depend on which other networks exist, on their order or on the number of workers.
-The whole offspring batch is mutated in one numba call; :func:`breed` makes and mutates it in one.
+The whole offspring batch is mutated in one numba call; :func:`breed` makes it (R) and mutates it.
 """
 
 from __future__ import annotations
@@ -192,26 +192,18 @@ def mutate(offspring: Population, params, key: np.uint64) -> None:
 
 
 def breed(parents: Population, params, key: np.uint64, first_id: int) -> Population:
-    """R then V (SPEC §3) in one compiled call: the parents, one generation older, followed by their
-    copies — ``offspring[i]`` of parent i, in order — with new ids from ``first_id`` on, their parent's
-    id and age 0, mutated by :func:`mutate`'s rules. Nobody is evaluated yet (fitness NaN) and nobody
-    has offspring yet."""
+    """R then V (SPEC §3): the parents, one generation older, followed by their copies — ``offspring[i]``
+    of parent i, in order — with new ids from ``first_id`` on, their parent's id and age 0, mutated by
+    :func:`mutate`'s rules. Nobody is evaluated yet (fitness NaN) and nobody has offspring yet."""
     everyone = parents.blank(len(parents) + int(parents.offspring.sum()))
-    if not _breed(first_id, parents.n_inputs, parents.n_outputs, _rates(params), np.uint64(key), *parents.arrays(),
-                  *everyone.arrays()):  # fmt: skip
+    if not _reproduce(first_id, *parents.arrays(), *everyone.arrays()):
         raise ValueError(f"offspring counts must not be negative: {parents.offspring.min()}")
+    n, o = len(parents), everyone
+    # two compiled calls, not one: numba caches a function per source file and would not notice a change
+    # in population.py in a function of this file that had compiled _reproduce into itself
+    _mutate_all(o.alive[n:], o.bias[n:], o.decay[n:], o.neuron_fixed[n:], o.weights[n:], o.connected[n:],
+                o.synapse_fixed[n:], o.n_inputs, o.n_outputs, _rates(params), np.uint64(key), o.ids[n:])  # fmt: skip
     return everyone
-
-
-@njit(cache=True)
-def _breed(first_id, n_in, n_out, rates, key, *arrays):  # pragma: no cover - compiled
-    if not _reproduce(first_id, *arrays):
-        return False
-    n = arrays[0].shape[0]
-    o = arrays[13:]  # everyone, in ARRAYS order; the copies from n on
-    _mutate_all(o[6][n:], o[7][n:], o[8][n:], o[9][n:], o[10][n:], o[11][n:], o[12][n:], n_in, n_out, rates, key,
-                o[0][n:])  # fmt: skip
-    return True
 
 
 @functools.lru_cache(maxsize=16)

@@ -1,7 +1,7 @@
 """The book's walking behaviours measured in the simulator (issue 5, "What to measure and report"; docs/robots.md,
 "Measurements").
 
-    python benchmarks/behaviours.py                     # everything, both machines, as a table (≈ 1–2 min)
+    python benchmarks/behaviours.py                     # everything, both machines, as a table (≈ 5 min)
     python benchmarks/behaviours.py --json              # the same as one JSON object
     python benchmarks/behaviours.py --only speed,gait --robot amos-wd02
 
@@ -26,10 +26,11 @@ Sections (``--only``):
   region, and has **escaped** at the first time after that when the front of its head is ``ESCAPE_M`` = 0.3 m or
   more outside the region. Time to escape = escaped − entered; a machine that never enters (it turned away at the
   mouth) is reported as not trapped. Also: how deep the head got (its largest distance inside the region's edge)
-  and contact events with the walls until the escape.
-- ``chair``: AMOS-WD06, obstacle avoidance in ``chair-legs`` for 60 s: contact events (steps with a contact after a
-  step without) and steps with a contact between a **leg link** (coxa, femur, tibia, foot) and a chair or desk leg,
-  and the same for the body.
+  and contact events with the walls until the escape. Each trap is run from the arena's start and from a start
+  inside it facing in (:data:`INSIDE_STARTS`).
+- ``chair``: AMOS-WD06, obstacle avoidance in ``chair-legs`` for 60 s, the same five seeds: contact events (steps
+  with a contact after a step without) and steps with a contact between a **leg link** (coxa, femur, tibia, foot)
+  and a chair or desk leg, and the same for the body.
 """
 
 from __future__ import annotations

@@ -66,7 +66,8 @@ def split(task: Any, population: Population, seeds: np.ndarray, steps: int, work
 
 def failure_message(job: Job, attempts: int, max_retries: int, what: str = "worker") -> str:
     ids = ", ".join(str(i) for i in job.population.ids[:5]) + (" …" if len(job.population) > 5 else "")
-    return (f"a {what} died {attempts} times while evaluating individual(s) {ids}; giving up after "
+    times = "once" if attempts == 1 else f"{attempts} times"
+    return (f"a {what} died {times} while evaluating individual(s) {ids}; giving up after "
             f"max_retries = {max_retries} (raise it with --max-retries, or look for what kills the workers: "
             f"memory, a simulator crash)")  # fmt: skip
 
@@ -86,6 +87,8 @@ class Backend:
 
     def evaluate(self, task: Any, population: Population, seeds: np.ndarray, steps: int,
                  done: Done | None = None) -> Outcome:
+        """Raw fitness and penalised flags of ``population`` (individual k with episode seed ``seeds[k]``,
+        ``steps`` the evaluation_steps parameter); ``done(n)`` after each n more individuals."""
         raise NotImplementedError
 
     def close(self) -> None:

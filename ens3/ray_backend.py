@@ -79,12 +79,13 @@ class RayBackend(Backend):
 
     def _connect(self) -> None:
         ray = self._ray
-        if ray.is_initialized():
+        if self.address:
+            check_reachable(self.address)
+        if ray.is_initialized():  # a Ray this process already joined (ray.init by the caller) is used as it is
             return
         options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "configure_logging": False}
         try:
             if self.address:
-                check_reachable(self.address)
                 ray.init(address=self.address, **options)
             else:
                 ray.init(num_cpus=max(self.workers, os.cpu_count() or 1), **options)

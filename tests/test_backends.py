@@ -179,7 +179,7 @@ def test_retries_exhausted_raise_evaluation_failed_in_python():
     task = PoisonedTask(BUFFER, poison=0)
     run = Evolution(task, task_params(BUFFER, {"population": 4, "evaluation_steps": 100}), 1,
                     backend=ProcessBackend(1, max_retries=0))
-    with pytest.raises(EvaluationFailed, match="died 1 times"):
+    with pytest.raises(EvaluationFailed, match="died once"):
         run.step()
     assert run.generation == 0
 

@@ -77,8 +77,8 @@ IR_MOUNTS: dict[str, tuple[IRMount, ...]] = {
 
 def link_frames(p, client: int, body: int, links, forward_kinematics: bool):
     """World frames of ``links`` in one ``getLinkStates`` call: positions (L, 3), rotations (L, 3, 3) and a dict
-    link id → row. Without ``forward_kinematics`` the frames are those the last physics step left (the same numbers
-    as recomputing them; not valid after a ``restoreState``)."""
+    link id → row. Without ``forward_kinematics`` the frames are those the last physics step cached, which differ
+    from the recomputed ones by up to 2e-5 m (and are stale after a ``restoreState``): the sensors use it on."""
     links = list(links)
     if not links:
         return np.zeros((0, 3)), np.zeros((0, 3, 3)), {}

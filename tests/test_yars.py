@@ -397,8 +397,10 @@ def test_wd02_head_sensors_read_a_wall_40_cm_ahead():
         readings = exact.reset()[:2]
         assert exact.sensor_names[:2] == ["ir_head_r", "ir_head_l"]
         assert np.allclose(readings, expected_wall_reading(exact, x_face), atol=1e-6)
-        # along the rays at ±25° the wall is 0.40 / cos 25° = 0.441 m away: 1 − 2 (0.441 − 0.10) / 0.70 = 0.025
-        assert np.allclose(readings, 1 - 2 * (0.40 / math.cos(25 * DEG) - 0.10) / 0.70, atol=0.005)
+        # along the rays at ±25°, 6° up, the wall is 0.40 / (cos 25° cos 6°) = 0.444 m away: 1 − 2 (0.444 − 0.10) /
+        # 0.70 = 0.018 (standing level; the body's own pitch adds a little)
+        assert np.allclose(readings, 1 - 2 * (0.40 / (math.cos(25 * DEG) * math.cos(6 * DEG)) - 0.10) / 0.70,
+                           atol=0.005)
     with Robot("amos-wd02", arena=arena, seed=5) as noisy:
         noisy.reset()
         samples = np.array([noisy.sensors()[:2] for _ in range(400)])
@@ -439,7 +441,8 @@ def test_a_wd06_leg_sensor_moves_with_its_leg():
 
 
 def test_runs_with_noisy_sensors_are_deterministic_and_seeded():
-    arena = parse_arena(arena_dict(obstacles=[wall_ahead(0.5)]))
+    wall = {**wall_ahead(0.5), "size": [0.1, 2.0, 1.0]}  # tall: the random motors pitch the head sensors up and down
+    arena = parse_arena(arena_dict(obstacles=[wall]))
     with Robot("amos-wd02", arena=arena, seed=3) as r:
         first = trajectory(r, seed=3)
         again = trajectory(r, seed=3)

@@ -36,14 +36,19 @@ class IRMount:
     max_range: float
 
 
-def _heading(deg: float) -> tuple[float, float, float]:
-    return (math.cos(deg * _DEG), math.sin(deg * _DEG), 0.0)
+def _heading(deg: float, up_deg: float = 0.0) -> tuple[float, float, float]:
+    """A unit direction ``deg`` to the left of the link's x axis, tilted ``up_deg`` above its xy plane."""
+    flat = math.cos(up_deg * _DEG)
+    return (flat * math.cos(deg * _DEG), flat * math.sin(deg * _DEG), math.sin(up_deg * _DEG))
 
 
 # The head segments' front faces (link frame x of the front face) and half-widths, as in models.py.
 _WD02_HEAD_FRONT, _WD02_HALF_WIDTH = 0.01 + 0.13, 0.075
 _WD06_HEAD_FRONT, _WD06_HALF_WIDTH = 0.01 + 0.13, 0.06
 HEAD_ANGLE_DEG = 25.0
+# AMOS-WD02's head sensors look 6° up: walking backward the machine pitches nose-down by up to ≈ 9°, and level
+# sensors then see the floor within their 80 cm as an obstacle, which keeps it walking backward (docs/robots.md).
+WD02_HEAD_TILT_DEG = 6.0
 # Leg sensors on the coxa's outer end, on its front face, looking forward and 30° outward when the thoracic joint is
 # in the middle of its range (they turn with the thoracic joint); outward so that the middle legs' sensors look past
 # the front legs.
@@ -51,9 +56,9 @@ LEG_OUTWARD_DEG = 30.0
 _COXA_HALF_WIDTH, _WD06_COXA_LEN = 0.015, 0.025
 
 
-def _head(name: str, front: float, half_width: float, side: int, lo: float, hi: float) -> IRMount:
-    return IRMount(name, "head", (front + 0.001, side * (half_width - 0.015), 0.0), _heading(side * HEAD_ANGLE_DEG),
-                   lo, hi)
+def _head(name: str, front: float, half_width: float, side: int, lo: float, hi: float, up_deg: float = 0.0) -> IRMount:
+    return IRMount(name, "head", (front + 0.001, side * (half_width - 0.015), 0.0),
+                   _heading(side * HEAD_ANGLE_DEG, up_deg), lo, hi)
 
 
 def _leg(name: str, leg: str, side: int) -> IRMount:
@@ -64,8 +69,8 @@ def _leg(name: str, leg: str, side: int) -> IRMount:
 
 IR_MOUNTS: dict[str, tuple[IRMount, ...]] = {
     # AMOS-WD02: two 10–80 cm sensors on the head at ±25° to the body axis, right first (antenna-2: I1 right, I2 left)
-    "amos-wd02": (_head("ir_head_r", _WD02_HEAD_FRONT, _WD02_HALF_WIDTH, -1, 0.10, 0.80),
-                  _head("ir_head_l", _WD02_HEAD_FRONT, _WD02_HALF_WIDTH, 1, 0.10, 0.80)),
+    "amos-wd02": (_head("ir_head_r", _WD02_HEAD_FRONT, _WD02_HALF_WIDTH, -1, 0.10, 0.80, WD02_HEAD_TILT_DEG),
+                  _head("ir_head_l", _WD02_HEAD_FRONT, _WD02_HALF_WIDTH, 1, 0.10, 0.80, WD02_HEAD_TILT_DEG)),
     # AMOS-WD06: the right side first, then the left (antenna-6: I1–I3 right, I4–I6 left); on each side the 20–150 cm
     # head sensor, then the 4–30 cm sensors on the front and the middle leg
     "amos-wd06": (_head("ir_head_r", _WD06_HEAD_FRONT, _WD06_HALF_WIDTH, -1, 0.20, 1.50),

@@ -1,7 +1,7 @@
 """The ``ray`` backend: the process backend's worker code as Ray actors, on this machine or a cluster.
 
 Ray is an optional extra (``pip install -e '.[ray]'``). ``RayBackend(workers, address=None)`` connects
-to the cluster at ``address`` (``ray start --head`` prints it; README "Evaluating on a Ray cluster") or
+to the cluster at ``address`` (``ray start --head`` prints it; README, "Evaluation backends") or
 starts a private local Ray. Each actor keeps a :class:`ens3.evaluation.WorkerState` (its PyBullet
 worlds) across generations. An actor that dies is replaced and its batch sent again, as in
 :class:`ens3.backends.ProcessBackend`.

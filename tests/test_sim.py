@@ -142,3 +142,16 @@ def test_cli_sim_bad_output_options_exit_2(args, message, monkeypatch, tmp_path)
                                        *args])
     assert result.exit_code == 2, result.output
     assert message in result.output
+
+
+@pytest.mark.parametrize("behaviour", ["forward", "backward", "left"])
+def test_wd02_head_sensors_do_not_see_the_floor_while_walking(behaviour):
+    """Walking backward pitches WD02 nose-down; level sensors would read the floor as an obstacle on both sides."""
+    from yars_compat.controllers import ComposedController
+    from yars_compat.robot import Robot
+
+    with Robot("amos-wd02", arena="open", ir_noise=0.0) as r:
+        c = ComposedController(r, behaviour)
+        c.reset(0)
+        seen = [c.step()[: r.n_ir] > -1.0 for _ in range(450)]
+    assert not np.any(seen)

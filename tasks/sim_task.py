@@ -194,7 +194,7 @@ class SimTask:
 
     def controller_for(self, robot: Any, network: NeuroModule, resources: dict | None = None) -> Any:
         """The book's composed controller on ``robot`` with ``network`` in place of the evolved part."""
-        from yars_compat.controllers import ComposedController, Hearing
+        from yars_compat.controllers import ComposedController
 
         resources = {} if resources is None else resources
         modular = self._library(resources, f"modular-controller-{self.robot.removeprefix('amos-')}")
@@ -202,9 +202,7 @@ class SimTask:
             return ComposedController(robot, self.controller, modular=network)
         if self.evolve == "preprocessing":
             return ComposedController(robot, self.controller, modular=modular, preprocessing=network)
-        controller = ComposedController(robot, self.controller, modular=modular)
-        controller.hearing = Hearing(network)  # ComposedController builds the library's; this replaces it
-        return controller
+        return ComposedController(robot, self.controller, modular=modular, hearing=network)
 
     def _robot(self, episode: Episode, resources: dict) -> Any:
         key = ("robot", self.robot, episode.label, repr(episode.arena) if isinstance(episode.arena, Mapping) else "")

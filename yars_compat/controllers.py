@@ -93,13 +93,13 @@ class ComposedController:
 
     ``step()`` advances the robot one control step (reading its sensors for the preprocessing, stepping each
     network when its turn comes, sending the motors); ``reset(seed)`` puts robot and networks back to rest.
-    ``modular`` and ``preprocessing`` replace the library's networks (e.g. an evolved one) with the same inputs
-    and outputs; the modular controller's (I1, I2) of a walking behaviour can be changed through :attr:`inputs`.
+    ``modular``, ``preprocessing`` and ``hearing`` (the auditory signal processing) replace the library's networks
+    (e.g. an evolved one) with the same inputs and outputs; the modular controller's (I1, I2) of a walking behaviour can be changed through :attr:`inputs`.
     The hearing controllers need a robot built with ``auditory=True``; ``schedule`` (behavior-fusion) and
     ``stop_threshold`` default to the book's. After each step :attr:`action` (sound-tropism, behavior-fusion),
     :attr:`mode` ("Om"/"Cm", behavior-fusion) and :attr:`stopping` tell what the fusion decided."""
 
-    def __init__(self, robot, controller: str, *, modular=None, preprocessing=None,
+    def __init__(self, robot, controller: str, *, modular=None, preprocessing=None, hearing=None,
                  schedule: fusion.Schedule | None = None, stop_threshold: float = fusion.STOP_THRESHOLD) -> None:
         from tasks import load_module
 
@@ -126,7 +126,7 @@ class ComposedController:
             if robot.auditory is None:
                 raise SimulatorError(f"the {controller} controller needs the stereo auditory sensor: build the robot "
                                      "with auditory=True")
-            self.hearing = Hearing()
+            self.hearing = Hearing(hearing)
         self.schedule = schedule or fusion.Schedule()
         self.stop_threshold = float(stop_threshold)
         self.motors = np.zeros(robot.n_motors)

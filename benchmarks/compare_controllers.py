@@ -26,7 +26,8 @@ import numpy as np
 
 from ens3.checkpoint import load_checkpoint
 from tasks import get_task, load_module
-from tasks.sim_task import Episode, Measure, run_episode
+from tasks.sim_task import Episode
+from yars_compat.controllers import Recording, record
 from tasks.sound_tropism import TROPISM_HELD_BACK
 from tasks.walking import OBSTACLE_HELD_BACK, STUCK_M, WINDOW_S, window_progress
 
@@ -34,13 +35,13 @@ LOCOMOTION_HELD_BACK = (Episode(None, (0.0, 0.0, 45.0)), Episode(None, (0.0, 0.0
                         Episode(None, (0.0, 0.0, -90.0)))  # fmt: skip
 
 
-def _obstacle_parts(m: Measure) -> dict[str, float]:
+def _obstacle_parts(m: Recording) -> dict[str, float]:
     forward, moved, clean = window_progress(m)
     return {"forward_m": float(forward[clean].sum()), "collisions": m.collisions(),
             "stuck_s": float(np.count_nonzero(moved < STUCK_M)) * WINDOW_S}  # fmt: skip
 
 
-def _locomotion_parts(m: Measure) -> dict[str, float]:
+def _locomotion_parts(m: Recording) -> dict[str, float]:
     (x0, y0, yaw0), (x1, y1, yaw1) = m.trajectory[0], m.trajectory[-1]
     h = np.array([math.cos(yaw0), math.sin(yaw0)])
     d = np.array([x1 - x0, y1 - y0])
@@ -48,7 +49,7 @@ def _locomotion_parts(m: Measure) -> dict[str, float]:
             "heading_deg": abs(math.degrees(float(yaw1 - yaw0)))}  # fmt: skip
 
 
-def _tropism_parts(m: Measure) -> dict[str, float]:
+def _tropism_parts(m: Recording) -> dict[str, float]:
     d = np.linalg.norm(m.trajectory[:, :2] - np.asarray(m.source), axis=1)
     return {"start_m": float(d[0]), "closest_m": float(d.min()), "end_m": float(d[-1])}
 
@@ -65,7 +66,7 @@ def _evaluate(task, network, episodes, seeds, seconds, parts) -> dict[str, float
             for seed in seeds:
                 controller = task.controller_for(robot, network)
                 controller.reset(seed)
-                m = run_episode(controller, robot, steps)
+                m = record(controller, robot, steps)
                 if not np.isfinite(m.trajectory).all() or (task.penalise_upside_down and m.upside_down.any()):
                     scores.append(task.penalty)
                     penalised += 1

@@ -16,7 +16,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from importlib import resources as package_files
-from typing import Any, Callable, Mapping
+from typing import TYPE_CHECKING, Any, Callable, Mapping
 
 import numpy as np
 
@@ -24,6 +24,9 @@ from ens3.errors import ParameterError
 from ens3.evaluation import DEFAULT_PENALTY, Done, Outcome, sub_seed
 from ens3.neuromodule import NeuroModule
 from ens3.population import Population
+
+if TYPE_CHECKING:  # yars_compat (and gymnasium with it) is imported only when an episode runs
+    from yars_compat.controllers import Recording
 
 
 @dataclass(frozen=True)
@@ -58,57 +61,12 @@ class Episode:
         return parse_arena(data, source=self.label, name=self.label)
 
 
-@dataclass
-class Measure:
-    """What an episode did, per control step: poses (T+1, 3: x, y, unwrapped yaw), obstacle contact (T),
-    upside down (T); ``source`` is the (x, y) of the arena's first sound source, if it has one."""
-
-    trajectory: np.ndarray
-    contact: np.ndarray
-    upside_down: np.ndarray
-    rate_hz: float
-    source: tuple[float, float] | None = None
-
-    @property
-    def seconds(self) -> float:
-        return len(self.contact) / self.rate_hz
-
-    def collisions(self) -> int:
-        """Contact onsets: steps touching an obstacle or wall after a step that did not."""
-        c = self.contact.astype(np.int8)
-        return int(np.count_nonzero(np.diff(np.concatenate([[0], c])) == 1))
-
-
-def run_episode(controller: Any, robot: Any, steps: int) -> Measure:
-    """Step ``controller`` (already reset) ``steps`` times and record what happened."""
-    p, client = robot._p, robot._client  # the robot's own PyBullet client, as yars_compat.controllers.simulate does
-    obstacles = set(robot.obstacle_bodies)
-    trajectory = np.empty((steps + 1, 3))
-    contact = np.zeros(steps, dtype=bool)
-    upside = np.zeros(steps, dtype=bool)
-    pos, yaw = robot.base_position(), robot.base_yaw()
-    trajectory[0] = pos[0], pos[1], yaw
-    for t in range(steps):
-        controller.step()
-        pos, new_yaw = robot.base_position(), robot.base_yaw()
-        yaw += (new_yaw - yaw + math.pi) % (2 * math.pi) - math.pi
-        trajectory[t + 1] = pos[0], pos[1], yaw
-        if obstacles:
-            contact[t] = any(c[2] in obstacles for c in p.getContactPoints(bodyA=robot.body, physicsClientId=client))
-        upside[t] = robot.upside_down()
-        if not math.isfinite(yaw) or not np.isfinite(pos).all():
-            trajectory[t + 1:] = np.nan
-            break
-    sources = robot.arena.sound_sources if robot.arena is not None else ()
-    return Measure(trajectory, contact, upside, robot.rate_hz, tuple(sources[0].position) if sources else None)
-
-
 @dataclass(frozen=True, eq=False)
 class SimTask:
     """Evolve the ``evolve`` network ("preprocessing", "modular" or "hearing": the auditory signal processing)
     of the ``controller`` on ``robot`` (built with the stereo auditory sensor when ``auditory``).
 
-    ``score`` turns an episode's :class:`Measure` into a number; ``seconds`` is the episode length when
+    ``score`` turns an episode's :class:`yars_compat.controllers.Recording` into a number; ``seconds`` is the episode length when
     ``evaluation_steps`` is 0 (otherwise that many 75 Hz control steps). ``start`` is the first
     generation's network, ``defaults`` the task's parameter values."""
 
@@ -119,7 +77,7 @@ class SimTask:
     evolve: str
     start: NeuroModule
     episodes: tuple[Episode, ...]
-    score: Callable[[Measure], float]
+    score: Callable[[Recording], float]
     fitness: str
     seconds: float = 4.0
     penalty: float = DEFAULT_PENALTY
@@ -176,11 +134,13 @@ class SimTask:
 
     def _episode(self, network: NeuroModule, episode: Episode, seed: int, steps: int, resources: dict) -> float | None:
         """One episode's score, or None when it blew up."""
+        from yars_compat.controllers import record
+
         robot = self._robot(episode, resources)
         try:
             controller = self.controller_for(robot, network, resources)
             controller.reset(seed)
-            measure = run_episode(controller, robot, steps)
+            measure = record(controller, robot, steps)
         except Exception:  # a simulator error: the world may be broken, build it again next time
             self._drop_robot(episode, resources)
             return None

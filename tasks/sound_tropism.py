@@ -10,10 +10,15 @@ controller — and only the direction stage's weights and biases change (docs/ta
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ens3.neuromodule import Neuron, NeuroModule, Synapse
-from tasks.sim_task import Episode, Measure, SimTask
+from tasks.sim_task import Episode, SimTask
+
+if TYPE_CHECKING:
+    from yars_compat.controllers import Recording
 
 #: within this distance of the source (m, from the body's middle) and at rest at the end counts as stopped there (the
 #: book's stop threshold halts the machine about 0.5 m from the source)
@@ -38,7 +43,7 @@ TROPISM_HELD_BACK = (
 )  # fmt: skip
 
 
-def tropism_score(m: Measure) -> float:
+def tropism_score(m: Recording) -> float:
     """Metres closer to the source at the end than at the start, + 0.2 when stopped near it."""
     xy = m.trajectory[:, :2]
     d = np.linalg.norm(xy - np.asarray(m.source), axis=1)

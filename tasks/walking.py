@@ -9,11 +9,15 @@ fixed; ``locomotion-wd06`` the oscillator and motor-neuron weights of AMOS-WD06'
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ens3.neuromodule import Neuron, NeuroModule, Synapse, empty
-from tasks.sim_task import Episode, Measure, SimTask
+from tasks.sim_task import Episode, SimTask
+
+if TYPE_CHECKING:
+    from yars_compat.controllers import Recording
 
 #: the window over which the obstacle-avoidance score measures progress (s)
 WINDOW_S = 1.0
@@ -38,7 +42,7 @@ OBSTACLE_HELD_BACK = (
 )  # fmt: skip
 
 
-def window_progress(m: Measure) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def window_progress(m: Recording) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per 1-s window: forward progress (displacement along the heading at the window's start, never below 0),
     displacement, and whether the window was free of contact."""
     w = max(1, int(round(WINDOW_S * m.rate_hz)))
@@ -51,14 +55,14 @@ def window_progress(m: Measure) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return forward, np.linalg.norm(step, axis=1), clean
 
 
-def obstacle_score(m: Measure) -> float:
+def obstacle_score(m: Recording) -> float:
     """Forward progress in 1-s windows without contact − 0.1 per collision − 0.1 per second stuck."""
     forward, moved, clean = window_progress(m)
     stuck_s = float(np.count_nonzero(moved < STUCK_M)) * WINDOW_S
     return float(forward[clean].sum()) - COLLISION_COST * m.collisions() - STUCK_COST * stuck_s
 
 
-def locomotion_score(m: Measure) -> float:
+def locomotion_score(m: Recording) -> float:
     """Progress along the start heading − 0.5 × sideways drift − 0.1 × |heading change| (rad)."""
     (x0, y0, yaw0), (x1, y1, yaw1) = m.trajectory[0], m.trajectory[-1]
     heading = np.array([math.cos(yaw0), math.sin(yaw0)])

@@ -12,19 +12,20 @@ from ens3.config import task_params
 from ens3.evaluation import DEFAULT_PENALTY, Outcome, guard
 from ens3.evolution import Evolution
 from tasks import get_task, load_module
-from tasks.sim_task import Episode, Measure
+from tasks.sim_task import Episode
+from yars_compat.controllers import Recording
 from tasks.walking import OBSTACLE_EPISODES, locomotion_score, obstacle_score
 
 OBSTACLE = get_task("obstacle-avoidance-wd02")
 LOCOMOTION = get_task("locomotion-wd06")
 
 
-def measure(xy, contact=None, yaw=None, rate_hz=75.0) -> Measure:
+def measure(xy, contact=None, yaw=None, rate_hz=75.0) -> Recording:
     xy = np.asarray(xy, dtype=float)
     T = len(xy) - 1
     yaw = np.zeros(T + 1) if yaw is None else np.asarray(yaw, dtype=float)
     contact = np.zeros(T, dtype=bool) if contact is None else np.asarray(contact, dtype=bool)
-    return Measure(np.column_stack([xy, yaw]), contact, np.zeros(T, dtype=bool), rate_hz)
+    return Recording(np.column_stack([xy, yaw]), contact, np.zeros(T, dtype=bool), rate_hz)
 
 
 def test_obstacle_score_counts_forward_progress_without_contact_collisions_and_time_stuck():

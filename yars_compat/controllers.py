@@ -212,6 +212,61 @@ class NetworkController:
         return self._sensors
 
 
+@dataclass
+class Recording:
+    """What an episode did, per control step: poses (T+1, 3: x, y, unwrapped yaw), contact with an obstacle or wall
+    (T), upside down (T); ``source`` is the (x, y) of the arena's first sound source, if it has one. A non-finite pose
+    ends the recording: the rest of the trajectory is NaN."""
+
+    trajectory: np.ndarray
+    contact: np.ndarray
+    upside_down: np.ndarray
+    rate_hz: float
+    source: tuple[float, float] | None = None
+
+    @property
+    def seconds(self) -> float:
+        return len(self.contact) / self.rate_hz
+
+    def collisions(self) -> int:
+        """Contact onsets: steps touching an obstacle or wall after a step that did not."""
+        return _onsets(self.contact)
+
+    def falls(self) -> int:
+        """Times the machine turned upside down."""
+        return _onsets(self.upside_down)
+
+
+def _onsets(flags: np.ndarray) -> int:
+    return int(np.count_nonzero(np.diff(np.concatenate([[0], flags.astype(np.int8)])) == 1))
+
+
+def record(controller, robot, steps: int, each_step=None) -> Recording:
+    """Step ``controller`` (already reset) ``steps`` times and record what happened; ``each_step(t)`` is called
+    after step t (for measurements of one's own, a video, real-time pacing)."""
+    p, client = robot._p, robot._client
+    obstacles = set(robot.obstacle_bodies)
+    trajectory = np.full((steps + 1, 3), np.nan)
+    contact = np.zeros(steps, dtype=bool)
+    upside = np.zeros(steps, dtype=bool)
+    pos, yaw = robot.base_position(), robot.base_yaw()
+    trajectory[0] = pos[0], pos[1], yaw
+    for t in range(steps):
+        controller.step()
+        pos, new_yaw = robot.base_position(), robot.base_yaw()
+        yaw += (new_yaw - yaw + math.pi) % (2 * math.pi) - math.pi
+        if not (math.isfinite(yaw) and np.isfinite(pos).all()):
+            break
+        trajectory[t + 1] = pos[0], pos[1], yaw
+        if obstacles:
+            contact[t] = any(c[2] in obstacles for c in p.getContactPoints(bodyA=robot.body, physicsClientId=client))
+        upside[t] = robot.upside_down()
+        if each_step is not None:
+            each_step(t)
+    sources = robot.arena.sound_sources if robot.arena is not None else ()
+    return Recording(trajectory, contact, upside, robot.rate_hz, tuple(sources[0].position) if sources else None)
+
+
 #: ``stopped`` means: within NEAR_M of a sound source at the end, and at rest: the body middle's mean position over
 #: the last REST_SECONDS and over the REST_SECONDS before differ by less than REST_M (means, because a stopped machine
 #: still sways with its basal joints)
@@ -297,33 +352,21 @@ def simulate(robot: str, controller, arena=None, seconds: float = 10.0, seed: in
 
         recorder = VideoRecorder(r, video) if video is not None else None
         steps = int(round(seconds * r.rate_hz))
-        traj = np.empty((steps + 1, 3))
-        distance = np.empty(steps + 1) if sources else None
-        pos, yaw = r.base_position(), r.base_yaw()
-        traj[0] = pos[0], pos[1], yaw
+        distance = np.full(steps + 1, np.nan) if sources else None
         if sources:
             distance[0] = source_distance()
-        collisions = falls = 0
-        touching = upside = False
         started = time.perf_counter()
+
+        def each_step(t: int) -> None:
+            if sources:
+                distance[t + 1] = source_distance()
+            if recorder is not None:
+                recorder.capture()
+            if gui:
+                time.sleep(max(0.0, started + r.time - time.perf_counter()))
+
         try:
-            for t in range(steps):
-                ctrl.step()
-                pos, new_yaw = r.base_position(), r.base_yaw()
-                yaw += (new_yaw - yaw + math.pi) % (2 * math.pi) - math.pi
-                traj[t + 1] = pos[0], pos[1], yaw
-                if sources:
-                    distance[t + 1] = source_distance()
-                now = any(p.getContactPoints(r.body, b, physicsClientId=c) for b in r.obstacle_bodies)
-                collisions += now and not touching
-                touching = now
-                down = r.upside_down()
-                falls += down and not upside
-                upside = down
-                if recorder is not None:
-                    recorder.capture()
-                if gui:
-                    time.sleep(max(0.0, started + r.time - time.perf_counter()))
+            rec = record(ctrl, r, steps, each_step)
         except BaseException:
             if recorder is not None:
                 recorder.abort()
@@ -332,8 +375,9 @@ def simulate(robot: str, controller, arena=None, seconds: float = 10.0, seed: in
             recorder.close()
         name = arena if isinstance(arena, str) or arena is None else getattr(arena, "name", "arena")
         label = controller if named else (getattr(controller, "name", "") or "network")
-        return SimResult(robot, label, str(name or "none"), steps / r.rate_hz, seed, traj, int(collisions),
-                         int(falls), bool(upside), distance, arena_obj)
+        return SimResult(robot, label, str(name or "none"), steps / r.rate_hz, seed, rec.trajectory,
+                         rec.collisions(), rec.falls(), bool(rec.upside_down[-1]) if steps else False, distance,
+                         arena_obj)
 
 
 def plot_trajectory(result: SimResult, path) -> None:

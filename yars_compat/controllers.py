@@ -94,7 +94,8 @@ class ComposedController:
     ``step()`` advances the robot one control step (reading its sensors for the preprocessing, stepping each
     network when its turn comes, sending the motors); ``reset(seed)`` puts robot and networks back to rest.
     ``modular``, ``preprocessing`` and ``hearing`` (the auditory signal processing) replace the library's networks
-    (e.g. an evolved one) with the same inputs and outputs; the modular controller's (I1, I2) of a walking behaviour can be changed through :attr:`inputs`.
+    (e.g. an evolved one) with the same inputs and outputs; the modular controller's (I1, I2) of a walking behaviour
+    can be changed through :attr:`inputs`.
     The hearing controllers need a robot built with ``auditory=True``; ``schedule`` (behavior-fusion) and
     ``stop_threshold`` default to the book's. After each step :attr:`action` (sound-tropism, behavior-fusion),
     :attr:`mode` ("Om"/"Cm", behavior-fusion) and :attr:`stopping` tell what the fusion decided."""
@@ -180,7 +181,7 @@ class NetworkController:
     round(robot rate / the network's ``rate_hz`` meta) robot steps, outputs held in between."""
 
     def __init__(self, robot, module) -> None:
-        n_in, n_out = module.n_inputs, len([n for n in module.neurons if n.role == "output"])
+        n_in, n_out = module.n_inputs, module.n_outputs
         if n_in > robot.n_sensors:
             raise SimulatorError(f"{module.name or 'the network'} has {n_in} inputs but {robot.model.name} has only "
                                  f"{robot.n_sensors} sensors")

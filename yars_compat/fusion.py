@@ -7,8 +7,9 @@ neural controller as its two inputs (I1, I2):
 
     Forward (−1, −1)   Backward (+1, +1)   TurnLeft (+1, −1)   TurnRight (−1, +1)   Stop (0, 0)
 
-(I1 = +1 reverses the left legs, so the machine turns left.) The time schedule alternates the obstacle-avoidance mode
-Om (≈ 3.2 s, the auditory channel ignored) and the composite mode Cm (≈ 13.7 s, the table decides), starting with Om.
+(I1 = +1 reverses the left legs, so the machine turns left.) The time schedule alternates the obstacle-avoidance
+mode Om (≈ 3.2 s, the auditory channel ignored) and the composite mode Cm (≈ 13.7 s, the table decides), starting
+with Om.
 Whenever the amplitude of either auditory channel is above the stop threshold (0.37, Fig. 6.24), the machine stops.
 """
 

@@ -56,7 +56,8 @@ LEG_OUTWARD_DEG = 30.0
 _COXA_HALF_WIDTH, _WD06_COXA_LEN = 0.015, 0.025
 
 
-def _head(name: str, front: float, half_width: float, side: int, lo: float, hi: float, up_deg: float = 0.0) -> IRMount:
+def _head(name: str, front: float, half_width: float, side: int, lo: float, hi: float,
+          up_deg: float = 0.0) -> IRMount:
     return IRMount(name, "head", (front + 0.001, side * (half_width - 0.015), 0.0),
                    _heading(side * HEAD_ANGLE_DEG, up_deg), lo, hi)
 
@@ -69,8 +70,8 @@ def _leg(name: str, leg: str, side: int) -> IRMount:
 
 IR_MOUNTS: dict[str, tuple[IRMount, ...]] = {
     # AMOS-WD02: two 10–80 cm sensors on the head at ±25° to the body axis, right first (antenna-2: I1 right, I2 left)
-    "amos-wd02": (_head("ir_head_r", _WD02_HEAD_FRONT, _WD02_HALF_WIDTH, -1, 0.10, 0.80, WD02_HEAD_TILT_DEG),
-                  _head("ir_head_l", _WD02_HEAD_FRONT, _WD02_HALF_WIDTH, 1, 0.10, 0.80, WD02_HEAD_TILT_DEG)),
+    "amos-wd02": tuple(_head(name, _WD02_HEAD_FRONT, _WD02_HALF_WIDTH, side, 0.10, 0.80, WD02_HEAD_TILT_DEG)
+                       for name, side in (("ir_head_r", -1), ("ir_head_l", 1))),
     # AMOS-WD06: the right side first, then the left (antenna-6: I1–I3 right, I4–I6 left); on each side the 20–150 cm
     # head sensor, then the 4–30 cm sensors on the front and the middle leg
     "amos-wd06": (_head("ir_head_r", _WD06_HEAD_FRONT, _WD06_HALF_WIDTH, -1, 0.20, 1.50),

@@ -8,15 +8,17 @@
 Results never depend on the backend or the number of workers: the seeds come from
 :func:`ens3.evaluation.episode_seeds` and every result goes back to its individual's place.
 
-A worker that dies while it evaluates (killed, segfault) is replaced and its batch sent again; when one
-batch has killed its worker more than ``max_retries`` times, :class:`EvaluationFailed` is raised and the
-generation is abandoned (the run's last checkpoint is untouched).
+A worker that dies while it evaluates (killed, segfault) is replaced and its batch sent again; so is one that
+hangs — gives no answer within ``batch_timeout`` seconds, when one is set — after it has been killed. When one
+batch has lost its worker more than ``max_retries`` times, :class:`EvaluationFailed` is raised and the generation
+is abandoned (the run's last checkpoint is untouched).
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
 import signal
+import time
 import traceback
 from collections import deque
 from dataclasses import dataclass
@@ -64,12 +66,14 @@ def split(task: Any, population: Population, seeds: np.ndarray, steps: int, work
     return jobs
 
 
-def failure_message(job: Job, attempts: int, max_retries: int, what: str = "worker") -> str:
+def failure_message(job: Job, attempts: int, max_retries: int, what: str = "worker",
+                    timeout: float | None = None) -> str:
     ids = ", ".join(str(i) for i in job.population.ids[:5]) + (" …" if len(job.population) > 5 else "")
     times = "once" if attempts == 1 else f"{attempts} times"
-    return (f"a {what} died {times} while evaluating individual(s) {ids}; giving up after "
-            f"max_retries = {max_retries} (raise it with --max-retries, or look for what kills the workers: "
-            f"memory, a simulator crash)")  # fmt: skip
+    how = "died" if timeout is None else f"hung (no answer within batch_timeout = {timeout:g} s, then killed)"
+    return (f"a {what} {how} {times} while evaluating individual(s) {ids}; giving up after "
+            f"max_retries = {max_retries} (raise it with --max-retries, or look for what kills or stalls the "
+            f"workers: memory, a simulator crash or deadlock)")  # fmt: skip
 
 
 class Backend:
@@ -77,13 +81,30 @@ class Backend:
 
     name = "backend"
 
-    def __init__(self, workers: int = 1, max_retries: int = DEFAULT_MAX_RETRIES) -> None:
+    def __init__(self, workers: int = 1, max_retries: int = DEFAULT_MAX_RETRIES,
+                 batch_timeout: float | None = None) -> None:
         if workers < 1:
             raise ParameterError(f"workers must be at least 1, got {workers}")
         if max_retries < 0:
             raise ParameterError(f"max_retries must be 0 or more, got {max_retries}")
+        if batch_timeout is not None and not batch_timeout > 0:
+            raise ParameterError(f"batch_timeout must be a positive number of seconds, got {batch_timeout}")
         self.workers = int(workers)
         self.max_retries = int(max_retries)
+        self.batch_timeout = None if batch_timeout is None else float(batch_timeout)
+
+    def _deadline_wait(self, sent: dict[Any, float]) -> float | None:
+        """How long to wait for answers before the oldest batch in ``sent`` (key -> send time) is overdue."""
+        if self.batch_timeout is None or not sent:
+            return None
+        return max(0.0, min(sent.values()) + self.batch_timeout - time.monotonic())
+
+    def _overdue(self, sent: dict[Any, float]) -> list[Any]:
+        """The keys of ``sent`` whose batch has had its batch_timeout."""
+        if self.batch_timeout is None:
+            return []
+        now = time.monotonic()
+        return [key for key, at in sent.items() if now - at >= self.batch_timeout]
 
     def evaluate(self, task: Any, population: Population, seeds: np.ndarray, steps: int,
                  done: Done | None = None) -> Outcome:
@@ -184,8 +205,9 @@ class ProcessBackend(Backend):
 
     name = "process"
 
-    def __init__(self, workers: int = 2, max_retries: int = DEFAULT_MAX_RETRIES, start_method: str = "spawn") -> None:
-        super().__init__(workers, max_retries)
+    def __init__(self, workers: int = 2, max_retries: int = DEFAULT_MAX_RETRIES, start_method: str = "spawn",
+                 batch_timeout: float | None = None) -> None:
+        super().__init__(workers, max_retries, batch_timeout)
         self._context = mp.get_context(start_method)
         self._task: Any = None
         self._workers: list[_Worker] = []
@@ -216,18 +238,20 @@ class ProcessBackend(Backend):
         attempts = [0] * len(jobs)
         idle = list(range(len(self._workers)))
         busy: set[int] = set()
+        sent: dict[int, float] = {}  # busy worker -> when its batch went out
 
         def replace(k: int) -> None:
             self._workers[k].stop(0.1)
             self._workers[k] = _Worker(self._context, task)
             self.restarts += 1
 
-        def lost(k: int) -> None:
+        def lost(k: int, hung: bool = False) -> None:
             job = self._workers[k].job
             replace(k)
             attempts[job.number] += 1
             if attempts[job.number] > self.max_retries:
-                raise EvaluationFailed(failure_message(job, attempts[job.number], self.max_retries))
+                raise EvaluationFailed(failure_message(job, attempts[job.number], self.max_retries,
+                                                       timeout=self.batch_timeout if hung else None))
             queue.appendleft(job)
             idle.append(k)
 
@@ -238,6 +262,7 @@ class ProcessBackend(Backend):
                     replace(k)
                 if self._workers[k].send(queue.popleft()):
                     busy.add(k)
+                    sent[k] = time.monotonic()
                 else:
                     lost(k)
 
@@ -246,11 +271,12 @@ class ProcessBackend(Backend):
                 dispatch()
                 finished = 0
                 handles = {self._workers[k].conn: k for k in busy} | {self._workers[k].process.sentinel: k for k in busy}
-                for handle in wait(list(handles)):
+                for handle in wait(list(handles), self._deadline_wait(sent)):
                     k = handles[handle]
                     if k not in busy:
                         continue
                     busy.discard(k)
+                    sent.pop(k, None)
                     w = self._workers[k]
                     try:
                         if not w.conn.poll():
@@ -266,6 +292,11 @@ class ProcessBackend(Backend):
                     index = jobs[number].index
                     outcome.fitness[index], outcome.penalised[index] = fitness, penalised
                     finished += len(index)
+                for k in self._overdue(sent):  # hung: kill it, and its batch goes out again
+                    busy.discard(k)
+                    del sent[k]
+                    self._workers[k].process.kill()
+                    lost(k, hung=True)
                 dispatch()  # new batches go out before the callback runs: workers are busy while it does
                 if finished and done is not None:
                     done(finished)
@@ -282,8 +313,9 @@ class ProcessBackend(Backend):
 
 
 def make_backend(name: str, workers: int | None = None, *, ray_address: str | None = None,
-                 max_retries: int = DEFAULT_MAX_RETRIES) -> Backend:
-    """The backend called ``name`` with ``workers`` workers (default: 1 for serial, 2 otherwise)."""
+                 max_retries: int = DEFAULT_MAX_RETRIES, batch_timeout: float | None = None) -> Backend:
+    """The backend called ``name`` with ``workers`` workers (default: 1 for serial, 2 otherwise); a worker that
+    gives no answer within ``batch_timeout`` seconds (default: no limit) is killed and replaced."""
     if name not in BACKENDS:
         raise ParameterError(f"unknown backend {name!r}; choose one of {', '.join(BACKENDS)}")
     if ray_address is not None and name != "ray":
@@ -293,7 +325,7 @@ def make_backend(name: str, workers: int | None = None, *, ray_address: str | No
             raise ParameterError(f"the serial backend has one worker, not {workers}; use --backend process or ray")
         return SerialBackend(max_retries=max_retries)
     if name == "process":
-        return ProcessBackend(workers or 2, max_retries)
+        return ProcessBackend(workers or 2, max_retries, batch_timeout=batch_timeout)
     from ens3.ray_backend import RayBackend
 
-    return RayBackend(workers or 2, max_retries, address=ray_address)
+    return RayBackend(workers or 2, max_retries, address=ray_address, batch_timeout=batch_timeout)

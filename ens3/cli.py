@@ -90,7 +90,8 @@ _SET_HELP = "Set an evolution parameter, e.g. --set selection_pressure=0.8 (repe
 
 
 def _backend_options(command: Any) -> Any:
-    """--backend, --workers, --ray-address, --max-retries: how a run is evaluated (never what it computes)."""
+    """--backend, --workers, --ray-address, --max-retries, --batch-timeout: how a run is evaluated (never what it
+    computes)."""
     options = [
         click.option("--backend", type=click.Choice(["serial", "process", "ray"]),
                      help="Who evaluates: this process (serial, the default), worker processes, or Ray actors."),
@@ -99,6 +100,9 @@ def _backend_options(command: Any) -> Any:
                      help="With --backend ray: an existing Ray cluster (ray start --head prints it); default: local."),
         click.option("--max-retries", type=click.IntRange(min=0),
                      help="Times a batch is sent again after its worker died before the run stops (default 3)."),
+        click.option("--batch-timeout", type=click.FloatRange(min=0, min_open=True), metavar="SECONDS",
+                     help="Seconds a worker may take over one batch; one that takes longer counts as hung: it is "
+                          "killed and the batch sent again (default: no limit)."),
     ]
     for option in reversed(options):
         command = option(command)
@@ -106,7 +110,7 @@ def _backend_options(command: Any) -> Any:
 
 
 def _make_backend(backend: str | None, workers: int | None, ray_address: str | None, max_retries: int | None,
-                  config: Any = None) -> Any:
+                  batch_timeout: float | None, config: Any = None) -> Any:
     """The backend the options ask for, over the run configuration's backend keys."""
     from ens3.backends import DEFAULT_MAX_RETRIES, make_backend
 
@@ -118,7 +122,9 @@ def _make_backend(backend: str | None, workers: int | None, ray_address: str | N
         ray_address = base.ray_address
     if max_retries is None:
         max_retries = base.max_retries if base is not None else DEFAULT_MAX_RETRIES
-    return make_backend(name, workers, ray_address=ray_address, max_retries=max_retries)
+    if batch_timeout is None and base is not None:
+        batch_timeout = base.batch_timeout
+    return make_backend(name, workers, ray_address=ray_address, max_retries=max_retries, batch_timeout=batch_timeout)
 
 
 @main.command()
@@ -132,7 +138,7 @@ def _make_backend(backend: str | None, workers: int | None, ray_address: str | N
 @click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings.")
 def evolve(source: str, generations: int | None, seed: int | None, population: int | None, out: str | None,
            sets: tuple[str, ...], backend: str | None, workers: int | None, ray_address: str | None,
-           max_retries: int | None, quiet: bool) -> None:
+           max_retries: int | None, batch_timeout: float | None, quiet: bool) -> None:
     """Evolve networks for a task (SOURCE: a task name or a run configuration .toml).
 
     The run directory gets checkpoint.h5 after every generation, params.toml (edit it to change
@@ -155,7 +161,7 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
     params = config.params.replace(population=population) if population else config.params
     params = parse_set(sets, params)
     generations = generations or config.generations
-    evaluator = _make_backend(backend, workers, ray_address, max_retries, config)
+    evaluator = _make_backend(backend, workers, ray_address, max_retries, batch_timeout, config)
     run = Evolution(config.task, params, config.seed if seed is None else seed, task_config=config.text,
                     backend=evaluator)
     directory = RunDirectory(new_run_directory(out, config.task.name))
@@ -174,7 +180,7 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
 @_backend_options
 @click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings.")
 def resume(source: str, generations: int | None, sets: tuple[str, ...], backend: str | None, workers: int | None,
-           ray_address: str | None, max_retries: int | None, quiet: bool) -> None:
+           ray_address: str | None, max_retries: int | None, batch_timeout: float | None, quiet: bool) -> None:
     """Continue a run (SOURCE: its directory or checkpoint) exactly where it stopped.
 
     The backend is not part of a run: resume on any (default serial), the result is the same."""
@@ -186,7 +192,7 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
 
     path = find_checkpoint(source)
     checkpoint = load_checkpoint(path)
-    evaluator = _make_backend(backend, workers, ray_address, max_retries)
+    evaluator = _make_backend(backend, workers, ray_address, max_retries, batch_timeout)
     run = Evolution.from_checkpoint(checkpoint, get_task(checkpoint.task), evaluator)
     directory = RunDirectory(path.parent)
     if path.name != directory.checkpoint.name:

@@ -10,6 +10,7 @@ A configuration file is TOML::
     workers = 2                 # optional: worker processes or Ray actors (default 2; serial has one)
     ray_address = "host:6379"   # optional, ray only: an existing cluster (default: a local Ray)
     max_retries = 3             # optional: times a batch is sent again after its worker died
+    batch_timeout = 600         # optional: seconds without an answer before a worker counts as hung (default none)
 
     [params]                    # optional: any evolution parameter (docs/parameters.md)
     population = 50
@@ -32,7 +33,7 @@ from tasks import get_task
 from tasks.registry import Task
 
 DEFAULT_SEED = 1
-_KEYS = {"task", "seed", "generations", "params", "backend", "workers", "ray_address", "max_retries"}
+_KEYS = {"task", "seed", "generations", "params", "backend", "workers", "ray_address", "max_retries", "batch_timeout"}
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,7 @@ class BackendConfig:
     workers: int | None = None
     ray_address: str | None = None
     max_retries: int = DEFAULT_MAX_RETRIES
+    batch_timeout: float | None = None
 
 
 @dataclass(frozen=True)
@@ -104,7 +106,10 @@ def _backend_config(document: dict, path: Path) -> BackendConfig:
     if address is not None and not (isinstance(address, str) and address):
         raise ParameterError(f'{path}: ray_address must be a string such as "192.168.0.10:6379", got {address!r}')
     retries = _whole(document.get("max_retries", DEFAULT_MAX_RETRIES), "max_retries", path, minimum=0)
-    return BackendConfig(backend, workers, address, retries)
+    timeout = document.get("batch_timeout")
+    if timeout is not None and (isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not timeout > 0):
+        raise ParameterError(f"{path}: batch_timeout must be a positive number of seconds, got {timeout!r}")
+    return BackendConfig(backend, workers, address, retries, None if timeout is None else float(timeout))
 
 
 def _whole(value: object, key: str, path: Path, minimum: int) -> int:

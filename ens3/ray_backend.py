@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import socket
+import time
 from collections import deque
 from typing import Any
 
@@ -66,8 +67,9 @@ class RayBackend(Backend):
 
     name = "ray"
 
-    def __init__(self, workers: int = 2, max_retries: int = DEFAULT_MAX_RETRIES, *, address: str | None = None) -> None:
-        super().__init__(workers, max_retries)
+    def __init__(self, workers: int = 2, max_retries: int = DEFAULT_MAX_RETRIES, *, address: str | None = None,
+                 batch_timeout: float | None = None) -> None:
+        super().__init__(workers, max_retries, batch_timeout)
         self.address = address
         self._ray = _ray()
         self._started_ray = False
@@ -122,37 +124,47 @@ class RayBackend(Backend):
         attempts = [0] * len(jobs)
         idle = list(range(len(self._actors)))
         running: dict[Any, tuple[int, Any]] = {}  # object ref -> (actor slot, job)
+        sent: dict[Any, float] = {}  # object ref -> when it went out
 
         def dispatch() -> None:
             while queue and idle:
                 k = idle.pop()
                 job = queue.popleft()
-                running[self._actors[k].evaluate.remote(job.population, job.seeds, job.steps)] = (k, job)
+                ref = self._actors[k].evaluate.remote(job.population, job.seeds, job.steps)
+                running[ref], sent[ref] = (k, job), time.monotonic()
+
+        def lost(k: int, job: Any, hung: bool = False) -> None:
+            ray.kill(self._actors[k], no_restart=True)
+            self._actors[k] = self._new_actor()
+            self.restarts += 1
+            attempts[job.number] += 1
+            if attempts[job.number] > self.max_retries:
+                raise EvaluationFailed(failure_message(job, attempts[job.number], self.max_retries, "Ray actor",
+                                                       timeout=self.batch_timeout if hung else None))
+            queue.appendleft(job)
+            idle.append(k)
 
         while queue or running:
             dispatch()
-            ready, _ = ray.wait(list(running), num_returns=1)
+            ready, _ = ray.wait(list(running), num_returns=1, timeout=self._deadline_wait(sent))
             finished = 0
             for ref in ready:
                 k, job = running.pop(ref)
+                del sent[ref]
                 try:
                     fitness, penalised = ray.get(ref)
                 except ray.exceptions.RayActorError:
-                    ray.kill(self._actors[k], no_restart=True)
-                    self._actors[k] = self._new_actor()
-                    self.restarts += 1
-                    attempts[job.number] += 1
-                    if attempts[job.number] > self.max_retries:
-                        raise EvaluationFailed(failure_message(job, attempts[job.number], self.max_retries,
-                                                               "Ray actor")) from None
-                    queue.appendleft(job)
-                    idle.append(k)
+                    lost(k, job)
                     continue
                 except ray.exceptions.RayTaskError as exc:
                     raise RuntimeError(f"a Ray actor failed while evaluating (a bug):\n{exc}") from None
                 idle.append(k)
                 outcome.fitness[job.index], outcome.penalised[job.index] = fitness, penalised
                 finished += len(job.index)
+            for ref in self._overdue(sent):  # hung: kill the actor, and its batch goes out again
+                k, job = running.pop(ref)
+                del sent[ref]
+                lost(k, job, hung=True)
             dispatch()
             if finished and done is not None:
                 done(finished)

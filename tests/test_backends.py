@@ -65,7 +65,10 @@ def ray_session():
     ray = pytest.importorskip("ray")
     started = not ray.is_initialized()
     if started:
-        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
+        here = str(Path(__file__).parent)  # so that Ray's workers can unpickle the tasks defined in this file
+        path = os.pathsep.join(p for p in (here, os.environ.get("PYTHONPATH", "")) if p)
+        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False,
+                 runtime_env={"env_vars": {"PYTHONPATH": path}})
     yield ray
     if started:
         ray.shutdown()
@@ -252,3 +255,81 @@ def test_an_unreachable_ray_cluster_is_refused_at_once(tmp_path):
     result = CliRunner().invoke(main, ["evolve", "tactile", "--backend", "ray", "--ray-address", "nowhere",
                                        "--generations", "1", "--out", str(tmp_path / "r")])
     assert result.exit_code == 2 and "give HOST:PORT" in result.output
+
+
+@dataclass(frozen=True, eq=False)
+class HangingTask:
+    """The buffer task, except that a worker (a process other than the one that made the task) given an individual
+    with id ≥ ``hang`` stalls (sleeps for an hour) — once, if ``marker`` is a path (the first to stall creates it),
+    else every time."""
+
+    inner: Any
+    hang: int
+    marker: str | None = None
+    owner: int = dataclasses.field(default_factory=os.getpid)
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("__") or name in ("inner", "hang", "marker", "owner"):
+            raise AttributeError(name)
+        return getattr(self.inner, name)
+
+    def evaluate_individuals(self, population, seeds, steps, resources, done=None) -> Outcome:
+        import time
+
+        if os.getpid() != self.owner and (population.ids >= self.hang).any():
+            if self.marker is None or not os.path.exists(self.marker):
+                if self.marker is not None:
+                    Path(self.marker).touch()
+                time.sleep(3600)
+        return evaluate_local(self.inner, population, seeds, steps, resources, done)
+
+
+def _hanging_run(backend, task, params) -> Evolution:
+    """Two generations with ``backend``; the batch timeout is set after the first (the workers' start-up and
+    first compilation may take long on a loaded machine), so the hang in the second is what it catches."""
+    run = Evolution(task, task_params(BUFFER, params), 5, backend=backend)
+    run.step()
+    backend.batch_timeout = 3.0
+    run.step()
+    return run
+
+
+HANG_PARAMS = {"population": 6, "evaluation_steps": 600}
+
+
+@pytest.mark.slow
+def test_a_hung_worker_is_killed_and_its_batch_evaluated_again(tmp_path):
+    reference = evolve(BUFFER, HANG_PARAMS, 1)
+    task = HangingTask(BUFFER, hang=reference.next_id, marker=str(tmp_path / "hung-once"))
+    with ProcessBackend(2) as backend:
+        run = _hanging_run(backend, task, HANG_PARAMS)
+        assert (tmp_path / "hung-once").exists() and backend.restarts >= 1
+    same_run(run, evolve(BUFFER, HANG_PARAMS, 2))
+
+
+def test_a_worker_that_always_hangs_stops_the_run_naming_the_timeout():
+    reference = evolve(BUFFER, HANG_PARAMS, 1)
+    with ProcessBackend(1, max_retries=1) as backend:
+        with pytest.raises(EvaluationFailed, match=r"hung \(no answer within batch_timeout = 3 s.*2 times"):
+            _hanging_run(backend, HangingTask(BUFFER, hang=reference.next_id), HANG_PARAMS)
+
+
+@pytest.mark.slow
+def test_a_hung_ray_actor_is_killed_and_its_batch_evaluated_again(tmp_path, ray_session):
+    reference = evolve(BUFFER, HANG_PARAMS, 1)
+    task = HangingTask(BUFFER, hang=reference.next_id, marker=str(tmp_path / "hung-once"))
+    with make_backend("ray", 2) as backend:
+        run = _hanging_run(backend, task, HANG_PARAMS)
+        assert (tmp_path / "hung-once").exists() and backend.restarts >= 1
+    same_run(run, evolve(BUFFER, HANG_PARAMS, 2))
+
+
+def test_batch_timeout_is_checked_on_the_command_line_and_in_the_configuration(tmp_path):
+    result = CliRunner().invoke(main, ["evolve", "tactile", "--batch-timeout", "0", "--out", str(tmp_path / "a")])
+    assert result.exit_code == 2 and "--batch-timeout" in result.output
+    config = tmp_path / "run.toml"
+    config.write_text('task = "tactile"\nbatch_timeout = -5\n')
+    result = CliRunner().invoke(main, ["evolve", str(config), "--out", str(tmp_path / "b")])
+    assert result.exit_code == 2 and "batch_timeout must be a positive number" in result.output
+    with pytest.raises(ParameterError, match="batch_timeout"):
+        ProcessBackend(1, batch_timeout=0.0)

@@ -315,7 +315,8 @@ class ProcessBackend(Backend):
 def make_backend(name: str, workers: int | None = None, *, ray_address: str | None = None,
                  max_retries: int = DEFAULT_MAX_RETRIES, batch_timeout: float | None = None) -> Backend:
     """The backend called ``name`` with ``workers`` workers (default: 1 for serial, 2 otherwise); a worker that
-    gives no answer within ``batch_timeout`` seconds (default: no limit) is killed and replaced."""
+    gives no answer within ``batch_timeout`` seconds (default: no limit) is killed and replaced (process and ray;
+    the serial backend is this process and cannot be watched)."""
     if name not in BACKENDS:
         raise ParameterError(f"unknown backend {name!r}; choose one of {', '.join(BACKENDS)}")
     if ray_address is not None and name != "ray":

@@ -101,8 +101,8 @@ def _backend_options(command: Any) -> Any:
         click.option("--max-retries", type=click.IntRange(min=0),
                      help="Times a batch is sent again after its worker died before the run stops (default 3)."),
         click.option("--batch-timeout", type=click.FloatRange(min=0, min_open=True), metavar="SECONDS",
-                     help="Seconds a worker may take over one batch; one that takes longer counts as hung: it is "
-                          "killed and the batch sent again (default: no limit)."),
+                     help="process and ray: seconds a worker may take over one batch; one that takes longer counts "
+                          "as hung: it is killed and the batch sent again (default: no limit)."),
     ]
     for option in reversed(options):
         command = option(command)

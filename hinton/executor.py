@@ -99,11 +99,7 @@ class Executor:
     def run(self, block: object) -> np.ndarray:
         """Continue over a block of input rows (k, n_inputs), one step per row exactly as ``step`` would; every
         neuron's output after each step (k, n_neurons). For sensors sampled faster than the control loop."""
-        x = np.ascontiguousarray(block, dtype=np.float64)
-        if x.ndim != 2 or x.shape[1] != self.network.n_inputs:
-            raise SignalError(f"expected a block of shape (k, {self.network.n_inputs}), got {x.shape}")
-        if not np.isfinite(x).all():
-            raise SignalError("sensor values contain NaN or inf")
+        x = as_input_array(block, self.network.n_inputs)
         out = np.empty((x.shape[0], self.network.n_neurons))
         _kernels.run_state(x, *self.network.kernel_args, self._o, self._act, self._new, self._all, out)
         return out

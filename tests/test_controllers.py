@@ -24,7 +24,7 @@ def test_running_a_block_is_stepping_row_by_row():
 def test_a_block_of_the_wrong_width_is_refused():
     from ens3.errors import SignalError
 
-    with pytest.raises(SignalError, match=r"shape \(k, 2\)"):
+    with pytest.raises(SignalError, match=r"3 column\(s\) but the network has 2 input neuron\(s\)"):
         Executor(load_module("auditory-signal-processing")).run(np.zeros((5, 3)))
 
 

@@ -99,6 +99,13 @@ class Backend:
             return None
         return max(0.0, min(sent.values()) + self.batch_timeout - time.monotonic())
 
+    def _count_loss(self, job: Job, attempts: list[int], what: str = "worker", hung: bool = False) -> None:
+        """One more lost attempt at ``job``; raises :class:`EvaluationFailed` once it has had ``max_retries``."""
+        attempts[job.number] += 1
+        if attempts[job.number] > self.max_retries:
+            raise EvaluationFailed(failure_message(job, attempts[job.number], self.max_retries, what,
+                                                   timeout=self.batch_timeout if hung else None))
+
     def _overdue(self, sent: dict[Any, float]) -> list[Any]:
         """The keys of ``sent`` whose batch has had its batch_timeout."""
         if self.batch_timeout is None:
@@ -248,10 +255,7 @@ class ProcessBackend(Backend):
         def lost(k: int, hung: bool = False) -> None:
             job = self._workers[k].job
             replace(k)
-            attempts[job.number] += 1
-            if attempts[job.number] > self.max_retries:
-                raise EvaluationFailed(failure_message(job, attempts[job.number], self.max_retries,
-                                                       timeout=self.batch_timeout if hung else None))
+            self._count_loss(job, attempts, hung=hung)
             queue.appendleft(job)
             idle.append(k)
 

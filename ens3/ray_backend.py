@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ens3.backends import DEFAULT_MAX_RETRIES, Backend, EvaluationFailed, failure_message, split
+from ens3.backends import DEFAULT_MAX_RETRIES, Backend, split
 from ens3.errors import ParameterError
 from ens3.evaluation import Done, Outcome, WorkerState
 from ens3.population import Population
@@ -137,10 +137,7 @@ class RayBackend(Backend):
             ray.kill(self._actors[k], no_restart=True)
             self._actors[k] = self._new_actor()
             self.restarts += 1
-            attempts[job.number] += 1
-            if attempts[job.number] > self.max_retries:
-                raise EvaluationFailed(failure_message(job, attempts[job.number], self.max_retries, "Ray actor",
-                                                       timeout=self.batch_timeout if hung else None))
+            self._count_loss(job, attempts, "Ray actor", hung)
             queue.appendleft(job)
             idle.append(k)
 

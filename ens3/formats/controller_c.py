@@ -101,7 +101,7 @@ def generate(ctrl: Controller, prefix: str = "ens3_net", header_name: str | None
           "    long steps;", "    int action;           /* 0 Forward, 1 Backward, 2 TurnLeft, 3 TurnRight, 4 Stop */",
           f"}} {prefix}_state;", "",
           f"void {prefix}_reset({prefix}_state *s);",
-          f"/* One stereo auditory sample (right, left) of those arriving between two control steps. */",
+          "/* One stereo auditory sample (right, left) of those arriving between two control steps. */",
           f"void {prefix}_hear({prefix}_state *s, const double *mic);",
           f"/* One control step: inputs[0..{macro}_N_INPUTS-1] the IR readings, outputs the motors. */",
           f"void {prefix}_step({prefix}_state *s, const double *inputs, double *outputs);", "",
@@ -128,7 +128,7 @@ def generate(ctrl: Controller, prefix: str = "ens3_net", header_name: str | None
     else:
         labels = ctrl.hearing.labels()
         f_r, f_l, d_r, d_l = (labels.index(x) for x in ("O1R", "O1L", "O1", "O2"))
-        c += [f"    double out[{ctrl.hearing.n_outputs}];", f"    const double *o = s->hearing.output;",
+        c += [f"    double out[{ctrl.hearing.n_outputs}];", "    const double *o = s->hearing.output;",
               f"    {prefix}_hearing_step(&s->hearing, mic, out);",
               f"    if (o[{f_r}] > s->heard_max) s->heard_max = o[{f_r}];",
               f"    if (o[{f_l}] > s->heard_max) s->heard_max = o[{f_l}];",

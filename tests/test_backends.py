@@ -24,9 +24,11 @@ from ens3.errors import ParameterError
 from ens3.evaluation import Outcome, episode_seeds, evaluate_local
 from ens3.evolution import CLOCK_COLUMNS, HISTORY_COLUMNS, Evolution
 from ens3.population import ARRAYS
-from ens3.runner import RunDirectory, drive
+from ens3.runner import RunDirectory
 from tasks import get_task
 from tasks.walking import OBSTACLE_EPISODES
+
+from run_checks import same_run
 
 BUFFER = get_task("auditory-lowpass")
 BUFFER_PARAMS = {"population": 20, "evaluation_steps": 2400}
@@ -39,15 +41,6 @@ def evolve(task: Any, params: dict, generations: int, backend=None, seed: int = 
     run = Evolution(task, task_params(task, params), seed, backend=backend)
     run.run(generations)
     return run
-
-
-def same_run(a: Evolution, b: Evolution) -> None:
-    for name in ARRAYS:
-        np.testing.assert_array_equal(getattr(a.population, name), getattr(b.population, name), err_msg=name)
-    for column in HISTORY_COLUMNS:
-        if column not in CLOCK_COLUMNS:
-            assert a.history[column] == b.history[column], column
-    assert a.next_id == b.next_id and a.rng.bit_generator.state == b.rng.bit_generator.state
 
 
 @pytest.fixture(scope="module")

@@ -6,27 +6,17 @@ import numpy as np
 
 from ens3.checkpoint import load_checkpoint, save_checkpoint
 from ens3.config import task_params
-from ens3.evolution import CLOCK_COLUMNS, HISTORY_COLUMNS, Evolution
-from ens3.population import ARRAYS
+from ens3.evolution import Evolution
 from ens3.runner import RunDirectory
 from tasks import get_task
+
+from run_checks import same_run
 
 TASK = get_task("auditory-lowpass")
 
 
 def short_run(seed: int = 3, **params) -> Evolution:
     return Evolution(TASK, task_params(TASK, {"population": 20, "evaluation_steps": 2400, **params}), seed)
-
-
-def same_run(a: Evolution, b: Evolution) -> None:
-    for name in ARRAYS:
-        np.testing.assert_array_equal(getattr(a.population, name), getattr(b.population, name), err_msg=name)
-    for column in HISTORY_COLUMNS:
-        if column not in CLOCK_COLUMNS:
-            assert a.history[column] == b.history[column], column
-    assert a.next_id == b.next_id and a.generation == b.generation
-    assert a.rng.bit_generator.state == b.rng.bit_generator.state
-    np.testing.assert_array_equal(a.best.weights, b.best.weights)
 
 
 def test_a_generation_keeps_parents_unchanged_and_traces_lineage():

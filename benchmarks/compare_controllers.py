@@ -20,16 +20,15 @@ from __future__ import annotations
 
 import argparse
 import math
-from dataclasses import replace
 
 import numpy as np
 
 from ens3.checkpoint import load_checkpoint
 from tasks import get_task, load_module
 from tasks.sim_task import Episode
-from yars_compat.controllers import Recording, record
 from tasks.sound_tropism import TROPISM_HELD_BACK
 from tasks.walking import OBSTACLE_HELD_BACK, STUCK_M, WINDOW_S, window_progress
+from yars_compat.controllers import Recording, record
 
 LOCOMOTION_HELD_BACK = (Episode(None, (0.0, 0.0, 45.0)), Episode(None, (0.0, 0.0, 135.0)),
                         Episode(None, (0.0, 0.0, -90.0)))  # fmt: skip
@@ -85,6 +84,35 @@ def _report(title: str, results: dict[str, dict[str, float]]) -> None:
         print(f"  {name:<34}" + "".join(f"{r[k]:>13.3f}" if isinstance(r[k], float) else f"{r[k]:>13}" for k in keys))
 
 
+#: option -> (task, held-back episodes and what they are, the score's parts, the rivals of the evolved network: row
+#: name -> library module, None for the task's start network)
+COMPARISONS = {
+    "obstacle": ("obstacle-avoidance-wd02", OBSTACLE_HELD_BACK, "held-back episodes", _obstacle_parts,
+                 {"antenna-2 (book, Fig. 5.20)": "antenna-2", "empty (start of evolution)": None}),
+    "locomotion": ("locomotion-wd06", LOCOMOTION_HELD_BACK, "held-back start headings", _locomotion_parts,
+                   {"modular-controller-wd06 (book)": "modular-controller-wd06"}),
+    "tropism": ("sound-tropism-wd02", TROPISM_HELD_BACK, "held-back start poses", _tropism_parts,
+                {"auditory-signal-processing (book)": "auditory-signal-processing",
+                 "zero direction stage (start)": None}),
+}  # fmt: skip
+
+
+def _compare(option: str, run_dir: str, seeds: list[int], seconds: float) -> None:
+    name, episodes, what, parts, rivals = COMPARISONS[option]
+    task = get_task(name)
+    c = load_checkpoint(run_dir)
+    evolved = c.best.to_module(0, name="evolved")
+    print(f"evolved: {run_dir}, generation {c.generation}, best found in generation {c.best_generation}"
+          + (f", {len(evolved.hidden)} hidden, {len(evolved.synapses)} synapses:" if option == "obstacle" else ""))
+    if option == "obstacle":
+        for s in evolved.synapses:
+            print(f"    {evolved.labels()[evolved.index_of(s.source)]} -> "
+                  f"{evolved.labels()[evolved.index_of(s.target)]}: {s.weight:+.3f}")
+    networks = {"evolved": evolved} | {row: load_module(m) if m else task.start for row, m in rivals.items()}
+    _report(f"{name}, {what} × {len(seeds)} seeds, {seconds:g} s:",
+            {row: _evaluate(task, network, episodes, seeds, seconds, parts) for row, network in networks.items()})
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--obstacle", metavar="RUN_DIR", help="a run of obstacle-avoidance-wd02")
@@ -94,47 +122,11 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=6.0, help="episode length (s); evolution used 4")
     args = parser.parse_args()
     seeds = list(range(1000, 1000 + args.seeds))
-    if args.obstacle:
-        task = get_task("obstacle-avoidance-wd02")
-        c = load_checkpoint(args.obstacle)
-        evolved = c.best.to_module(0, name="evolved")
-        print(f"evolved: {args.obstacle}, generation {c.generation}, best found in generation {c.best_generation}, "
-              f"{len(evolved.hidden)} hidden, {len(evolved.synapses)} synapses:")
-        for s in evolved.synapses:
-            print(f"    {evolved.labels()[evolved.index_of(s.source)]} -> "
-                  f"{evolved.labels()[evolved.index_of(s.target)]}: {s.weight:+.3f}")
-        _report(f"obstacle-avoidance-wd02, held-back episodes × {len(seeds)} seeds, {args.seconds:g} s:", {
-            "evolved": _evaluate(task, evolved, OBSTACLE_HELD_BACK, seeds, args.seconds, _obstacle_parts),
-            "antenna-2 (book, Fig. 5.20)": _evaluate(task, load_module("antenna-2"), OBSTACLE_HELD_BACK, seeds,
-                                                     args.seconds, _obstacle_parts),
-            "empty (start of evolution)": _evaluate(task, task.start, OBSTACLE_HELD_BACK, seeds, args.seconds,
-                                                    _obstacle_parts),
-        })  # fmt: skip
-    if args.locomotion:
-        task = get_task("locomotion-wd06")
-        c = load_checkpoint(args.locomotion)
-        evolved = c.best.to_module(0, name="evolved")
-        print(f"evolved: {args.locomotion}, generation {c.generation}, best found in generation {c.best_generation}")
-        book = load_module("modular-controller-wd06")
-        _report(f"locomotion-wd06, held-back start headings × {len(seeds)} seeds, {args.seconds:g} s:", {
-            "evolved": _evaluate(task, evolved, LOCOMOTION_HELD_BACK, seeds, args.seconds, _locomotion_parts),
-            "modular-controller-wd06 (book)": _evaluate(task, book, LOCOMOTION_HELD_BACK, seeds, args.seconds,
-                                                        _locomotion_parts),
-        })  # fmt: skip
-    if args.tropism:
-        task = get_task("sound-tropism-wd02")
-        c = load_checkpoint(args.tropism)
-        evolved = c.best.to_module(0, name="evolved")
-        print(f"evolved: {args.tropism}, generation {c.generation}, best found in generation {c.best_generation}")
-        _report(f"sound-tropism-wd02, held-back start poses × {len(seeds)} seeds, {args.seconds:g} s:", {
-            "evolved": _evaluate(task, evolved, TROPISM_HELD_BACK, seeds, args.seconds, _tropism_parts),
-            "auditory-signal-processing (book)": _evaluate(task, load_module("auditory-signal-processing"),
-                                                           TROPISM_HELD_BACK, seeds, args.seconds, _tropism_parts),
-            "zero direction stage (start)": _evaluate(task, task.start, TROPISM_HELD_BACK, seeds, args.seconds,
-                                                      _tropism_parts),
-        })  # fmt: skip
-    if not (args.obstacle or args.locomotion or args.tropism):
+    given = [option for option in COMPARISONS if getattr(args, option)]
+    if not given:
         parser.error("give --obstacle, --locomotion and/or --tropism RUN_DIR")
+    for option in given:
+        _compare(option, getattr(args, option), seeds, args.seconds)
 
 
 if __name__ == "__main__":

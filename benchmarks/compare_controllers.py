@@ -66,11 +66,12 @@ def _evaluate(task, network, episodes, seeds, seconds, parts) -> dict[str, float
                 controller = task.controller_for(robot, network)
                 controller.reset(seed)
                 m = record(controller, robot, steps)
-                if not np.isfinite(m.trajectory).all() or (task.penalise_upside_down and m.upside_down.any()):
+                score = task.score_of(m)
+                if score is None:
                     scores.append(task.penalty)
                     penalised += 1
                     continue
-                scores.append(task.score(m))
+                scores.append(score)
                 rows.append(parts(m))
     mean = {k: float(np.mean([r[k] for r in rows])) for k in rows[0]} if rows else {}
     return {"score": float(np.mean(scores)), "penalised": penalised, **mean}

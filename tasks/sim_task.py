@@ -144,12 +144,18 @@ class SimTask:
         except Exception:  # a simulator error: the world may be broken, build it again next time
             self._drop_robot(episode, resources)
             return None
-        if not np.isfinite(measure.trajectory).all():
+        if not np.isfinite(measure.trajectory).all():  # the world may be broken too
             self._drop_robot(episode, resources)
+        return self.score_of(measure)
+
+    def score_of(self, recording: Recording) -> float | None:
+        """An episode's score, or None when it blew up: a non-finite pose or score, or the machine upside down
+        when the task penalises that."""
+        if not np.isfinite(recording.trajectory).all():
             return None
-        if self.penalise_upside_down and measure.upside_down.any():
+        if self.penalise_upside_down and recording.upside_down.any():
             return None
-        score = float(self.score(measure))
+        score = float(self.score(recording))
         return score if math.isfinite(score) else None
 
     def controller_for(self, robot: Any, network: NeuroModule, resources: dict | None = None) -> Any:

@@ -47,9 +47,7 @@ def tropism_score(m: Recording) -> float:
     """Metres closer to the source at the end than at the start, + 0.2 when stopped near it."""
     xy = m.trajectory[:, :2]
     d = np.linalg.norm(xy - np.asarray(m.source), axis=1)
-    n = int(round(REST_S * m.rate_hz))
-    resting = len(xy) > 2 * n and float(np.linalg.norm(xy[-n:].mean(0) - xy[-2 * n : -n].mean(0))) < REST_M
-    return float(d[0] - d[-1]) + (STOP_BONUS if resting and d[-1] < NEAR_M else 0.0)
+    return float(d[0] - d[-1]) + (STOP_BONUS if m.at_rest(REST_S, REST_M) and d[-1] < NEAR_M else 0.0)
 
 
 def _start() -> NeuroModule:

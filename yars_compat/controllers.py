@@ -213,6 +213,14 @@ class NetworkController:
         return self._sensors
 
 
+#: ``stopped`` means: within NEAR_M of a sound source at the end, and at rest: the body middle's mean position over
+#: the last REST_SECONDS and over the REST_SECONDS before differ by less than REST_M (means, because a stopped machine
+#: still sways with its basal joints)
+NEAR_M = 0.3
+REST_M = 0.02
+REST_SECONDS = 1.0
+
+
 @dataclass
 class Recording:
     """What an episode did, per control step: poses (T+1, 3: x, y, unwrapped yaw), contact with an obstacle or wall
@@ -236,6 +244,20 @@ class Recording:
     def falls(self) -> int:
         """Times the machine turned upside down."""
         return _onsets(self.upside_down)
+
+    def at_rest(self, seconds: float | None = None, within: float | None = None) -> bool:
+        """Whether the machine is at rest at the end (:func:`at_rest`)."""
+        return at_rest(self.trajectory, self.rate_hz, seconds, within)
+
+
+def at_rest(trajectory: np.ndarray, rate_hz: float, seconds: float | None = None, within: float | None = None) -> bool:
+    """Whether the body middle's mean positions over the last ``seconds`` (REST_SECONDS) and the ``seconds`` before
+    are less than ``within`` (REST_M) apart: means, because a stopped machine still sways with its basal joints."""
+    seconds = REST_SECONDS if seconds is None else seconds
+    within = REST_M if within is None else within
+    xy = trajectory[:, :2]
+    n = int(round(seconds * rate_hz))
+    return len(xy) > 2 * n and float(np.linalg.norm(xy[-n:].mean(0) - xy[-2 * n : -n].mean(0))) < within
 
 
 def _onsets(flags: np.ndarray) -> int:
@@ -268,14 +290,6 @@ def record(controller, robot, steps: int, each_step=None) -> Recording:
     return Recording(trajectory, contact, upside, robot.rate_hz, tuple(sources[0].position) if sources else None)
 
 
-#: ``stopped`` means: within NEAR_M of a sound source at the end, and at rest: the body middle's mean position over
-#: the last REST_SECONDS and over the REST_SECONDS before differ by less than REST_M (means, because a stopped machine
-#: still sways with its basal joints)
-NEAR_M = 0.3
-REST_M = 0.02
-REST_SECONDS = 1.0
-
-
 @dataclass
 class SimResult:
     robot: str
@@ -304,8 +318,7 @@ class SimResult:
             "collisions": self.collisions, "falls": self.falls, "fell": self.fell,
         }  # fmt: skip
         if self.source_distance is not None:
-            n = int(round(REST_SECONDS * (len(xy) - 1) / self.seconds))
-            resting = len(xy) > 2 * n and float(np.linalg.norm(xy[-n:].mean(0) - xy[-2 * n : -n].mean(0))) < REST_M
+            resting = at_rest(self.trajectory, (len(xy) - 1) / self.seconds)
             out["min_source_distance_m"] = float(self.source_distance.min())
             out["final_source_distance_m"] = float(self.source_distance[-1])
             out["stopped"] = bool(resting and self.source_distance[-1] < NEAR_M)

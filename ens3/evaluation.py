@@ -89,10 +89,11 @@ def evaluate_local(task: Any, population: Population, seeds: np.ndarray, steps: 
 
 def guard(task: Any, outcome: Outcome) -> Outcome:
     """Replace non-finite fitness by the task's penalty and mark it penalised."""
-    fitness = np.asarray(outcome.fitness, dtype=np.float64).copy()
+    fitness, penalised = np.asarray(outcome.fitness, dtype=np.float64), np.asarray(outcome.penalised, dtype=bool)
     bad = ~np.isfinite(fitness)
-    fitness[bad] = penalty_of(task)
-    return Outcome(fitness, np.asarray(outcome.penalised, dtype=bool) | bad)
+    if not bad.any():  # every generation of a buffer task: no copies
+        return Outcome(fitness, penalised)
+    return Outcome(np.where(bad, penalty_of(task), fitness), penalised | bad)
 
 
 class WorkerState:

@@ -1,7 +1,8 @@
 """The ENS³ run loop: p(t+1) = S(E(V(R p(t)))) (SPEC §3), with history, lineage and checkpoints.
 
-One seed makes the whole run: selection draws from a numpy Generator seeded with it, mutation from
-per-individual streams keyed by it (see :mod:`ens3.variation`). The state between generations is
+One seed makes the whole run: selection draws from a numpy Generator seeded with it (one draw per
+generation seeds that generation's stream), mutation from per-individual streams keyed by it (see
+:mod:`ens3.streams`). The state between generations is
 exactly what a checkpoint holds, so a run resumed at any generation boundary continues as if it had
 never stopped.
 """
@@ -24,7 +25,8 @@ from ens3.neuromodule import NeuroModule
 from ens3.params import Params, changes
 from ens3.population import Population
 from ens3.selection import select_generation
-from ens3.variation import breed, run_key
+from ens3.streams import run_key
+from ens3.variation import breed
 from tasks.buffer_task import BufferTask
 from tasks.registry import get_task
 

@@ -14,9 +14,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass, fields
 
 import numpy as np
-from numba import njit
 
 from ens3.errors import NetworkError
+from ens3.jit import njit
 from ens3.neuromodule import Neuron, NeuroModule, Synapse
 
 @dataclass(eq=False)

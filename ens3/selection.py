@@ -1,11 +1,13 @@
 """ENS³'s selection operator S (SPEC §3): expected offspring by ISEE's formula, Poisson counts, elitism.
 
 :func:`select` is S on arrays of fitness. :func:`select_generation` is what the run loop calls once an
-evaluated generation's raw fitness is known: the cost penalty, S and the survivors in four compiled
-calls and one Poisson draw, since every Python operation between two evaluations counts (issue 3: the
-rest of a generation must cost ≤ 5 % of it). Compiled functions here call compiled functions of this
-file only: numba caches a function per source file, and would not notice a change in another file's
-function compiled into one of these.
+evaluated generation's raw fitness is known: the cost penalty, S and the centers of the history row in one
+compiled call, then the survivors in another, since every Python operation between two evaluations counts
+(issue 3: the rest of a generation must cost ≤ 5 % of it).
+
+The Poisson counts of a generation come from one stream (:mod:`ens3.streams`) seeded by one draw from the
+run's numpy Generator: the Generator stays the run's source of randomness (its state is in the checkpoint),
+and the counts cost no call into numpy.
 """
 
 from __future__ import annotations
@@ -13,9 +15,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from ens3.jit import njit
 from ens3.population import Population, _system_fitness
+from ens3.streams import poisson
 
 
 @njit(cache=True)
@@ -32,16 +35,28 @@ def expected_offspring(values: np.ndarray, target_size: int, pressure: float) ->
     return target_size * weights / weights.sum()
 
 
+@njit(cache=True)
+def average_ranks(values: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
+    """Rank 0 for the best (largest) value, ties sharing the mean of their ranks; all NaN if any value is NaN."""
+    n = values.shape[0]
+    if np.isnan(values).any():
+        return np.full(n, np.nan)
+    order = np.argsort(-values, kind="mergesort")
+    ranks = np.empty(n)
+    first = 0
+    while first < n:
+        last = first
+        while last + 1 < n and values[order[last + 1]] == values[order[first]]:
+            last += 1
+        for k in range(first, last + 1):
+            ranks[order[k]] = 0.5 * (first + last)
+        first = last + 1
+    return ranks
+
+
 def ranking(system_fitness: np.ndarray, ids: np.ndarray) -> np.ndarray:
     """Indices from best to worst system fitness; ties go to the older individual (lower id)."""
     return np.lexsort((ids, -system_fitness))
-
-
-def average_ranks(values: np.ndarray) -> np.ndarray:
-    """Rank 0 for the best value, ties sharing the mean of their ranks."""
-    from scipy.stats import rankdata
-
-    return rankdata(-np.asarray(values, dtype=np.float64), method="average") - 1.0
 
 
 def select(
@@ -58,11 +73,13 @@ def select(
     at least one, and the index of the best individual (first in :func:`ranking`).
 
     ``mode`` "poisson" applies the formula to system fitness, "rank" to −rank (invariant to fitness
-    scale). Everyone with n_i ≥ 1 becomes a parent of the next generation.
+    scale). Everyone with n_i ≥ 1 becomes a parent of the next generation. One draw from ``rng`` seeds
+    the counts' stream.
     """
-    values = -average_ranks(system_fitness) if mode == "rank" else system_fitness
-    counts = rng.poisson(expected_offspring(np.asarray(values, dtype=np.float64), target_size, pressure))
-    best = _keep_best(counts, system_fitness, ids, keep_best)
+    system_fitness = np.asarray(system_fitness, dtype=np.float64)
+    counts = np.empty(system_fitness.shape[0], dtype=np.int64)
+    best = _select(system_fitness, np.asarray(ids, dtype=np.int64), mode == "rank", target_size, float(pressure),
+                   keep_best, _seed(rng), counts)  # fmt: skip
     return counts, best
 
 
@@ -83,28 +100,45 @@ def select_generation(everyone: Population, raw: np.ndarray, params, rng: np.ran
     """Cost-penalise and select a generation whose raw fitness is ``raw`` (SPEC §3, E's end and S).
 
     Sets everyone's raw and system fitness (raw − ``cost_neuron`` · hidden − ``cost_synapse`` ·
-    synapses); the counts are :func:`select`'s, drawn from ``rng`` in the same order.
+    synapses); the counts are what :func:`select` draws from ``rng`` in the same state.
     """
     p = params
     raw = np.asarray(raw, dtype=np.float64)
-    system, hidden, synapses = _system_fitness(raw, everyone.alive, everyone.connected,
-                                               everyone.n_inputs + everyone.n_outputs, float(p.cost_neuron),
-                                               float(p.cost_synapse))  # fmt: skip
-    values = -average_ranks(system) if p.selection == "rank" else system
-    counts = rng.poisson(expected_offspring(values, p.population, float(p.selection_pressure)))
-    best, n_parents, *centers = _elect(counts, system, raw, everyone.ids, p.keep_best)
+    counts = np.empty(raw.shape[0], dtype=np.int64)
+    system, hidden, synapses, best, n_parents, *centers = _penalise_and_select(
+        raw, everyone.alive, everyone.connected, everyone.ids, everyone.n_inputs + everyone.n_outputs,
+        float(p.cost_neuron), float(p.cost_synapse), p.selection == "rank", p.population,
+        float(p.selection_pressure), p.keep_best, _seed(rng), counts)  # fmt: skip
     everyone.raw_fitness, everyone.system_fitness = raw, system
     return Selection(everyone.survivors(counts, n_parents), best, hidden, synapses, tuple(centers))
 
 
+def _seed(rng: np.random.Generator) -> np.uint64:
+    """One draw from the run's Generator: the seed of a generation's Poisson counts."""
+    return np.uint64(rng.bit_generator.random_raw())
+
+
 @njit(cache=True)
-def _elect(counts, system, raw, ids, keep_best):  # pragma: no cover - compiled
-    """Elitism on ``counts``; the best, how many become parents, and the centers of :class:`Selection`."""
-    best = _keep_best(counts, system, ids, keep_best)
+def _penalise_and_select(raw, alive, connected, ids, first_hidden, cost_neuron, cost_synapse, rank, target_size,
+                         pressure, keep_best, seed, counts):  # pragma: no cover - compiled
+    """System fitness, sizes, :func:`_select` into ``counts``, how many become parents, and the centers."""
+    system, hidden, synapses = _system_fitness(raw, alive, connected, first_hidden, cost_neuron, cost_synapse)
+    best = _select(system, ids, rank, target_size, pressure, keep_best, seed, counts)
     parents = 0
     for n in counts:
         parents += n >= 1
-    return best, parents, system.mean(), np.median(system), raw.mean(), np.median(raw)
+    return system, hidden, synapses, best, parents, system.mean(), np.median(system), raw.mean(), np.median(raw)
+
+
+@njit(cache=True)
+def _select(system, ids, rank, target_size, pressure, keep_best, seed, counts):  # pragma: no cover - compiled
+    """S into ``counts``: λ of the system fitness (or of −rank), Poisson counts from the stream of ``seed``,
+    elitism; returns the index of the best."""
+    values = -average_ranks(system) if rank else system
+    state = np.full(1, seed, dtype=np.uint64)
+    for i, lam in enumerate(expected_offspring(values, target_size, pressure)):
+        counts[i] = poisson(lam, state)
+    return _keep_best(counts, system, ids, keep_best)
 
 
 @njit(cache=True)

@@ -16,38 +16,15 @@ import functools
 import math
 
 import numpy as np
-from numba import njit
 
+from ens3.jit import njit
 from ens3.population import Population, _reproduce
-
-_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
-
-
-@njit(cache=True, inline="always")
-def _mix(z):  # pragma: no cover - compiled
-    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
-    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-    return z ^ (z >> np.uint64(31))
-
-
-@njit(cache=True, inline="always")
-def _uniform(state):  # pragma: no cover - compiled
-    """The next double in [0, 1) from the SplitMix64 stream ``state`` (a 1-element uint64 array)."""
-    state[0] += _GOLDEN
-    return float(_mix(state[0]) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
-
-
-@njit(cache=True, inline="always")
-def _normal(state):  # pragma: no cover - compiled
-    """A standard normal variate (Box–Muller, one of the pair)."""
-    u = 1.0 - _uniform(state)  # (0, 1]
-    return math.sqrt(-2.0 * math.log(u)) * math.cos(2.0 * math.pi * _uniform(state))
-
+from ens3.streams import normal, stream_seed, uniform
 
 @njit(cache=True, inline="always")
 def _perturb(value, sigma, limit, state):  # pragma: no cover - compiled
     """value + δ, δ ~ N(0, σ); where |value + δ| would reach the limit, move toward zero by |δ| instead."""
-    delta = sigma * _normal(state)
+    delta = sigma * normal(state)
     new = value + delta
     if abs(new) >= limit:
         new = value - math.copysign(abs(delta), value) if value != 0.0 else value
@@ -57,7 +34,7 @@ def _perturb(value, sigma, limit, state):  # pragma: no cover - compiled
 @njit(cache=True, inline="always")
 def _perturb_decay(value, sigma, state):  # pragma: no cover - compiled
     """κ + δ kept in [0, 1]: a step that would leave the interval is taken the other way."""
-    delta = sigma * _normal(state)
+    delta = sigma * normal(state)
     new = value + delta
     if new < 0.0 or new > 1.0:
         new = value - delta
@@ -100,23 +77,23 @@ def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out,
     # 1 weight change
     for i in range(C):
         for j in range(C):
-            if connected[i, j] and not sfix[i, j] and _uniform(state) < p_w:
+            if connected[i, j] and not sfix[i, j] and uniform(state) < p_w:
                 weights[i, j] = _perturb(weights[i, j], s_w, lim_w, state)
     # 2 bias change, 3 decay change: computing, non-fixed neurons
     for i in range(n_in, C):
-        if alive[i] and not nfix[i] and _uniform(state) < p_b:
+        if alive[i] and not nfix[i] and uniform(state) < p_b:
             bias[i] = _perturb(bias[i], s_b, lim_b, state)
     if decay_on > 0.0:
         for i in range(n_in, C):
-            if alive[i] and not nfix[i] and _uniform(state) < p_d:
+            if alive[i] and not nfix[i] and uniform(state) < p_d:
                 decay[i] = _perturb_decay(decay[i], s_d, state)
     # 4 insert synapses: every absent ordered pair, target not an input, neither end fixed
     for i in range(n_in, C):
         if alive[i] and not nfix[i]:
             for j in range(C):
-                if alive[j] and not nfix[j] and not connected[i, j] and _uniform(state) < p_is:
+                if alive[j] and not nfix[j] and not connected[i, j] and uniform(state) < p_is:
                     connected[i, j] = True
-                    weights[i, j] = s_w * _normal(state)
+                    weights[i, j] = s_w * normal(state)
     # 5 insert neurons: one trial per existing neuron while fewer than max_hidden
     existing = 0
     hidden = 0
@@ -126,7 +103,7 @@ def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out,
             if i >= first_hidden:
                 hidden += 1
     for _ in range(existing):
-        if _uniform(state) >= p_in or hidden >= max_hidden:
+        if uniform(state) >= p_in or hidden >= max_hidden:
             continue
         h = -1
         for i in range(first_hidden, C):
@@ -137,13 +114,13 @@ def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out,
             break
         alive[h] = True
         for j in range(C):  # from each existing neuron, itself included
-            if alive[j] and not nfix[j] and _uniform(state) < connectivity:
+            if alive[j] and not nfix[j] and uniform(state) < connectivity:
                 connected[h, j] = True
-                weights[h, j] = s_w * _normal(state)
+                weights[h, j] = s_w * normal(state)
         for i in range(n_in, C):  # to each non-input neuron
-            if i != h and alive[i] and not nfix[i] and _uniform(state) < connectivity:
+            if i != h and alive[i] and not nfix[i] and uniform(state) < connectivity:
                 connected[i, h] = True
-                weights[i, h] = s_w * _normal(state)
+                weights[i, h] = s_w * normal(state)
         if _only_self(h, alive, connected):
             _remove_neuron(h, alive, bias, decay, weights, connected)
         else:
@@ -151,12 +128,12 @@ def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out,
     # 6 delete synapses
     for i in range(C):
         for j in range(C):
-            if connected[i, j] and not sfix[i, j] and _uniform(state) < p_ds:
+            if connected[i, j] and not sfix[i, j] and uniform(state) < p_ds:
                 connected[i, j] = False
                 weights[i, j] = 0.0
     # 7 delete neurons: non-fixed hidden neurons (with no fixed synapse)
     for i in range(first_hidden, C):
-        if alive[i] and not nfix[i] and _uniform(state) < p_dn and not _has_fixed_synapse(i, connected, sfix):
+        if alive[i] and not nfix[i] and uniform(state) < p_dn and not _has_fixed_synapse(i, connected, sfix):
             _remove_neuron(i, alive, bias, decay, weights, connected)
     # 8 clean up: hidden neurons left with no synapse but self-connections
     for i in range(first_hidden, C):
@@ -169,19 +146,20 @@ def _mutate_all(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out,
     # one thread: mutating ~50 small networks takes microseconds, less than waking a thread pool
     state = np.empty(1, dtype=np.uint64)
     for p in range(alive.shape[0]):
-        state[0] = _stream_seed(key, ids[p])
+        state[0] = stream_seed(key, ids[p])
         _mutate_one(alive[p], bias[p], decay[p], nfix[p], weights[p], connected[p], sfix[p], n_in, n_out, rates, state)
 
 
-@njit(cache=True, inline="always")
-def _stream_seed(key, ident):  # pragma: no cover - compiled
-    """The seed of the stream of the individual with id ``ident``, from the run's key."""
-    return _mix(key ^ _mix(np.uint64(ident) + _GOLDEN))
-
-
-def run_key(seed: int) -> np.uint64:
-    """The run's 64-bit key for the mutation streams, derived from its seed by numpy's SeedSequence."""
-    return np.random.SeedSequence(seed).generate_state(1, np.uint64)[0]
+@njit(cache=True)
+def _breed(first_id, n_in, n_out, rates, key, *arrays):  # pragma: no cover - compiled
+    """R into the last 13 arrays from the first 13, then V on the copies; False if R refused."""
+    if not _reproduce(first_id, *arrays):
+        return False
+    n = arrays[0].shape[0]
+    ids, alive, bias, decay, nfix, weights, connected, sfix = arrays[13], *arrays[19:]
+    _mutate_all(alive[n:], bias[n:], decay[n:], nfix[n:], weights[n:], connected[n:], sfix[n:], n_in, n_out, rates,
+                key, ids[n:])  # fmt: skip
+    return True
 
 
 def mutate(offspring: Population, params, key: np.uint64) -> None:
@@ -196,13 +174,9 @@ def breed(parents: Population, params, key: np.uint64, first_id: int) -> Populat
     of parent i, in order — with new ids from ``first_id`` on, their parent's id and age 0, mutated by
     :func:`mutate`'s rules. Nobody is evaluated yet (fitness NaN) and nobody has offspring yet."""
     everyone = parents.blank(len(parents) + int(parents.offspring.sum()))
-    if not _reproduce(first_id, *parents.arrays(), *everyone.arrays()):
+    if not _breed(first_id, parents.n_inputs, parents.n_outputs, _rates(params), np.uint64(key), *parents.arrays(),
+                  *everyone.arrays()):  # fmt: skip
         raise ValueError(f"offspring counts must not be negative: {parents.offspring.min()}")
-    n, o = len(parents), everyone
-    # two compiled calls, not one: numba caches a function per source file and would not notice a change
-    # in population.py in a function of this file that had compiled _reproduce into itself
-    _mutate_all(o.alive[n:], o.bias[n:], o.decay[n:], o.neuron_fixed[n:], o.weights[n:], o.connected[n:],
-                o.synapse_fixed[n:], o.n_inputs, o.n_outputs, _rates(params), np.uint64(key), o.ids[n:])  # fmt: skip
     return everyone
 
 

@@ -27,9 +27,11 @@ import operator
 
 import numpy as np
 from llvmlite import ir
-from numba import njit, prange, types
+from numba import prange, types
 from numba.core import cgutils
 from numba.extending import intrinsic, models, overload, register_model
+
+from ens3.jit import njit
 
 LANES = 16  # networks per block: one value of each is a vector of 16 doubles (two AVX-512 registers)
 _PAIR = 2 * LANES  # a vector of two rows of a block

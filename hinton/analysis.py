@@ -34,10 +34,10 @@ from typing import Any
 
 import numba
 import numpy as np
-from numba import njit
 
 import hinton
 from ens3.errors import Ens3Error
+from ens3.jit import njit
 from ens3.neuromodule import Neuron, NeuroModule, Synapse
 
 MEASURES = ("ptp", "max", "amplitude")

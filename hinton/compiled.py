@@ -7,12 +7,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from datareader.buffer import SignalBuffer
 from ens3.errors import NetworkError, SignalError
+from ens3.jit import njit
 from ens3.neuromodule import NeuroModule
-from hinton._kernels import LANES
+from hinton._kernels import LANES, _zeros64
 
 _INT = np.int64
 
@@ -270,23 +270,12 @@ def _pack_groups(alive, first, bias, decay, weights, connected, L):  # pragma: n
     group_ptr, group_rows = np.empty(B + 1, dtype=np.int64), np.empty(G, dtype=np.int64)
     group_slot, entry_ptr = np.empty((G, 2), dtype=np.int64), np.empty(G + 1, dtype=np.int64)
     entry_src, entry_lanes = np.empty(E, dtype=np.int64), np.empty(E, dtype=np.int64)
-    w = _aligned_zeros(E * 2 * L).reshape((E, 2, L))
-    group_bias = _aligned_zeros(G * 2 * L).reshape((G, 2, L))
-    group_decay = _aligned_zeros(G * 2 * L).reshape((G, 2, L))
+    w = _zeros64(E * 2 * L).reshape((E, 2, L))
+    group_bias = _zeros64(G * 2 * L).reshape((G, 2, L))
+    group_decay = _zeros64(G * 2 * L).reshape((G, 2, L))
     _fill_groups(alive, bias, decay, weights, connected, first, L, group_ptr, group_rows, group_slot, entry_ptr,
                  entry_src, entry_lanes, w, group_bias, group_decay)  # fmt: skip
     return group_ptr, group_rows, group_slot, entry_ptr, entry_src, entry_lanes, w, group_bias, group_decay
-
-
-@njit(cache=True)
-def _aligned_zeros(n):  # pragma: no cover - compiled
-    """n zeros starting on a 64-byte boundary (the kernel's vectors then never straddle cache lines).
-
-    Like ``hinton._kernels._zeros64``, but here: numba caches a function per source file and would not
-    notice a change in another file's function compiled into one of these."""
-    buffer = np.zeros(n + 8)
-    start = ((-buffer.ctypes.data) % 64) // 8
-    return buffer[start : start + n]
 
 
 @njit(cache=True)

@@ -6,12 +6,14 @@ import math
 
 import numpy as np
 import pytest
+from numba import njit
 
 from ens3 import Neuron, NeuroModule, Synapse
 from ens3.params import Params
 from ens3.population import Population
 from ens3.selection import average_ranks, expected_offspring, ranking, select, select_generation
-from ens3.variation import _normal, _perturb, breed, mutate, run_key
+from ens3.streams import normal, poisson, run_key
+from ens3.variation import _perturb, breed, mutate
 
 NOTHING = dict(p_weight=0.0, p_bias=0.0, p_insert_synapse=0.0, p_insert_neuron=0.0, p_delete_synapse=0.0,
                p_delete_neuron=0.0, decay=False)  # fmt: skip
@@ -59,7 +61,7 @@ def test_weight_change_at_the_limit_moves_toward_zero_by_delta():
     state = np.array([12345], dtype=np.uint64)
     for _ in range(200):
         probe = state.copy()
-        delta = 3.0 * _normal(probe)
+        delta = 3.0 * normal(probe)
         value = 1.5
         new = _perturb(value, 3.0, 2.0, state)
         if abs(value + delta) >= 2.0:
@@ -203,6 +205,35 @@ def test_expected_offspring_follows_the_isee_formula():
 def test_expected_offspring_with_sigma_zero_is_n_over_n():
     np.testing.assert_array_equal(expected_offspring(np.full(4, 1.5), 50, 0.55), np.full(4, 12.5))
     np.testing.assert_array_equal(expected_offspring(np.array([2.0]), 50, 0.55), [50.0])
+
+
+@njit
+def _poisson_draws(lam, n, seed):
+    state = np.full(1, seed, dtype=np.uint64)
+    return np.array([poisson(lam, state) for _ in range(n)])
+
+
+@pytest.mark.parametrize("lam", [0.0, 0.4, 7.0, 75.0])
+def test_poisson_counts_have_the_poisson_distribution(lam):
+    """Mean, variance and P(0) of 40 000 draws, within 5 standard errors; 75 is drawn in parts of ≤ 30."""
+    n = 40_000
+    draws = _poisson_draws(lam, n, np.uint64(12345))
+    assert draws.min() >= 0
+    assert abs(draws.mean() - lam) <= 5 * math.sqrt(lam / n)
+    assert abs(draws.var() - lam) <= 5 * math.sqrt((2 * lam**2 + lam) / n)
+    p0 = math.exp(-lam)
+    assert abs((draws == 0).mean() - p0) <= 5 * math.sqrt(p0 * (1 - p0) / n) + 1e-12
+    np.testing.assert_array_equal(draws[:100], _poisson_draws(lam, 100, np.uint64(12345)))  # a seed is a stream
+
+
+def test_average_ranks_are_scipys_ties_and_nan_included():
+    from scipy.stats import rankdata
+
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        f = rng.choice([np.nan, -0.0, 0.0, 1.0, 2.5, -3.0, 7.0], size=int(rng.integers(1, 12)), p=[0.02] + [0.98 / 6] * 6)
+        expected = rankdata(-f, method="average") - 1.0
+        np.testing.assert_array_equal(average_ranks(f), expected if not np.isnan(f).any() else np.full(f.size, np.nan))
 
 
 def test_rank_mode_is_invariant_to_fitness_scale():

@@ -19,6 +19,12 @@ Sections (``--only``):
   change, turning rate, net displacement, and for backward the speed along the start heading.
 - ``obstacles``: ``simulate(robot, "obstacle-avoidance", arena="obstacles", seconds=120)``: contact events with
   walls and obstacles, path length, falls; with ``forward`` for comparison.
+- ``contact``: obstacle avoidance in ``obstacles`` for 120 s over several sensor-noise seeds (``--obstacle-seeds``,
+  0–5): seconds with a contact between the robot and a wall or obstacle, contact events, path, falls (upside-down
+  onsets) and whether it is upside down at the end.
+- ``pitch``: the trunk's pitch (nose up +, deg) every control step over 9 s after a settling second on bare ground,
+  walking forward, backward and turning left and right: its largest nose-up and nose-down values and its standard
+  deviation (how much the body rocks), with each foot's duty factor.
 - ``escape``: obstacle avoidance in ``corner`` and ``deadlock`` for up to 60 s, five sensor-noise seeds. The trap
   is a region of the floor: the corner's V (the triangle of its apex (1.0, 0) and its walls' open ends
   (0.134, ±0.5)) and the dead end's corridor (x = −0.3 … 0.6, |y| ≤ 0.2). The machine **enters** the trap when the
@@ -49,7 +55,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from yars_compat.arenas import load_arena, parse_arena  # noqa: E402
-from yars_compat.controllers import ComposedController, simulate  # noqa: E402
+from yars_compat.controllers import ComposedController, record, simulate  # noqa: E402
 from yars_compat.robot import Robot  # noqa: E402
 
 ROBOTS = ("amos-wd02", "amos-wd06")
@@ -160,6 +166,45 @@ def obstacles(robot: str, seconds: float = 120.0, seed: int = 0) -> dict:
     return out
 
 
+def contact_over_seeds(robot: str, seeds=(0, 1, 2, 3, 4, 5), seconds: float = 120.0) -> list[dict]:
+    """Obstacle avoidance in ``obstacles`` per sensor-noise seed: seconds in contact with a wall or obstacle, contact
+    events, path, falls (the same runs as ``simulate``)."""
+    arena = load_arena("obstacles")
+    rows = []
+    for seed in seeds:
+        with Robot(robot, seed=seed, arena=arena) as r:
+            ctrl = ComposedController(r, "obstacle-avoidance")
+            ctrl.reset(seed)
+            rec = record(ctrl, r, int(round(seconds * r.rate_hz)))
+            xy = rec.trajectory[:, :2]
+            rows.append({"seed": seed, "contact_s": float(rec.contact.sum()) / r.rate_hz,
+                         "collisions": rec.collisions(), "falls": rec.falls(), "fell": bool(rec.upside_down[-1]),
+                         "path_length_m": float(np.nansum(np.linalg.norm(np.diff(xy, axis=0), axis=1)))})
+    return rows
+
+
+def body_pitch(robot: str, seconds: float = 9.0, settle: float = 1.0, seed: int = 0) -> dict:
+    """The trunk's pitch (deg, nose up +) walking forward, backward, left, right on bare ground."""
+    out = {}
+    with Robot(robot, seed=seed) as r:
+        p, c = r._p, r._client
+        for controller in ("forward", "backward", "left", "right"):
+            ctrl = ComposedController(r, controller)
+            ctrl.reset(seed)
+            for _ in range(int(round(settle * r.rate_hz))):
+                ctrl.step()
+            n = int(round(seconds * r.rate_hz))
+            pitch, feet = np.empty(n), np.empty((n, len(r.foot_links)))
+            for t in range(n):
+                ctrl.step()
+                m = p.getMatrixFromQuaternion(p.getBasePositionAndOrientation(r.body, physicsClientId=c)[1])
+                pitch[t] = math.degrees(math.asin(max(-1.0, min(1.0, m[6]))))  # the trunk's x axis, upward part
+                feet[t] = r.foot_contacts()
+            out[controller] = {"nose_up_max_deg": float(pitch.max()), "nose_down_max_deg": float(-pitch.min()),
+                               "std_deg": float(pitch.std()), "duty_factor": [float(v) for v in feet.mean(axis=0)]}
+    return out
+
+
 def _contacts(p, client, body, others) -> list:
     return [cp for b in others for cp in p.getContactPoints(body, b, physicsClientId=client)]
 
@@ -245,12 +290,12 @@ def chair_legs(robot: str = "amos-wd06", seconds: float = 60.0, seed: int = 0,
                 "links_touching": sorted(touched)}
 
 
-SECTIONS = ("speed", "gait", "turning", "obstacles", "escape", "chair")
+SECTIONS = ("speed", "gait", "turning", "pitch", "obstacles", "contact", "escape", "chair")
 
 
 def measure(robots=ROBOTS, only=SECTIONS, seconds: float = 10.0, obstacle_seconds: float = 120.0,
-            seed: int = 0, trap_seeds=(0,)) -> dict:
-    out: dict = {"seed": seed, "trap_seeds": list(trap_seeds), "robots": {}}
+            seed: int = 0, trap_seeds=(0,), obstacle_seeds=(0, 1, 2, 3, 4, 5)) -> dict:
+    out: dict = {"seed": seed, "trap_seeds": list(trap_seeds), "obstacle_seeds": list(obstacle_seeds), "robots": {}}
     for robot in robots:
         res: dict = {}
         started = time.perf_counter()
@@ -262,14 +307,23 @@ def measure(robots=ROBOTS, only=SECTIONS, seconds: float = 10.0, obstacle_second
             res["turning"] = turning(robot, seconds=seconds, seed=seed)
         if "obstacles" in only:
             res["obstacles"] = obstacles(robot, seconds=obstacle_seconds, seed=seed)
+        if "pitch" in only:
+            res["pitch"] = body_pitch(robot, seconds=seconds - 1.0, seed=seed)
+        if "contact" in only:
+            res["contact"] = contact_over_seeds(robot, obstacle_seeds, obstacle_seconds)
         if "escape" in only:
             res["escape"] = [dict(escape(robot, arena, seed=s, inside=inside), seed=s)
                              for inside in (False, True) for arena in TRAPS for s in trap_seeds]
         if "chair" in only and robot == "amos-wd06":
             res["chair"] = [dict(chair_legs(robot, seed=s), seed=s) for s in trap_seeds]
+        res["obstacle_seconds"] = obstacle_seconds
         res["wall_seconds"] = time.perf_counter() - started
         out["robots"][robot] = res
     return out
+
+
+def obstacle_seconds_of(res: dict) -> float:
+    return res.get("obstacle_seconds", 120.0)
 
 
 def _print(data: dict) -> None:
@@ -307,6 +361,17 @@ def _print(data: dict) -> None:
             for name, o in res["obstacles"].items():
                 print(f"  {name:<19} collisions {o['collisions']:4d}  path {o['path_length_m']:5.1f} m  "
                       f"falls {o['falls']}")
+        if "pitch" in res:
+            print("trunk pitch on bare ground (nose up +)")
+            for name, t in res["pitch"].items():
+                duty = " ".join(f"{v:.2f}" for v in t["duty_factor"])
+                print(f"  {name:<10}  nose up max {t['nose_up_max_deg']:+5.1f}°  nose down max "
+                      f"{t['nose_down_max_deg']:+5.1f}°  std {t['std_deg']:4.1f}°  duty factors {duty}")
+        if "contact" in res:
+            print(f"obstacle avoidance in obstacles, {obstacle_seconds_of(res):g} s, per seed")
+            for row in res["contact"]:
+                print(f"  seed {row['seed']:2d}  in contact {row['contact_s']:5.1f} s  events {row['collisions']:4d}  "
+                      f"path {row['path_length_m']:5.1f} m  falls {row['falls']}{'  upside down at the end' if row['fell'] else ''}")
         if "escape" in res:
             print(f"escaping traps (entered: the head's front inside the trap; escaped: {ESCAPE_M} m outside again)")
             for e in res["escape"]:
@@ -338,6 +403,8 @@ def main(argv=None) -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--trap-seeds", default="0,1,2,3,4",
                     help="sensor-noise seeds of the escape and chair-legs runs (0,1,2,3,4)")
+    ap.add_argument("--obstacle-seeds", default="0,1,2,3,4,5",
+                    help="sensor-noise seeds of the contact section (0,1,2,3,4,5)")
     ap.add_argument("--json", action="store_true", help="print one JSON object instead of the tables")
     args = ap.parse_args(argv)
     only = tuple(s.strip() for s in args.only.split(",") if s.strip())
@@ -345,7 +412,9 @@ def main(argv=None) -> None:
     if unknown:
         ap.error(f"unknown sections {', '.join(sorted(unknown))}")
     trap_seeds = tuple(int(v) for v in args.trap_seeds.split(",") if v.strip())
-    data = measure(tuple(args.robot or ROBOTS), only, args.seconds, args.obstacle_seconds, args.seed, trap_seeds)
+    obstacle_seeds = tuple(int(v) for v in args.obstacle_seeds.split(",") if v.strip())
+    data = measure(tuple(args.robot or ROBOTS), only, args.seconds, args.obstacle_seconds, args.seed, trap_seeds,
+                   obstacle_seeds)
     if args.json:
         print(json.dumps(data, indent=1))
     else:

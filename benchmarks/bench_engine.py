@@ -34,11 +34,9 @@ from tasks import get_task
 PHASES = {
     "evaluation": [(hinton, "execute_population")],
     "fitness": [(tasks.buffer_task, "fitness")],  # the formula of E (before 47c9e70: also a kernel summing E)
-    "breeding": [(Evolution, "_reproduce")],  # R and V, one compiled call (before 7967d6e: R only)
-    "variation": [(ens3.evolution, "mutate")],  # before 7967d6e
-    "packing": [(ens3.evolution, "pack_dense"), (ens3.evaluation, "pack_dense")],
-    "selection": [(ens3.evolution, name) for name in ("offspring_counts", "ranking", "select", "select_generation")],
-    "seeds": [(ens3.evolution, "episode_seeds")],
+    "breeding": [(Evolution, "_reproduce")],  # R and V, one compiled call
+    "packing": [(ens3.evaluation, "pack_dense")],
+    "selection": [(ens3.evolution, "select_generation")],  # S and the survivors
 }
 
 

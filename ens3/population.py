@@ -19,6 +19,7 @@ from ens3.errors import NetworkError
 from ens3.jit import njit
 from ens3.neuromodule import Neuron, NeuroModule, Synapse
 
+
 @dataclass(eq=False)
 class Population:
     """P individuals in C slots; ``labels`` (C) names the slots, ``n_inputs``/``n_outputs`` fix the layout.

@@ -21,6 +21,7 @@ from ens3.jit import njit
 from ens3.population import Population, _reproduce
 from ens3.streams import normal, stream_seed, uniform
 
+
 @njit(cache=True, inline="always")
 def _perturb(value, sigma, limit, state):  # pragma: no cover - compiled
     """value + δ, δ ~ N(0, σ); where |value + δ| would reach the limit, move toward zero by |δ| instead."""

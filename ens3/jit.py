@@ -53,11 +53,16 @@ def _project_locator(base: type) -> type:
     return ProjectLocator
 
 
+def _numba(name: str):
+    """One of numba's caching classes (older numba releases name them with a leading underscore)."""
+    return getattr(caching, name, None) or getattr(caching, "_" + name)
+
+
 def _install() -> None:
-    locators = caching.CacheImpl._locator_classes
+    locators = _numba("CacheImpl")._locator_classes
     if not any(c.__name__.startswith("Project") for c in locators):
-        bases = (caching.UserProvidedCacheLocator, caching.InTreeCacheLocator, caching.UserWideCacheLocator)
-        locators[:0] = [_project_locator(base) for base in bases]
+        bases = ("UserProvidedCacheLocator", "InTreeCacheLocator", "UserWideCacheLocator")
+        locators[:0] = [_project_locator(_numba(base)) for base in bases]
 
 
 _install()

@@ -28,6 +28,29 @@ def test_a_block_of_the_wrong_width_is_refused():
         Executor(load_module("auditory-signal-processing")).run(np.zeros((5, 3)))
 
 
+def test_the_turn_posture_variant_moves_the_hind_legs_only_while_turning():
+    """tasks/make_controllers.py build(..., turn_posture=...) (tried, not shipped: docs/robots.md): with I1 = I2 the
+    motors are those of the plain build (after the detectors' first update from rest); while turning the hind thoracic
+    motors sit further back."""
+    from tasks.make_controllers import build
+
+    def wd02(**kw):
+        return Executor(build("modular-controller-wd02", [("R", 1), ("R", -1), ("L", -1), ("L", 1)],
+                              [(-0.35, 0.35, 0.35, -0.35)], 0.2, "Fig. 5.34", "", save=False, **kw))
+
+    plain, posture = wd02(), wd02(turn_posture={1: -0.5, 3: -0.5})
+    for inputs in ((-1.0, -1.0), (1.0, 1.0), (0.3, 0.3), (0.0, 0.0), (1.0, -1.0), (-1.0, 1.0)):
+        plain.reset(), posture.reset()
+        a = np.array([plain.step(np.array(inputs))[plain.network.outs] for _ in range(40)])
+        b = np.array([posture.step(np.array(inputs))[posture.network.outs] for _ in range(40)])
+        a, b = a[2:], b[2:]
+        if inputs[0] == inputs[1]:
+            np.testing.assert_allclose(b, a, rtol=0, atol=1e-12)
+        else:
+            np.testing.assert_allclose(b[:, [0, 2, 4, 5, 6, 7, 8]], a[:, [0, 2, 4, 5, 6, 7, 8]], rtol=0, atol=1e-12)
+            assert (b[6:, [1, 3]].mean(axis=0) < a[6:, [1, 3]].mean(axis=0) - 0.3).all()  # hind legs back
+
+
 # --- the fusion logic (table 5.1, scheduling, stop) ------------------------------------------------------------------
 
 from ens3.errors import SimulatorError  # noqa: E402

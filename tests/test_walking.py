@@ -105,6 +105,15 @@ def test_wd06_keeps_its_legs_off_the_chair_legs():
 
 
 @pytest.mark.slow
+@pytest.mark.xfail(reason="AMOS-WD02, sensor seed 9: rear up on the cylinder at (1.0, 0.9), its head sensors see the "
+                          "floor, it keeps pushing and stands on its head, upside down to the end (seeds 0-23: 2 of 24; "
+                          "docs/robots.md, Measurements)", strict=False)
+def test_wd02_obstacle_avoidance_does_not_turn_over():
+    (run,) = behaviours.contact_over_seeds("amos-wd02", seeds=(9,))
+    assert run["falls"] == 0 and not run["fell"], run
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("robot", ROBOTS)
 def test_two_minutes_of_obstacle_avoidance_touch_less_than_walking_blind(robot):
     o = behaviours.obstacles(robot, seconds=120.0)

@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import tasks  # noqa: E402
 import tasks.library  # noqa: E402
-from tasks.make_controllers import build  # noqa: E402
+from tasks.make_controllers import wd02 as build_wd02  # noqa: E402
 
 #: start poses (x, y, yaw in degrees) in free floor of the `fusion` arena; the first is the arena's own
 STARTS = ((-0.9, -0.9, 45), (-1.0, 0.0, 0), (0.0, -1.0, 90), (1.0, -1.1, 135), (-0.5, 1.1, -45), (0.2, 0.1, 180),
@@ -33,8 +33,7 @@ STARTS = ((-0.9, -0.9, 45), (-1.0, 0.0, 0), (0.0, -1.0, 90), (1.0, -1.1, 135), (
 
 def wd02(shift: dict | None):
     """The WD02 controller as tasks/make_controllers.py builds it, with turn_posture=shift."""
-    return build("modular-controller-wd02", [("R", 1), ("R", -1), ("L", -1), ("L", 1)], [(-0.35, 0.35, 0.35, -0.35)],
-                 0.2, "Fig. 5.34", "", save=False, turn_posture=shift or None)
+    return build_wd02(turn_posture=shift or None)
 
 
 def run(module, arena, seed: int) -> dict:

@@ -78,6 +78,16 @@ def build(name, thoracic_signs, leg_joint_groups, backbone, figure, description,
         module.save(Path(__file__).resolve().parent / "modules" / f"{name}.json")
     return module
 
+def wd02(save: bool = False, **variant) -> NeuroModule:
+    """AMOS-WD02's modular controller, trot: diagonal legs in phase. Thoracic M0 front-right, M1 hind-right, M2
+    front-left, M3 hind-left; basal M4..M7 in the same leg order; backbone M8. ``variant``: options of :func:`build`
+    (e.g. ``turn_posture``) for variants that are measured but not shipped."""
+    return build("modular-controller-wd02", [("R", 1), ("R", -1), ("L", -1), ("L", 1)], [(-0.35, 0.35, 0.35, -0.35)],
+                 0.2, "Fig. 5.34",
+                 "Modular neural controller of AMOS-WD02 (trot): the SO(2) oscillator (O1, O2), two VRNs (x = O1; y = I1 for the left, y = I2 for the right thoracic motors) and motor neurons. Thoracic M0 front-right, M1 hind-right, M2 front-left, M3 hind-left (from the VRNs, weights +1, -1, -1, +1: diagonal legs in phase); basal M4-M7 in the same leg order (from O2, weights -0.35, +0.35, +0.35, -0.35: a leg is lifted while it swings forward); backbone M8 (from both VRNs, +0.2 each: O1 through the VRNs, so it reverses, stops and cancels with the thoracic motors). Tuned in yars_compat at 25.6 Hz (outputs held for 3 steps of the 75 Hz robot). Inputs I1, I2 are the preprocessing outputs (right, left): -1 walks forward, +1 reverses the opposite side's thoracic motors (turning away), 0 stops them.",
+                 save=save, **variant)
+
+
 def main() -> None:
     # Weights tuned in the simulator (docs/robots.md, "Walking"): the network runs at 25.6 Hz (yars_compat holds its
     # outputs for 3 control steps of the 75 Hz robot). Basal motors move against O2 (sign -) so that a leg is up while
@@ -85,11 +95,7 @@ def main() -> None:
     # keep the body up (the servos stall when a leg is depressed far). WD02's backbone follows O1 through both VRNs
     # (+0.2 each ≈ the amplitude of the earlier direct O1 weight -0.3 at y = -1), so walking backward is as fast as
     # forward (docs/modules.md).
-    # AMOS-WD02, trot: diagonal legs in phase. Thoracic M0 front-right, M1 hind-right, M2 front-left, M3 hind-left;
-    # basal M4..M7 in the same leg order; backbone M8.
-    build("modular-controller-wd02", [("R", 1), ("R", -1), ("L", -1), ("L", 1)], [(-0.35, 0.35, 0.35, -0.35)], 0.2,
-          "Fig. 5.34",
-          "Modular neural controller of AMOS-WD02 (trot): the SO(2) oscillator (O1, O2), two VRNs (x = O1; y = I1 for the left, y = I2 for the right thoracic motors) and motor neurons. Thoracic M0 front-right, M1 hind-right, M2 front-left, M3 hind-left (from the VRNs, weights +1, -1, -1, +1: diagonal legs in phase); basal M4-M7 in the same leg order (from O2, weights -0.35, +0.35, +0.35, -0.35: a leg is lifted while it swings forward); backbone M8 (from both VRNs, +0.2 each: O1 through the VRNs, so it reverses, stops and cancels with the thoracic motors). Tuned in yars_compat at 25.6 Hz (outputs held for 3 steps of the 75 Hz robot). Inputs I1, I2 are the preprocessing outputs (right, left): -1 walks forward, +1 reverses the opposite side's thoracic motors (turning away), 0 stops them.")
+    wd02(save=True)
     # AMOS-WD06, tripod: (front-right, middle-left, hind-right) against (front-left, middle-right, hind-left).
     # Thoracic M0-M2 right front/middle/hind, M3-M5 left; basal M6-M11 and distal M12-M17 in the same leg order.
     tripod = (1, -1, 1, -1, 1, -1)

@@ -32,13 +32,9 @@ def test_the_turn_posture_variant_moves_the_hind_legs_only_while_turning():
     """tasks/make_controllers.py build(..., turn_posture=...) (tried, not shipped: docs/robots.md): with I1 = I2 the
     motors are those of the plain build (after the detectors' first update from rest); while turning the hind thoracic
     motors sit further back."""
-    from tasks.make_controllers import build
+    from tasks.make_controllers import wd02
 
-    def wd02(**kw):
-        return Executor(build("modular-controller-wd02", [("R", 1), ("R", -1), ("L", -1), ("L", 1)],
-                              [(-0.35, 0.35, 0.35, -0.35)], 0.2, "Fig. 5.34", "", save=False, **kw))
-
-    plain, posture = wd02(), wd02(turn_posture={1: -0.5, 3: -0.5})
+    plain, posture = Executor(wd02()), Executor(wd02(turn_posture={1: -0.5, 3: -0.5}))
     for inputs in ((-1.0, -1.0), (1.0, 1.0), (0.3, 0.3), (0.0, 0.0), (1.0, -1.0), (-1.0, 1.0)):
         plain.reset(), posture.reset()
         a = np.array([plain.step(np.array(inputs))[plain.network.outs] for _ in range(40)])

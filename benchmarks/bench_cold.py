@@ -49,10 +49,12 @@ def main() -> None:
                                everyone.n_inputs, everyone.n_outputs)  # fmt: skip
     raw = task.evaluate(packed, args.steps)
 
+    rng = np.random.default_rng(0)
+
     def rest() -> None:
         e = breed(parents, params, run._key, run.next_id)
         hinton.pack_dense(e.alive, e.bias, e.decay, e.weights, e.connected, e.n_inputs, e.n_outputs)
-        select_generation(everyone, raw, params, np.random.default_rng(0))
+        select_generation(everyone, raw, params, rng)
 
     def kernel() -> None:
         hinton.execute_population(packed, x, targets)

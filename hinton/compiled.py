@@ -370,15 +370,7 @@ def as_input_array(inputs: object, n_inputs: int) -> np.ndarray:
     ``inputs`` is an array of shape (T,) or (T, n_inputs), or a :class:`SignalBuffer`; a network
     without input neurons (an oscillator) takes an array of shape (T, 0).
     """
-    if isinstance(inputs, SignalBuffer):
-        array = inputs.inputs
-    else:
-        try:
-            array = np.ascontiguousarray(inputs, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise SignalError(f"inputs are not numbers: {exc}") from None
-        if array.ndim == 1:
-            array = array[:, None]
+    array = inputs.inputs if isinstance(inputs, SignalBuffer) else _columns(inputs, "inputs")
     if array.ndim != 2:
         raise SignalError(f"inputs must have shape (T,) or (T, n_inputs), got {array.shape}")
     if array.shape[1] != n_inputs:
@@ -392,14 +384,18 @@ def as_input_array(inputs: object, n_inputs: int) -> np.ndarray:
     return array
 
 
+def _columns(values: object, what: str) -> np.ndarray:
+    """``values`` as C-contiguous float64, a 1-D array as one column; ``what`` names them in the error."""
+    try:
+        array = np.ascontiguousarray(values, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise SignalError(f"{what} are not numbers: {exc}") from None
+    return array[:, None] if array.ndim == 1 else array
+
+
 def as_target_array(targets: object, steps: int, n_outputs: int) -> np.ndarray:
     """Targets as C-contiguous float64 (steps, n_outputs), refusing wrong shapes and NaN/inf."""
-    try:
-        array = np.ascontiguousarray(targets, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise SignalError(f"targets are not numbers: {exc}") from None
-    if array.ndim == 1:
-        array = array[:, None]
+    array = _columns(targets, "targets")
     if array.shape != (steps, n_outputs):
         raise SignalError(
             f"targets must have shape ({steps}, {n_outputs}): one row per input sample, one column per output "

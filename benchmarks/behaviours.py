@@ -322,10 +322,6 @@ def measure(robots=ROBOTS, only=SECTIONS, seconds: float = 10.0, obstacle_second
     return out
 
 
-def obstacle_seconds_of(res: dict) -> float:
-    return res.get("obstacle_seconds", 120.0)
-
-
 def _print(data: dict) -> None:
     for robot, res in data["robots"].items():
         print(f"== {robot} (seed {data['seed']}; {res['wall_seconds']:.0f} s wall)")
@@ -368,7 +364,7 @@ def _print(data: dict) -> None:
                 print(f"  {name:<10}  nose up max {t['nose_up_max_deg']:+5.1f}°  nose down max "
                       f"{t['nose_down_max_deg']:+5.1f}°  std {t['std_deg']:4.1f}°  duty factors {duty}")
         if "contact" in res:
-            print(f"obstacle avoidance in obstacles, {obstacle_seconds_of(res):g} s, per seed")
+            print(f"obstacle avoidance in obstacles, {res.get('obstacle_seconds', 120.0):g} s, per seed")
             for row in res["contact"]:
                 print(f"  seed {row['seed']:2d}  in contact {row['contact_s']:5.1f} s  events {row['collisions']:4d}  "
                       f"path {row['path_length_m']:5.1f} m  falls {row['falls']}{'  upside down at the end' if row['fell'] else ''}")

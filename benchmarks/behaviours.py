@@ -25,15 +25,17 @@ Sections (``--only``):
 - ``pitch``: the trunk's pitch (nose up +, deg) every control step over 9 s after a settling second on bare ground,
   walking forward, backward and turning left and right: its largest nose-up and nose-down values and its standard
   deviation (how much the body rocks), with each foot's duty factor.
-- ``escape``: obstacle avoidance in ``corner`` and ``deadlock`` for up to 60 s, five sensor-noise seeds. The trap
-  is a region of the floor: the corner's V (the triangle of its apex (1.0, 0) and its walls' open ends
-  (0.134, ±0.5)) and the dead end's corridor (x = −0.3 … 0.6, |y| ≤ 0.2). The machine **enters** the trap when the
+- ``escape``: obstacle avoidance in ``corner``, ``deadlock`` and ``corridor`` for up to 60 s, five sensor-noise
+  seeds. The trap is a region of the floor: the corner's V (the triangle of its apex (1.0, 0) and its walls' open
+  ends (0.134, ±0.5)), the dead end's inside (x = −0.3 … 0.6, |y| ≤ 0.35) and the corridor's (|y| ≤ 0.2). The machine **enters** the trap when the
   front of its head (14 cm ahead of the body's middle on both machines, along the heading) first comes inside the
   region, and has **escaped** at the first time after that when the front of its head is ``ESCAPE_M`` = 0.3 m or
   more outside the region. Time to escape = escaped − entered; a machine that never enters (it turned away at the
   mouth) is reported as not trapped. Also: how deep the head got (its largest distance inside the region's edge)
   and contact events with the walls until the escape. Each trap is run from the arena's start and from a start
-  inside it facing in (:data:`INSIDE_STARTS`).
+  inside it facing in (:data:`INSIDE_STARTS`). How it gets out, from entering to escaping: the control steps in
+  which exactly one of the antenna preprocessing's outputs is active (turning), both (walking backward), and how
+  often the active one changed (the turning direction: the book's even loop keeps it).
 - ``chair``: AMOS-WD06, obstacle avoidance in ``chair-legs`` for 60 s, the same five seeds: contact events (steps
   with a contact after a step without) and steps with a contact between a **leg link** (coxa, femur, tibia, foot)
   and a chair or desk leg, and the same for the body.
@@ -65,12 +67,13 @@ BOOK_SPEED = {0.2: 0.027, 1.0: 0.127}
 #: the traps as convex floor regions, counter-clockwise (m), and how far (m) outside the front of the head must be to
 #: have escaped (see the module docstring)
 TRAPS = {"corner": ((1.0, 0.0), (0.134, 0.5), (0.134, -0.5)),
-         "deadlock": ((-0.3, -0.2), (0.6, -0.2), (0.6, 0.2), (-0.3, 0.2))}
+         "deadlock": ((-0.3, -0.35), (0.6, -0.35), (0.6, 0.35), (-0.3, 0.35)),
+         "corridor": ((-0.3, -0.2), (0.6, -0.2), (0.6, 0.2), (-0.3, 0.2))}
 ESCAPE_M = 0.3
 HEAD_FRONT_M = 0.14
 #: starts in the traps, facing in: 45 cm in front of the corner's apex (the V 64 cm wide there), and in the middle of
 #: the corridor 60 cm from its dead end
-INSIDE_STARTS = {"corner": ((0.55, 0.0), 0.0), "deadlock": ((0.0, 0.0), 0.0)}
+INSIDE_STARTS = {"corner": ((0.55, 0.0), 0.0), "deadlock": ((0.0, 0.0), 0.0), "corridor": ((0.0, 0.0), 0.0)}
 #: WD02 trot: diagonal pairs; WD06 tripods (right front, left middle, right hind) and (left front, right middle,
 #: left hind), as foot names
 PHASE_GROUPS = {"amos-wd02": (("fr", "hl"), ("hr", "fl")), "amos-wd06": (("fr", "ml", "hr"), ("fl", "mr", "hl"))}
@@ -239,8 +242,17 @@ def escape(robot: str, arena: str, max_seconds: float = 60.0, seed: int = 0, con
         p, c = r._p, r._client
         entered = escaped = None
         deepest, nearest, events, touching = 0.0, math.inf, 0, False
+        turning = backward = switches = 0
+        side = None  # the last active output while turning
         for _ in range(int(round(max_seconds * r.rate_hz))):
             ctrl.step()
+            if entered is not None:
+                active = ctrl.ir_outputs > 0.0
+                backward += bool(active.all())
+                if active.sum() == 1:
+                    turning += 1
+                    switches += side is not None and side != int(active.argmax())
+                    side = int(active.argmax())
             head = r.base_position()[:2] + HEAD_FRONT_M * _heading(r.base_yaw())
             d = signed_distance(head, region)
             nearest = min(nearest, d)
@@ -257,6 +269,7 @@ def escape(robot: str, arena: str, max_seconds: float = 60.0, seed: int = 0, con
         return {"arena": arena, "inside": inside, "trapped": entered is not None, "entered_s": entered, "escaped_at_s": escaped,
                 "escape_s": None if entered is None or escaped is None else escaped - entered,
                 "deepest_m": deepest, "nearest_m": nearest, "collisions": int(events), "max_seconds": max_seconds,
+                "turning_steps": turning, "backward_steps": backward, "turn_switches": switches,
                 "final_position": [float(v) for v in r.base_position()[:2]]}
 
 
@@ -380,7 +393,9 @@ def _print(data: dict) -> None:
                     what = (f"entered at {e['entered_s']:4.1f} s, {e['deepest_m']:.2f} m deep, escaped after "
                             f"{e['escape_s']:4.1f} s")
                 where = e["arena"] + (" (started inside)" if e["inside"] else "")
-                print(f"  {where:<26} seed {e['seed']}  {what:<62} collisions {e['collisions']:3d}")
+                how = (f"  turning {e['turning_steps']:4d} steps, backward {e['backward_steps']:4d}, turn switches "
+                       f"{e['turn_switches']:2d}" if e["trapped"] else "")
+                print(f"  {where:<26} seed {e['seed']}  {what:<62} collisions {e['collisions']:3d}{how}")
         if "chair" in res:
             for ch in res["chair"]:
                 print(f"chair-legs, seed {ch['seed']}, {ch['seconds']:g} s: leg-link contacts "

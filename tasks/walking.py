@@ -35,7 +35,7 @@ OBSTACLE_EPISODES = (
 )  # fmt: skip
 #: held back for comparing evolved and hand-designed networks (benchmarks/compare_controllers.py)
 OBSTACLE_HELD_BACK = (
-    Episode("deadlock"),                      # a dead end 1.2 m ahead
+    Episode("corridor"),                      # a narrow dead end 1.2 m ahead
     Episode("chair-legs"),                    # thin legs
     Episode("obstacles", (-0.3, 0.3, 180.0)), # a box 0.6 m ahead
     Episode("obstacles", (0.0, -0.3, -60.0)), # a rotated box to the right

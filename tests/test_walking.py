@@ -78,22 +78,26 @@ def test_wd02_walking_into_the_corner_turns_back_out():
 
 
 def test_wd06_turns_away_from_the_deadlock_before_its_head_is_in():
-    """Its 1.5 m head sensors see the corridor's walls early (WD02's 0.8 m ones do not: it gets its head in and
-    mostly stays hooked at the mouth; docs/robots.md, Measurements)."""
+    """Its 1.5 m head sensors see the dead end's walls early (WD02's 0.8 m ones do not: it gets its head in and
+    turns around inside; docs/robots.md, Measurements)."""
     e = behaviours.escape("amos-wd06", "deadlock", max_seconds=20.0)
     assert not e["trapped"] and e["collisions"] == 0, e
 
 
-def test_wd06_started_in_the_dead_end_walks_back_out():
-    e = behaviours.escape("amos-wd06", "deadlock", max_seconds=40.0, inside=True)
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_started_in_the_deadlock_it_turns_around_and_out(robot):
+    """The book's escape (Sect. 6.1.3): both head sensors see walls, the even loop of the preprocessing keeps one
+    output active, so the machine keeps turning the same way until it faces the open end."""
+    e = behaviours.escape(robot, "deadlock", max_seconds=40.0, inside=True)
+    assert e["escape_s"] is not None and e["escape_s"] < 40.0, e  # measured: WD02 12 s, WD06 13 s
+    # measured: turning 628 / 654 steps, backward 0 / 70, the turning direction changed 1 / 0 times
+    assert e["turning_steps"] > 3 * e["backward_steps"] and e["turn_switches"] <= 3, e
+
+
+def test_wd06_started_in_the_narrow_corridor_walks_backward_out():
+    """Beyond the book: the 40 cm corridor is too narrow to turn in (WD02 does not get out: docs/robots.md)."""
+    e = behaviours.escape("amos-wd06", "corridor", max_seconds=40.0, inside=True)
     assert e["escape_s"] is not None and e["escape_s"] < 40.0, e  # measured: 12–13 s
-
-
-@pytest.mark.xfail(reason="AMOS-WD02 in the 40 cm corridor: the even loop of antenna-2 picks one side and it turns "
-                          "against the walls instead of walking backward (docs/robots.md, Measurements)", strict=False)
-def test_wd02_started_in_the_dead_end_walks_back_out():
-    e = behaviours.escape("amos-wd02", "deadlock", max_seconds=40.0, inside=True)
-    assert e["escape_s"] is not None, e
 
 
 @pytest.mark.xfail(reason="AMOS-WD06 touches chair legs with its legs when it turns on the spot beside one (17–30 "

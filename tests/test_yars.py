@@ -281,7 +281,7 @@ import json
 from yars_compat.arenas import ArenaError, arena_names, load_arena, parse_arena
 from ens3.errors import Ens3Error
 
-BUILTIN_ARENAS = {"open", "obstacles", "corner", "deadlock", "chair-legs", "sound-source", "fusion"}
+BUILTIN_ARENAS = {"open", "obstacles", "corner", "corridor", "deadlock", "chair-legs", "sound-source", "fusion"}
 
 
 def arena_dict(obstacles=(), start=(0.0, 0.0), yaw=0.0, walls=True, size=(3.0, 3.0), sources=()) -> dict:

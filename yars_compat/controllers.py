@@ -163,6 +163,12 @@ class ComposedController:
         self._steps += 1
         return self._sensors
 
+    @property
+    def ir_outputs(self) -> np.ndarray:
+        """The antenna preprocessing's outputs (O1 right, O2 left; > 0: turn away from that side) as of its last
+        update; (−1, −1) for a controller without it."""
+        return self._ir.copy()
+
     def _fused_inputs(self) -> np.ndarray:
         """I1, I2 for the modular controller's next step."""
         if self.hearing is None:

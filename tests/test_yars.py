@@ -311,6 +311,18 @@ def test_every_builtin_arena_loads_and_the_robot_stands_at_its_start():
     assert all(o.radius == pytest.approx(0.02) for o in load_arena("chair-legs").obstacles)
 
 
+@pytest.mark.parametrize("x", [-0.25, 0.0, 0.25, 0.4])
+def test_facing_into_the_deadlock_both_wd02_head_sensors_see_a_wall(x):
+    """What makes `deadlock` the book's deadlock situation (docs/arenas.md): anywhere along its middle, facing in,
+    both head sensors meet a wall within their 80 cm — both inputs are active, and only the even loop of the
+    preprocessing decides which way to turn."""
+    doc = load_arena("deadlock").to_dict()
+    doc["start"] = {"position": [x, 0.0], "yaw_deg": 0.0}
+    with Robot("amos-wd02", arena=parse_arena(doc), ir_noise=0.0) as r:
+        right, left = r.reset()[:2]
+    assert right > -1.0 and left > -1.0, (right, left)
+
+
 def _with(change) -> dict:
     data = arena_dict(obstacles=[wall_ahead(0.6)])
     change(data)

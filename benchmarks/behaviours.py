@@ -27,15 +27,15 @@ Sections (``--only``):
   deviation (how much the body rocks), with each foot's duty factor.
 - ``escape``: obstacle avoidance in ``corner``, ``deadlock`` and ``corridor`` for up to 60 s, five sensor-noise
   seeds. The trap is a region of the floor: the corner's V (the triangle of its apex (1.0, 0) and its walls' open
-  ends (0.134, ±0.5)), the dead end's inside (x = −0.3 … 0.6, |y| ≤ 0.35) and the corridor's (|y| ≤ 0.2). The machine **enters** the trap when the
-  front of its head (14 cm ahead of the body's middle on both machines, along the heading) first comes inside the
-  region, and has **escaped** at the first time after that when the front of its head is ``ESCAPE_M`` = 0.3 m or
-  more outside the region. Time to escape = escaped − entered; a machine that never enters (it turned away at the
-  mouth) is reported as not trapped. Also: how deep the head got (its largest distance inside the region's edge)
-  and contact events with the walls until the escape. Each trap is run from the arena's start and from a start
-  inside it facing in (:data:`INSIDE_STARTS`). How it gets out, from entering to escaping: the control steps in
-  which exactly one of the antenna preprocessing's outputs is active (turning), both (walking backward), and how
-  often the active one changed (the turning direction: the book's even loop keeps it).
+  ends (0.134, ±0.5)), the dead end's inside (x = −0.3 … 0.6, |y| ≤ 0.35) and the corridor's (|y| ≤ 0.2). The
+  machine **enters** the trap when the front of its head (14 cm ahead of the body's middle on both machines, along
+  the heading) first comes inside the region, and has **escaped** at the first time after that when the front of its
+  head is ``ESCAPE_M`` = 0.3 m or more outside the region. Time to escape = escaped − entered; a machine that never
+  enters (it turned away at the mouth) is reported as not trapped. Also: how deep the head got (its largest
+  distance inside the region's edge) and contact events with the walls until the escape. Each trap is run from the
+  arena's start and from a start inside it facing in (:data:`INSIDE_STARTS`). How it gets out, from entering to
+  escaping: the control steps in which exactly one of the antenna preprocessing's outputs is active (turning), both
+  (walking backward), and how often the active one changed (the turning direction: the book's even loop keeps it).
 - ``chair``: AMOS-WD06, obstacle avoidance in ``chair-legs`` for 60 s, the same five seeds: contact events (steps
   with a contact after a step without) and steps with a contact between a **leg link** (coxa, femur, tibia, foot)
   and a chair or desk leg, and the same for the body.
@@ -72,7 +72,7 @@ TRAPS = {"corner": ((1.0, 0.0), (0.134, 0.5), (0.134, -0.5)),
 ESCAPE_M = 0.3
 HEAD_FRONT_M = 0.14
 #: starts in the traps, facing in: 45 cm in front of the corner's apex (the V 64 cm wide there), and in the middle of
-#: the corridor 60 cm from its dead end
+#: the dead end and of the corridor, 60 cm from their end walls
 INSIDE_STARTS = {"corner": ((0.55, 0.0), 0.0), "deadlock": ((0.0, 0.0), 0.0), "corridor": ((0.0, 0.0), 0.0)}
 #: WD02 trot: diagonal pairs; WD06 tripods (right front, left middle, right hind) and (left front, right middle,
 #: left hind), as foot names

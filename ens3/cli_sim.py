@@ -20,8 +20,8 @@ _CONTROLLER_HELP = ("forward, backward, left, right, obstacle-avoidance, sound-t
 @click.command()
 @click.option("--robot", required=True, help="amos-wd02 or amos-wd06.")
 @click.option("--controller", required=True, help=_CONTROLLER_HELP)
-@click.option("--arena", help="A built-in arena (open, obstacles, corner, deadlock, corridor, chair-legs, sound-source, "
-                              "fusion) or an ens3.arena/1 file (default: bare flat ground).")
+@click.option("--arena", help="A built-in arena (open, obstacles, corner, deadlock, corridor, chair-legs, "
+                              "sound-source, fusion) or an ens3.arena/1 file (default: bare flat ground).")
 @click.option("--seconds", type=click.FloatRange(min=0, min_open=True), default=10.0, show_default=True)
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seeds the sensor noise.")
 @click.option("--gui", is_flag=True, help="Show the run in PyBullet's window, in real time (needs a display).")

@@ -250,9 +250,10 @@ def escape(robot: str, arena: str, max_seconds: float = 60.0, seed: int = 0, con
                 active = ctrl.ir_outputs > 0.0
                 backward += bool(active.all())
                 if active.sum() == 1:
+                    now_side = int(active.argmax())
                     turning += 1
-                    switches += side is not None and side != int(active.argmax())
-                    side = int(active.argmax())
+                    switches += side is not None and side != now_side
+                    side = now_side
             head = r.base_position()[:2] + HEAD_FRONT_M * _heading(r.base_yaw())
             d = signed_distance(head, region)
             nearest = min(nearest, d)
@@ -379,8 +380,9 @@ def _print(data: dict) -> None:
         if "contact" in res:
             print(f"obstacle avoidance in obstacles, {res.get('obstacle_seconds', 120.0):g} s, per seed")
             for row in res["contact"]:
+                end = "  upside down at the end" if row["fell"] else ""
                 print(f"  seed {row['seed']:2d}  in contact {row['contact_s']:5.1f} s  events {row['collisions']:4d}  "
-                      f"path {row['path_length_m']:5.1f} m  falls {row['falls']}{'  upside down at the end' if row['fell'] else ''}")
+                      f"path {row['path_length_m']:5.1f} m  falls {row['falls']}{end}")
         if "escape" in res:
             print(f"escaping traps (entered: the head's front inside the trap; escaped: {ESCAPE_M} m outside again)")
             for e in res["escape"]:

@@ -31,11 +31,6 @@ STARTS = ((-0.9, -0.9, 45), (-1.0, 0.0, 0), (0.0, -1.0, 90), (1.0, -1.1, 135), (
           (-1.1, -0.9, 0), (-0.9, 0.3, -90))
 
 
-def wd02(shift: dict | None):
-    """The WD02 controller as tasks/make_controllers.py builds it, with turn_posture=shift."""
-    return build_wd02(turn_posture=shift or None)
-
-
 def run(module, arena, seed: int) -> dict:
     from yars_compat.controllers import simulate
 
@@ -63,7 +58,7 @@ def main() -> None:
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     shift = None if args.shift == "none" else {int(k): float(v) for k, v in json.loads(args.shift).items()}
-    module = wd02(shift)
+    module = build_wd02(turn_posture=shift)
     runs = []
     if args.starts:
         from yars_compat.arenas import parse_arena

@@ -36,24 +36,22 @@ def build(name, thoracic_signs, leg_joint_groups, backbone, figure, description,
         vrn_out[side] = ids[vrn.outputs[0].id]
     # turn_posture {thoracic motor index: shift} (not used by the shipped modules; docs/robots.md, "Obstacle avoidance",
     # variants tried): a posture held only while turning on the spot
-    turning = []
+    turning, g = [], float(turn_gain)
     if turn_posture:
         # two turn detectors: TL = tanh(g (I1 - I2) - g) is ≈ +1 only while turning left (I1 = +1, I2 = -1), TR the
         # same for right; TL + TR is 2 tanh(-g) ≈ -2 whenever I1 = I2 (forward, backward, any y of Fig. 5.33, stop)
         # and ≈ 0 while turning
         for label, a, b in (("TL", I1, I2), ("TR", I2, I1)):
             t = next(nid); turning.append(t)
-            neurons.append(Neuron(t, "hidden", bias=-float(turn_gain), label=label))
-            synapses += [Synapse(a, t, float(turn_gain)), Synapse(b, t, -float(turn_gain))]
+            neurons.append(Neuron(t, "hidden", bias=-g, label=label))
+            synapses += [Synapse(a, t, g), Synapse(b, t, -g)]
     motors = []
     for k, (side, sign) in enumerate(thoracic_signs):
         shift = (turn_posture or {}).get(k, 0.0)
         # weight w from TL and TR and the bias 2 w tanh(g): the turn detectors add exactly 0 to the motor's input
         # when I1 = I2 and `shift` while turning (TL, TR = tanh(g), tanh(-3 g))
-        g = float(turn_gain)
         w = shift / (3.0 * math.tanh(g) - math.tanh(3.0 * g))
-        m = next(nid); motors.append(Neuron(m, "output", bias=2.0 * w * math.tanh(g) if shift else 0.0,
-                                            label=f"M{k}"))
+        m = next(nid); motors.append(Neuron(m, "output", bias=2.0 * w * math.tanh(g), label=f"M{k}"))
         synapses.append(Synapse(vrn_out[side], m, sign * 1.0))
         if shift:
             synapses += [Synapse(t, m, w) for t in turning]

@@ -379,12 +379,12 @@ def _network_from(source: str, individual: str) -> Any:
 @main.command()
 def tasks() -> None:
     """List the evolution tasks (`ens3 evolve NAME`)."""
-    from tasks import get_task, task_names
+    from tasks.registry import task_names, task_summary
 
     names = task_names()
     width = max(map(len, names))
     for name in names:
-        click.echo(f"{name:<{width}}  {get_task(name).summary}")
+        click.echo(f"{name:<{width}}  {task_summary(name)}")
 
 
 @main.command()

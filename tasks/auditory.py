@@ -8,6 +8,7 @@ from datareader import SignalBuffer, mix, quantize, synth
 from ens3.neuromodule import empty
 from tasks.buffer_task import BufferTask
 from tasks.library import load_module
+from tasks.summaries import SUMMARIES
 
 #: frequencies of the auditory-lowpass signal's segments, in order: the book's 100 and 1000 Hz
 #: (Fig. 5.1a) and frequencies between them (Fig. 5.3a)
@@ -46,7 +47,7 @@ def auditory_lowpass() -> BufferTask:
     """The main job: a low-pass filter from the empty network (1 input, 1 output), fitness (5.1)."""
     return BufferTask(
         name="auditory-lowpass",
-        summary="evolve a low-pass filter for 48 kHz sound from the empty network (Fig. 5.1-5.3, fitness 5.1)",
+        summary=SUMMARIES["auditory-lowpass"],
         buffer=lowpass_signal(),
         fitness="inverse-mse",
         start=empty(1, 1, name="auditory-lowpass"),
@@ -79,7 +80,7 @@ def evolved_advanced_auditory() -> BufferTask:
     """§5.1.1, Fig. 5.8–5.9: re-optimise the principal advanced network for the ≈ 2 kHz mobile system."""
     return BufferTask(
         name="evolved-advanced-auditory",
-        summary="re-optimise the advanced auditory network (Fig. 5.8a) for 2 kHz sensor data (Fig. 5.9, fitness 5.1)",
+        summary=SUMMARIES["evolved-advanced-auditory"],
         buffer=mobile_sensor_signal(),
         fitness="inverse-mse",
         start=load_module("advanced-auditory").with_(name="evolved-advanced-auditory"),

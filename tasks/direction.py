@@ -9,6 +9,7 @@ from datareader import SignalBuffer, concatenate, synth
 from ens3.neuromodule import Neuron, NeuroModule, Synapse
 from tasks.buffer_task import BufferTask
 from tasks.library import load_module
+from tasks.summaries import SUMMARIES
 
 def stereo_signal(seed: int = 260, rate_hz: float = 2000.0, samples: int = 7000) -> SignalBuffer:
     """A stand-in for Fig. 5.10b: the stereo sensor's channels (right, left) at 2 kHz, each filtered by
@@ -64,7 +65,7 @@ def sound_direction() -> BufferTask:
     """Evolve the sound-direction detection network from the MRC structure (fitness 5.3, N = 7000)."""
     return BufferTask(
         name="sound-direction",
-        summary="evolve the sound-direction network from the MRC structure on filtered 2 kHz stereo (Fig. 5.11, fitness 5.3)",
+        summary=SUMMARIES["sound-direction"],
         buffer=stereo_signal(),
         fitness="inverse-mse",
         start=mrc_start(),

@@ -10,6 +10,7 @@ from tasks.buffer_task import BufferTask
 from tasks.direction import sound_direction
 from tasks.sim_task import SimTask
 from tasks.sound_tropism import sound_tropism_wd02
+from tasks.summaries import SUMMARIES
 from tasks.tactile import tactile
 from tasks.walking import locomotion_wd06, obstacle_avoidance_wd02
 
@@ -29,6 +30,11 @@ _TASKS: dict[str, Callable[[], Task]] = {
 
 def task_names() -> list[str]:
     return sorted(_TASKS)
+
+
+def task_summary(name: str) -> str:
+    """What the task called ``name`` evolves, in one line, without building it."""
+    return SUMMARIES[name]
 
 
 def get_task(name: str) -> Task:

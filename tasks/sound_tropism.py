@@ -16,6 +16,7 @@ import numpy as np
 
 from ens3.neuromodule import Neuron, NeuroModule, Synapse
 from tasks.sim_task import Episode, SimTask
+from tasks.summaries import SUMMARIES
 
 if TYPE_CHECKING:
     from yars_compat.controllers import Recording
@@ -70,7 +71,7 @@ def _start() -> NeuroModule:
 def sound_tropism_wd02() -> SimTask:
     return SimTask(
         name="sound-tropism-wd02",
-        summary="evolve AMOS-WD02's sound-direction stage in the loop: walk to the sound source and stop there",
+        summary=SUMMARIES["sound-tropism-wd02"],
         robot="amos-wd02", controller="sound-tropism", evolve="hearing", start=_start(),
         episodes=TROPISM_EPISODES, score=tropism_score, auditory=True,
         fitness="mean over 3 episodes of 6 s: metres closer to the source + 0.2 when stopped within 0.6 m; "

@@ -7,6 +7,7 @@ import numpy as np
 from datareader import SignalBuffer, mix, synth
 from ens3.neuromodule import empty
 from tasks.buffer_task import BufferTask
+from tasks.summaries import SUMMARIES
 
 
 def whisker_signal(seed: int = 800, rate_hz: float = 48000.0, seconds: float = 25000 / 48000) -> SignalBuffer:
@@ -24,7 +25,7 @@ def tactile() -> BufferTask:
     """Evolve the tactile signal processing network from the empty network (fitness 5.4)."""
     return BufferTask(
         name="tactile",
-        summary="evolve a touch detector for whisker bursts mixed with 100 Hz sound, from empty (Fig. 5.17, fitness 5.4)",
+        summary=SUMMARIES["tactile"],
         buffer=whisker_signal(),
         fitness="tactile",
         start=empty(1, 1, name="tactile"),

@@ -15,6 +15,7 @@ import numpy as np
 
 from ens3.neuromodule import Neuron, NeuroModule, Synapse, empty
 from tasks.sim_task import Episode, SimTask
+from tasks.summaries import SUMMARIES
 
 if TYPE_CHECKING:
     from yars_compat.controllers import Recording
@@ -75,7 +76,7 @@ def locomotion_score(m: Recording) -> float:
 def obstacle_avoidance_wd02() -> SimTask:
     return SimTask(
         name="obstacle-avoidance-wd02",
-        summary="evolve AMOS-WD02's antenna preprocessing (2 IR in, 2 out, from empty) with the modular controller fixed",
+        summary=SUMMARIES["obstacle-avoidance-wd02"],
         robot="amos-wd02", controller="obstacle-avoidance", evolve="preprocessing",
         start=empty(2, 2, name="antenna-2-evolved"), episodes=OBSTACLE_EPISODES, score=obstacle_score,
         fitness="mean over 3 episodes of 4 s: forward progress in 1-s windows without contact (m) "
@@ -102,7 +103,7 @@ def _locomotion_start() -> NeuroModule:
 def locomotion_wd06() -> SimTask:
     return SimTask(
         name="locomotion-wd06",
-        summary="evolve the oscillator and motor-neuron weights of AMOS-WD06's modular controller for fast straight walking",
+        summary=SUMMARIES["locomotion-wd06"],
         robot="amos-wd06", controller="forward", evolve="modular", start=_locomotion_start(),
         episodes=(Episode(None),), score=locomotion_score,
         fitness="4 s on bare ground: progress along the start heading (m) − 0.5 × sideways drift (m) "

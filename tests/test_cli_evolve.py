@@ -19,6 +19,7 @@ from ens3.checkpoint import load_checkpoint
 from ens3.cli import main
 from ens3.evolution import Evolution
 from ens3.runner import _Stop
+from tasks import get_task, task_names
 
 FAST = ["--population", "12", "--set", "evaluation_steps=1200", "--quiet"]
 
@@ -161,6 +162,8 @@ def test_user_errors_exit_2_with_one_line(tmp_path, args, message, monkeypatch):
 def test_tasks_and_plot(run_dir, tmp_path):
     result = invoke("tasks")
     assert result.exit_code == 0 and result.stdout.startswith("auditory-lowpass")
+    listed = {line.split()[0]: line.split(maxsplit=1)[1] for line in result.stdout.splitlines()}
+    assert listed == {name: get_task(name).summary for name in task_names()}  # what a built task says it is
     png = tmp_path / "history.png"
     result = invoke("plot", run_dir, "-o", png)
     assert result.exit_code == 0 and png.read_bytes()[:4] == b"\x89PNG"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+import hinton
 from ens3.checkpoint import load_checkpoint, save_checkpoint
 from ens3.config import task_params
 from ens3.evolution import Evolution
@@ -88,10 +89,10 @@ def test_an_edited_params_toml_is_applied_and_a_bad_edit_ignored(tmp_path):
     directory.reload_params(run, said.append)
     assert said == [] and run.param_log == []  # untouched: nothing to do
     text = directory.params.read_text()
-    directory.params.write_text(text.replace("selection_pressure = 2.0", "selection_pressure = 1.5"))
+    directory.params.write_text(text.replace("selection_pressure = 0.55", "selection_pressure = 1.5"))
     directory.reload_params(run, said.append)
     assert run.params.selection_pressure == 1.5
-    assert said == ["params.toml: selection_pressure 2.0 -> 1.5 from generation 1"]
+    assert said == ["params.toml: selection_pressure 0.55 -> 1.5 from generation 1"]
     directory.params.write_text(text.replace("p_weight = 0.3", "p_weight = 7"))
     directory.reload_params(run, said.append)
     assert said[-1].startswith("warning: ") and "p_weight" in said[-1] and said[-1].endswith("keeping the current parameters")
@@ -107,6 +108,24 @@ def test_auditory_lowpass_improves_on_its_first_generation():
     run.run(25)
     assert run.history["best_system"][-1] > run.history["best_system"][0]
     assert run.best.system_fitness[0] == max(run.history["best_system"])
+
+
+def _steady_max(module, frequency_hz: float, rate_hz: float = 48000.0) -> float:
+    """The output's maximum over the second half of 0.2 s of a unit sine (after the transient)."""
+    x = np.sin(2 * np.pi * frequency_hz * np.arange(int(0.2 * rate_hz)) / rate_hz)
+    out = hinton.execute(module, x)[:, module.index_of(module.outputs[0].id)]
+    return float(out[len(out) // 2 :].max())
+
+
+def test_the_main_job_evolves_a_working_lowpass_filter_in_nine_of_ten_seeds():
+    # with ENS³'s own synapse insertion (p 0.1, sigma 1.0) it was 3 of these 10, 34 of seeds 1-90 (docs/engine.md)
+    working = 0
+    for seed in range(1, 11):
+        run = Evolution(TASK, task_params(TASK), seed)
+        run.run(100)
+        best = run.best_module()
+        working += _steady_max(best, 100.0) > 0.5 and _steady_max(best, 1000.0) < 0.0
+    assert working >= 9
 
 
 def test_save_and_resume_through_the_public_api(tmp_path):

@@ -43,12 +43,6 @@ def lowpass_signal(rate_hz: float = 48000.0, segment_s: float = 0.025) -> Signal
                         f"{LOWPASS_CUTOFF_HZ:g} Hz, else -1")
 
 
-#: the main job's parameters over ENS³'s defaults (docs/engine.md): costs keep the networks as small as the book's;
-#: denser, wider synapse insertion finds the narrow filter region (a self-connection ≈ 2.45 with an input synapse)
-#: in 149 of seeds 1–150 within 100 generations, against 34 of 90 with ENS³'s 0.1 and 1.0
-LOWPASS_DEFAULTS = {"cost_neuron": 0.05, "cost_synapse": 0.02, "p_insert_synapse": 0.5, "sigma_weight": 2.5}
-
-
 def auditory_lowpass() -> BufferTask:
     """The main job: a low-pass filter from the empty network (1 input, 1 output), fitness (5.1)."""
     return BufferTask(
@@ -57,7 +51,10 @@ def auditory_lowpass() -> BufferTask:
         buffer=lowpass_signal(),
         fitness="inverse-mse",
         start=empty(1, 1, name="auditory-lowpass"),
-        defaults=LOWPASS_DEFAULTS,
+        # costs keep the networks as small as the book's; denser, wider synapse insertion reaches the narrow filter
+        # region (an input synapse with a self-connection strong enough for hysteresis) in 149 of seeds 1–150 within
+        # 100 generations, against 34 of seeds 1–90 with ENS³'s 0.1 and 1.0 (and γ = 2): docs/engine.md
+        defaults={"cost_neuron": 0.05, "cost_synapse": 0.02, "p_insert_synapse": 0.5, "sigma_weight": 2.5},
     )
 
 

@@ -11,6 +11,7 @@ from tasks.buffer_task import BufferTask
 from tasks.library import load_module
 from tasks.summaries import SUMMARIES
 
+
 def stereo_signal(seed: int = 260, rate_hz: float = 2000.0, samples: int = 7000) -> SignalBuffer:
     """A stand-in for Fig. 5.10b: the stereo sensor's channels (right, left) at 2 kHz, each filtered by
     the evolved advanced auditory network, as the sound-direction network receives them.

@@ -29,5 +29,7 @@ def tactile() -> BufferTask:
         buffer=whisker_signal(),
         fitness="tactile",
         start=empty(1, 1, name="tactile"),
-        defaults={"cost_neuron": 0.002, "cost_synapse": 0.001},
+        # as for auditory-lowpass, denser, wider synapse insertion from the empty network: F = 0.6 (the book's, to three
+        # digits) after 800 generations in 17 of seeds 1–18, against 7 with ENS³'s 0.1 and 1.0 (docs/engine.md)
+        defaults={"cost_neuron": 0.002, "cost_synapse": 0.001, "p_insert_synapse": 0.5, "sigma_weight": 2.5},
     )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 import hinton
 from ens3.checkpoint import load_checkpoint, save_checkpoint
@@ -147,6 +148,16 @@ def test_the_book_experiments_improve_on_their_first_generation():
         run = Evolution(task, task_params(task, {"population": 20}), seed=1)
         run.run(generations)
         assert run.history["best_raw"][-1] > run.history["best_raw"][0], name
+
+
+@pytest.mark.slow
+def test_tactile_reaches_the_books_fitness_in_its_800_generations():
+    # Fig. 5.17: F = 0.6; with ENS³'s own synapse insertion seed 2 stayed at 0.535 (docs/engine.md)
+    task = get_task("tactile")
+    for seed in (1, 2, 3):
+        run = Evolution(task, task_params(task), seed)
+        run.run(800)
+        assert run.best.raw_fitness[0] >= 0.6, seed
 
 
 def test_task_signals_carry_the_book_set_up():

@@ -11,6 +11,7 @@ anything that is not a complete checkpoint of this version.
 from __future__ import annotations
 
 import json
+import math
 import os
 import secrets
 from collections.abc import Mapping
@@ -69,6 +70,8 @@ class Checkpoint:
     ens3_version: str = field(default_factory=_version)
     created: str = ""
     updated: str = ""
+    #: the update rate the networks were evaluated at (a Data Reader task's sample rate), None when not known
+    network_rate_hz: float | None = None
 
 
 def restore_rng(state: Mapping[str, Any]) -> np.random.Generator:
@@ -152,6 +155,8 @@ def _check(c: Checkpoint) -> None:
         raise ValueError(f"best is {state} but best_generation is {c.best_generation}")
     if c.best is not None and len(c.best) != 1:
         raise ValueError(f"best must hold exactly one individual, got {len(c.best)}")
+    if c.network_rate_hz is not None and not (math.isfinite(c.network_rate_hz) and c.network_rate_hz > 0):
+        raise ValueError(f"network_rate_hz must be a positive number of Hz or None, got {c.network_rate_hz!r}")
 
 
 def _write(f: h5py.File, c: Checkpoint, *, created: str, updated: str) -> None:
@@ -168,6 +173,8 @@ def _write(f: h5py.File, c: Checkpoint, *, created: str, updated: str) -> None:
     a["created"] = created
     a["updated"] = updated
     a["task_config"] = str(c.task_config)
+    if c.network_rate_hz is not None:
+        a["network_rate_hz"] = np.float64(c.network_rate_hz)
     _write_population(f.create_group("population", track_order=True), c.population)
     if c.best is not None:
         _write_population(f.create_group("best", track_order=True), c.best)
@@ -333,6 +340,7 @@ def _read(f: h5py.File) -> Checkpoint:
         ens3_version=_str_attr(f, "ens3_version"),
         created=_str_attr(f, "created"),
         updated=_str_attr(f, "updated"),
+        network_rate_hz=_rate_attr(f),
     )
 
 
@@ -386,6 +394,19 @@ def _strings(ds: h5py.Dataset) -> list[str]:
     if ds.dtype.kind not in "OS":
         raise _Damaged(f"dataset '{ds.name.strip('/')}' holds {ds.dtype}, not strings")
     return [str(s) for s in ds.asstr()[()]]
+
+
+def _rate_attr(f: h5py.File) -> float | None:
+    """The optional root attribute ``network_rate_hz`` (absent in checkpoints written before it existed)."""
+    if "network_rate_hz" not in f.attrs:
+        return None
+    value = f.attrs["network_rate_hz"]
+    if isinstance(value, bool | np.bool_) or not isinstance(value, float | int | np.floating | np.integer):
+        raise _Damaged(f"attribute 'network_rate_hz' is {_text(value) or value!r}, not a number")
+    rate = float(value)
+    if not (math.isfinite(rate) and rate > 0):
+        raise _Damaged(f"attribute 'network_rate_hz' is {rate!r}, not a positive number of Hz")
+    return rate
 
 
 def _seed(f: h5py.File) -> int:

@@ -356,21 +356,24 @@ def _network_from(source: str, individual: str) -> Any:
         return resolve_network(source)
     c = load_checkpoint(checkpoint_path)
     name = f"{c.task}-gen{c.generation}"
+    meta = {"rate_hz": c.network_rate_hz} if c.network_rate_hz else None
     kind, _, value = individual.partition(":")
     if kind == "best" and not value:
         if c.best is None:
             raise UserError(f"{checkpoint_path} has no evaluated individual yet")
-        return c.best.to_module(0, name=f"{name}-best")
+        return c.best.to_module(0, name=f"{name}-best", meta=meta)
     if kind in ("rank", "id") and value.isdigit():
         number = int(value)
         pop = c.population
         if kind == "rank":
             if not 1 <= number <= len(pop):
                 raise UserError(f"--individual rank:{number}: the population has ranks 1 to {len(pop)}")
-            return pop.to_module(int(ranking(pop.system_fitness, pop.ids)[number - 1]), name=f"{name}-rank{number}")
+            return pop.to_module(int(ranking(pop.system_fitness, pop.ids)[number - 1]), name=f"{name}-rank{number}",
+                                 meta=meta)
         for candidate in (pop, c.best):
             if candidate is not None and number in candidate.ids:
-                return candidate.to_module(int(np.flatnonzero(candidate.ids == number)[0]), name=f"{name}-id{number}")
+                return candidate.to_module(int(np.flatnonzero(candidate.ids == number)[0]), name=f"{name}-id{number}",
+                                           meta=meta)
         raise UserError(f"--individual id:{number}: no individual with id {number} in {checkpoint_path} "
                          f"(the current parents and the best ever are kept)")  # fmt: skip
     raise UserError(f"--individual {individual!r}: use best, rank:K or id:N")

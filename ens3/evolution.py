@@ -146,7 +146,8 @@ class Evolution:
         """The best individual ever seen (by system fitness), as a neuro-module."""
         if self.best is None:
             raise ens3.Ens3Error("no generation has been evaluated yet")
-        return self.best.to_module(0, name=f"{self.task.name}-best")
+        rate = getattr(self.task, "network_rate_hz", None)  # a Data Reader task's; a simulator task's networks vary
+        return self.best.to_module(0, name=f"{self.task.name}-best", meta={"rate_hz": rate} if rate else None)
 
     # --- checkpoints -----------------------------------------------------------------------------
 
@@ -161,6 +162,7 @@ class Evolution:
             next_id=self.next_id, rng_state=self.rng.bit_generator.state, params=self.params.to_dict(),
             population=self.population, history=history, best=self.best, best_generation=self.best_generation,
             param_log=list(self.param_log), ens3_version=ens3.__version__, created=self.created,
+            network_rate_hz=getattr(self.task, "network_rate_hz", None),
         )  # fmt: skip
 
     def save(self, path: str | os.PathLike[str]) -> None:

@@ -98,8 +98,9 @@ class Population:
             e(one, f), e(two, b), e(two, f), e(two, f), e(two, b), e(three, f), e(three, b), e(three, b),
         )  # fmt: skip
 
-    def to_module(self, k: int, name: str = "") -> NeuroModule:
-        """Individual k as a neuro-module, neurons in slot order (ids are slot indices)."""
+    def to_module(self, k: int, name: str = "", meta: dict | None = None) -> NeuroModule:
+        """Individual k as a neuro-module, neurons in slot order (ids are slot indices); ``meta`` is added to
+        its own (id, parent id, age, fitness)."""
         roles = self._roles()
         neurons = tuple(
             Neuron(int(c), roles[c], bias=float(self.bias[k, c]), decay=float(self.decay[k, c]),
@@ -110,10 +111,10 @@ class Population:
             Synapse(int(j), int(i), float(self.weights[k, i, j]), fixed=bool(self.synapse_fixed[k, i, j]))
             for i, j in zip(*np.nonzero(self.connected[k]))
         )
-        meta = {"id": int(self.ids[k]), "parent_id": int(self.parent_ids[k]), "age": int(self.ages[k])}
+        own = {"id": int(self.ids[k]), "parent_id": int(self.parent_ids[k]), "age": int(self.ages[k])}
         if np.isfinite(self.raw_fitness[k]):
-            meta |= {"raw_fitness": float(self.raw_fitness[k]), "system_fitness": float(self.system_fitness[k])}
-        return NeuroModule(neurons, synapses, name=name, meta=meta)
+            own |= {"raw_fitness": float(self.raw_fitness[k]), "system_fitness": float(self.system_fitness[k])}
+        return NeuroModule(neurons, synapses, name=name, meta=own | (meta or {}))
 
     def _roles(self) -> list[str]:
         k, m = self.n_inputs, self.n_outputs

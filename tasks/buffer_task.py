@@ -59,6 +59,11 @@ class BufferTask:
     def n_outputs(self) -> int:
         return self.buffer.n_targets
 
+    @property
+    def network_rate_hz(self) -> float | None:
+        """The update rate the evolved networks run at: the buffer's sample rate (None when unknown)."""
+        return self.buffer.rate_hz
+
     def check(self, params: Any) -> None:
         """Refuse parameters this task cannot run with."""
         if params.evaluation_steps > len(self.buffer):

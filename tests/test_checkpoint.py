@@ -68,6 +68,7 @@ def make_checkpoint(generation: int = 9, rng: np.random.Generator | None = None)
         best=pop.take([3]),
         best_generation=4,
         param_log=[(2, "gamma", "0.55", "0.6"), (5, "selection", '"poisson"', '"rank"')],
+        network_rate_hz=48000.0,
     )
 
 
@@ -112,6 +113,7 @@ def test_round_trip_is_exact(saved):
     assert r.param_log == c.param_log
     assert all(type(g) is int for g, *_ in r.param_log)
     assert r.rng_state == c.rng_state
+    assert r.network_rate_hz == 48000.0 and type(r.network_rate_hz) is float
 
 
 def test_restored_rng_continues_identically(tmp_path):
@@ -145,6 +147,7 @@ def test_edge_cases_round_trip(tmp_path):
     c = make_checkpoint(generation=0)
     c.history = {name: column[:0] for name, column in c.history.items()}
     c.best, c.best_generation, c.param_log, c.params, c.task_config = None, -1, [], {}, ""
+    c.network_rate_hz = None  # a simulator task's, or a checkpoint written before the attribute existed
     c.population = c.population.take([])
     c.seed = 2**100 + 5  # numpy accepts seeds of any size
     c.created = "2024-01-02T03:04:05+00:00"
@@ -152,6 +155,9 @@ def test_edge_cases_round_trip(tmp_path):
     save_checkpoint(path, c)
     r = load_checkpoint(path)
     assert r.best is None and r.best_generation == -1 and r.param_log == [] and r.params == {}
+    assert r.network_rate_hz is None
+    with h5py.File(path) as f:
+        assert "network_rate_hz" not in f.attrs
     assert len(r.population) == 0 and r.population.weights.shape == (0, 7, 7)
     assert r.seed == 2**100 + 5 and r.created == "2024-01-02T03:04:05+00:00"
     assert list(r.history) == list(c.history) and all(len(v) == 0 for v in r.history.values())
@@ -275,6 +281,8 @@ def test_refuses_other_versions(saved, version, age):
         (lambda f: _replace(f, "population/alive", np.zeros((12, 7))), r"'population/alive' holds float64, expected bool"),
         (lambda f: _replace(f, "best/ids", np.zeros(2, np.int64)), r"'best/ids' has 2 individuals but 'best/parent_ids' has 1"),
         (lambda f: f["rng"].attrs.__setitem__("state", "{not json"), r"'rng' attribute 'state' is not a usable generator state"),
+        (lambda f: f.attrs.__setitem__("network_rate_hz", -1.0), r"attribute 'network_rate_hz' is -1.0, not a positive number of Hz"),
+        (lambda f: f.attrs.__setitem__("network_rate_hz", "fast"), r"attribute 'network_rate_hz' is 'fast', not a number"),
     ],
 )  # fmt: skip
 def test_refuses_damaged_checkpoints(saved, damage, pattern):
@@ -326,6 +334,10 @@ def test_invalid_contents_are_refused_before_writing(saved):
     bad = make_checkpoint()
     bad.params["weird"] = [1, 2]
     with pytest.raises(ValueError, match="parameter 'weird'"):
+        save_checkpoint(path, bad)
+    bad = make_checkpoint()
+    bad.network_rate_hz = 0.0
+    with pytest.raises(ValueError, match="network_rate_hz must be a positive number of Hz or None, got 0.0"):
         save_checkpoint(path, bad)
     assert path.read_bytes() == before
     assert sorted(p.name for p in path.parent.iterdir()) == ["checkpoint.h5"]

@@ -55,6 +55,17 @@ def test_evolve_writes_a_run_directory(run_dir):
     assert "population = 12" in (run_dir / "params.toml").read_text()
 
 
+def test_evolved_networks_carry_the_rate_they_were_evolved_at(run_dir, tmp_path):
+    # so that `ens3 analyze` needs no --rate for them: the buffer's 48 kHz, kept in the checkpoint for export
+    assert load_checkpoint(run_dir).network_rate_hz == 48000.0
+    assert NeuroModule.load(run_dir / "best.json").meta["rate_hz"] == 48000.0
+    result = invoke("analyze", "freq-response", run_dir / "best.json", "--json")
+    assert result.exit_code == 0, result.stderr
+    exported = tmp_path / "rank2.json"
+    assert invoke("export", run_dir, "--individual", "rank:2", "--format", "json", "-o", exported).exit_code == 0
+    assert NeuroModule.load(exported).meta["rate_hz"] == 48000.0
+
+
 def test_inspect_json_has_the_contract_fields(run_dir):
     result = invoke("inspect", run_dir, "--json")
     assert result.exit_code == 0, result.stderr

@@ -23,7 +23,8 @@ from typing import Any
 import h5py
 import numpy as np
 
-from ens3.errors import CheckpointError
+from ens3.errors import CheckpointError, Ens3Error
+from ens3.neuromodule import NeuroModule
 from ens3.population import ARRAYS, Population, _empty
 
 SCHEMA = "ens3.checkpoint"
@@ -72,6 +73,33 @@ class Checkpoint:
     updated: str = ""
     #: the update rate the networks were evaluated at (a Data Reader task's sample rate), None when not known
     network_rate_hz: float | None = None
+
+    def network(self, individual: str = "best") -> NeuroModule:
+        """One individual as a neuro-module: ``best`` (ever seen), ``rank:K`` (K-th of the current parents by
+        system fitness) or ``id:N`` (among the parents and the best); with ``network_rate_hz`` as its ``rate_hz``."""
+        from ens3.selection import ranking  # late: selection imports the compiled kernels
+
+        name = f"{self.task}-gen{self.generation}"
+        meta = {"rate_hz": self.network_rate_hz} if self.network_rate_hz else None
+        kind, _, value = individual.partition(":")
+        if kind == "best" and not value:
+            if self.best is None:
+                raise Ens3Error(f"generation {self.generation} of the run has no evaluated individual yet")
+            return self.best.to_module(0, name=f"{name}-best", meta=meta)
+        if kind in ("rank", "id") and value.isdigit():
+            number, pop = int(value), self.population
+            if kind == "rank":
+                if not 1 <= number <= len(pop):
+                    raise Ens3Error(f"--individual rank:{number}: the population has ranks 1 to {len(pop)}")
+                k = int(ranking(pop.system_fitness, pop.ids)[number - 1])
+                return pop.to_module(k, name=f"{name}-rank{number}", meta=meta)
+            for candidate in (pop, self.best):
+                if candidate is not None and number in candidate.ids:
+                    k = int(np.flatnonzero(candidate.ids == number)[0])
+                    return candidate.to_module(k, name=f"{name}-id{number}", meta=meta)
+            raise Ens3Error(f"--individual id:{number}: no individual with id {number} in the checkpoint "
+                            f"(the current parents and the best ever are kept)")  # fmt: skip
+        raise Ens3Error(f"--individual {individual!r}: use best, rank:K or id:N")
 
 
 def restore_rng(state: Mapping[str, Any]) -> np.random.Generator:

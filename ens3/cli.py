@@ -340,43 +340,20 @@ def export(source: str, individual: str, fmt: str | None, output: Path, prefix: 
 def _network_from(source: str, individual: str) -> Any:
     """The network SOURCE names: from a checkpoint (or ISEE <Evolution> file) by --individual, else a file or module."""
     from ens3.checkpoint import load_checkpoint
-    from ens3.selection import ranking
     from tasks import resolve_network
 
     path = Path(source)
     checkpoint_path = path / "checkpoint.h5" if path.is_dir() else path
-    if not checkpoint_path.suffix == ".h5":
-        if individual != "best":
-            if path.is_file() and path.suffix.lower() == ".xml":
-                from ens3.formats import load_network
+    if checkpoint_path.suffix == ".h5":
+        return load_checkpoint(checkpoint_path).network(individual)
+    if individual != "best":
+        if path.is_file() and path.suffix.lower() == ".xml":
+            from ens3.formats import load_network
 
-                return load_network(path, individual)
-            raise UserError(f"--individual {individual} needs a checkpoint, a run directory or an ISEE <Evolution> "
-                             f"file, not {source}")  # fmt: skip
-        return resolve_network(source)
-    c = load_checkpoint(checkpoint_path)
-    name = f"{c.task}-gen{c.generation}"
-    meta = {"rate_hz": c.network_rate_hz} if c.network_rate_hz else None
-    kind, _, value = individual.partition(":")
-    if kind == "best" and not value:
-        if c.best is None:
-            raise UserError(f"{checkpoint_path} has no evaluated individual yet")
-        return c.best.to_module(0, name=f"{name}-best", meta=meta)
-    if kind in ("rank", "id") and value.isdigit():
-        number = int(value)
-        pop = c.population
-        if kind == "rank":
-            if not 1 <= number <= len(pop):
-                raise UserError(f"--individual rank:{number}: the population has ranks 1 to {len(pop)}")
-            return pop.to_module(int(ranking(pop.system_fitness, pop.ids)[number - 1]), name=f"{name}-rank{number}",
-                                 meta=meta)
-        for candidate in (pop, c.best):
-            if candidate is not None and number in candidate.ids:
-                return candidate.to_module(int(np.flatnonzero(candidate.ids == number)[0]), name=f"{name}-id{number}",
-                                           meta=meta)
-        raise UserError(f"--individual id:{number}: no individual with id {number} in {checkpoint_path} "
-                         f"(the current parents and the best ever are kept)")  # fmt: skip
-    raise UserError(f"--individual {individual!r}: use best, rank:K or id:N")
+            return load_network(path, individual)
+        raise UserError(f"--individual {individual} needs a checkpoint, a run directory or an ISEE <Evolution> "
+                         f"file, not {source}")  # fmt: skip
+    return resolve_network(source)
 
 
 @main.command()

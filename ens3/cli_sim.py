@@ -14,7 +14,7 @@ import click
 from ens3.cli_common import UserError, check_writable
 
 _CONTROLLER_HELP = ("forward, backward, left, right, obstacle-avoidance, sound-tropism, behavior-fusion, or NETWORK: a "
-                    "network file or library module run on the raw sensors.")
+                    "network file, library module or run directory (its best network) run on the raw sensors.")
 
 
 @click.command()

@@ -33,11 +33,15 @@ def resolve_network(source: str | os.PathLike[str]) -> NeuroModule:
     """A network from a file path or, when no such file exists, a library module name.
 
     Files may be ens3 JSON, EvoSun XML (ISEE ``<Net>``, or the best of an ``<Evolution>``) or NERD
-    ``.onn`` (see :func:`ens3.formats.load_network`).
+    ``.onn`` (see :func:`ens3.formats.load_network`); a run directory or its checkpoint (``.h5``) gives the
+    best network the run has found.
     """
+    from ens3.checkpoint import find_checkpoint, load_checkpoint
     from ens3.formats import load_network
 
     path = Path(source)
+    if path.is_dir() or path.suffix == ".h5":
+        return load_checkpoint(find_checkpoint(path)).network()
     if path.exists() or path.suffix or os.sep in str(source):
         if not path.exists():
             raise NetworkError(f"{path}: no such network file (nor a library module; see `ens3 modules`)")

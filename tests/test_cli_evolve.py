@@ -19,6 +19,7 @@ from ens3.checkpoint import load_checkpoint
 from ens3.cli import main
 from ens3.evolution import Evolution
 from ens3.runner import _Stop
+from ens3.selection import ranking
 from tasks import get_task, task_names
 
 FAST = ["--population", "12", "--set", "evaluation_steps=1200", "--quiet"]
@@ -59,11 +60,25 @@ def test_evolved_networks_carry_the_rate_they_were_evolved_at(run_dir, tmp_path)
     # so that `ens3 analyze` needs no --rate for them: the buffer's 48 kHz, kept in the checkpoint for export
     assert load_checkpoint(run_dir).network_rate_hz == 48000.0
     assert NeuroModule.load(run_dir / "best.json").meta["rate_hz"] == 48000.0
-    result = invoke("analyze", "freq-response", run_dir / "best.json", "--json")
-    assert result.exit_code == 0, result.stderr
+    for network in (run_dir / "best.json", run_dir, run_dir / "checkpoint.h5"):  # a run stands for its best network
+        result = invoke("analyze", "freq-response", network, "--json")
+        assert result.exit_code == 0, result.stderr
     exported = tmp_path / "rank2.json"
     assert invoke("export", run_dir, "--individual", "rank:2", "--format", "json", "-o", exported).exit_code == 0
     assert NeuroModule.load(exported).meta["rate_hz"] == 48000.0
+
+
+def test_a_checkpoint_gives_any_of_its_individuals(run_dir):
+    c = load_checkpoint(run_dir)
+    assert c.network().meta["id"] == int(c.best.ids[0])
+    first = int(ranking(c.population.system_fitness, c.population.ids)[0])  # ties go to the older
+    assert c.network("rank:1").meta["id"] == int(c.population.ids[first])
+    some = int(c.population.ids[-1])
+    assert c.network(f"id:{some}").meta["id"] == some and c.network(f"id:{some}").name.endswith(f"-id{some}")
+    for individual, message in ((f"rank:{len(c.population) + 1}", f"has ranks 1 to {len(c.population)}"),
+                                ("id:999999", "no individual with id 999999"), ("worst", "use best, rank:K or id:N")):
+        result = invoke("export", run_dir, "--individual", individual, "-o", run_dir.parent / "x.json")
+        assert result.exit_code == 2 and message in result.stderr, result.stderr
 
 
 def test_inspect_json_has_the_contract_fields(run_dir):

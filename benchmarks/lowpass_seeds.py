@@ -1,10 +1,14 @@
-"""The main job over several seeds: best fitness, network size, and whether the filter works.
+"""The main job over several seeds: best fitness, network size, whether the filter works, and from when.
 
-For each seed, ``auditory-lowpass`` runs for 100 generations with its defaults; the best network is
-then driven with 48 kHz unit sines: it *passes* 100 Hz when its output rises above 0.5 and
-*suppresses* 1000 Hz when its output stays below 0 (after a 0.1 s transient).
+For each seed, ``auditory-lowpass`` runs for 100 generations with its defaults (or with ``--set`` changes, as
+``ens3 evolve --set``); the best network is then driven with 48 kHz unit sines: it *passes* 100 Hz when its output
+rises above 0.5 and *suppresses* 1000 Hz when its output stays below 0 (after a 0.1 s transient). "first" is the
+first generation whose best network ever seen works (checked whenever that network changes).
 
-    python benchmarks/lowpass_seeds.py [--seeds 1 2 3 4 5] [--generations 100]
+    python benchmarks/lowpass_seeds.py [--seeds 1 2 3 4 5] [--generations 100] [--set key=value]…
+
+docs/engine.md's table of variants comes from this, e.g. the former defaults on seeds 1–30:
+``--seeds $(seq 1 30) --set p_insert_synapse=0.1 --set sigma_weight=1.0 --set selection_pressure=2.0``.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ import numpy as np
 import hinton
 from ens3.config import task_params
 from ens3.evolution import Evolution
+from ens3.params import parse_set
 from tasks import get_task
 
 
@@ -26,29 +31,45 @@ def steady_output(module, frequency_hz: float, rate_hz: float = 48000.0, seconds
     return out[len(out) // 2 :]
 
 
+def works(module) -> bool:
+    return steady_output(module, 100.0).max() > 0.5 and steady_output(module, 1000.0).max() < 0.0
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
     parser.add_argument("--generations", type=int, default=100)
+    parser.add_argument("--set", dest="changes", action="append", default=[], metavar="KEY=VALUE")
     args = parser.parse_args()
     task = get_task("auditory-lowpass")
-    print(f"auditory-lowpass, {args.generations} generations, task defaults")
+    params = parse_set(args.changes, task_params(task))
+    print(f"auditory-lowpass, {args.generations} generations, task defaults" +
+          (f" with {', '.join(args.changes)}" if args.changes else ""))
     print(f"{'seed':>4}  {'F (raw)':>8}  {'system':>8}  {'hidden':>6}  {'synapses':>8}  {'100 Hz max':>10}  "
-          f"{'1000 Hz max':>11}  {'filter':>6}  {'time':>6}")
-    fitness, working = [], 0
+          f"{'1000 Hz max':>11}  {'filter':>6}  {'first':>5}  {'time':>6}")
+    fitness, firsts, working = [], [], 0
     for seed in args.seeds:
         start = time.perf_counter()
-        run = Evolution(task, task_params(task), seed)
-        run.run(args.generations)
+        run = Evolution(task, params, seed)
+        first, seen = None, -1
+        while run.generation < args.generations:
+            run.step()
+            if first is None and run.best_generation != seen:
+                seen = run.best_generation
+                first = run.generation if works(run.best_module()) else None
         best = run.best_module()
-        low, high = steady_output(best, 100.0).max(), steady_output(best, 1000.0).max()
-        works = low > 0.5 and high < 0.0
-        working += works
+        final = works(best)
+        working += final
+        firsts.append(first)
         fitness.append(run.best.raw_fitness[0])
         print(f"{seed:>4}  {run.best.raw_fitness[0]:8.3f}  {run.best.system_fitness[0]:8.3f}  "
-              f"{len(best.hidden):>6}  {len(best.synapses):>8}  {low:10.3f}  {high:11.3f}  "
-              f"{'yes' if works else 'no':>6}  {time.perf_counter() - start:5.1f}s")
-    print(f"median best raw fitness {np.median(fitness):.3f}; a working filter in {working} of {len(args.seeds)} seeds")
+              f"{len(best.hidden):>6}  {len(best.synapses):>8}  {steady_output(best, 100.0).max():10.3f}  "
+              f"{steady_output(best, 1000.0).max():11.3f}  {'yes' if final else 'no':>6}  {first or '-':>5}  "
+              f"{time.perf_counter() - start:5.1f}s")
+    found = [f for f in firsts if f]
+    print(f"median best raw fitness {np.median(fitness):.3f}; a working filter in {working} of {len(args.seeds)} "
+          f"seeds" + (f"; first working in generation {np.median(found):g} (median of the {len(found)} that found one)"
+                      if found else ""))
 
 
 if __name__ == "__main__":

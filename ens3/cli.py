@@ -339,13 +339,12 @@ def export(source: str, individual: str, fmt: str | None, output: Path, prefix: 
 
 def _network_from(source: str, individual: str) -> Any:
     """The network SOURCE names: from a checkpoint (or ISEE <Evolution> file) by --individual, else a file or module."""
-    from ens3.checkpoint import load_checkpoint
+    from ens3.checkpoint import find_checkpoint, load_checkpoint
     from tasks import resolve_network
 
     path = Path(source)
-    checkpoint_path = path / "checkpoint.h5" if path.is_dir() else path
-    if checkpoint_path.suffix == ".h5":
-        return load_checkpoint(checkpoint_path).network(individual)
+    if path.is_dir() or path.suffix == ".h5":  # as resolve_network, but any individual
+        return load_checkpoint(find_checkpoint(path)).network(individual)
     if individual != "best":
         if path.is_file() and path.suffix.lower() == ".xml":
             from ens3.formats import load_network

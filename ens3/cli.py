@@ -315,6 +315,7 @@ def export(source: str, individual: str, fmt: str | None, output: Path, prefix: 
     import warnings
 
     from ens3.formats import LossWarning, controller_c, export as write_format, format_for_suffix
+    from tasks import resolve_network
 
     check_writable(output)
     fmt = fmt or format_for_suffix(output) or "json"
@@ -324,7 +325,7 @@ def export(source: str, individual: str, fmt: str | None, output: Path, prefix: 
         for path in controller_c.write(controller_c.controller(source), output, prefix=prefix):
             click.echo(str(path))
         return
-    module = _network_from(source, individual)
+    module = resolve_network(source, individual)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", LossWarning)
         written = write_format(module, fmt, output, prefix=prefix)
@@ -335,24 +336,6 @@ def export(source: str, individual: str, fmt: str | None, output: Path, prefix: 
             warnings.warn_explicit(warning.message, warning.category, warning.filename, warning.lineno)
     for path in written:
         click.echo(str(path))
-
-
-def _network_from(source: str, individual: str) -> Any:
-    """The network SOURCE names: from a checkpoint (or ISEE <Evolution> file) by --individual, else a file or module."""
-    from ens3.checkpoint import find_checkpoint, load_checkpoint
-    from tasks import resolve_network
-
-    path = Path(source)
-    if path.is_dir() or path.suffix == ".h5":  # as resolve_network, but any individual
-        return load_checkpoint(find_checkpoint(path)).network(individual)
-    if individual != "best":
-        if path.is_file() and path.suffix.lower() == ".xml":
-            from ens3.formats import load_network
-
-            return load_network(path, individual)
-        raise UserError(f"--individual {individual} needs a checkpoint, a run directory or an ISEE <Evolution> "
-                         f"file, not {source}")  # fmt: skip
-    return resolve_network(source)
 
 
 @main.command()

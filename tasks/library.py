@@ -29,23 +29,27 @@ def load_module(name: str) -> NeuroModule:
         return NeuroModule.load(path)
 
 
-def resolve_network(source: str | os.PathLike[str]) -> NeuroModule:
+def resolve_network(source: str | os.PathLike[str], individual: str = "best") -> NeuroModule:
     """A network from a file path or, when no such file exists, a library module name.
 
-    Files may be ens3 JSON, EvoSun XML (ISEE ``<Net>``, or the best of an ``<Evolution>``) or NERD
-    ``.onn`` (see :func:`ens3.formats.load_network`); a run directory or its checkpoint (``.h5``) gives the
-    best network the run has found.
+    Files may be ens3 JSON, EvoSun XML (ISEE ``<Net>``, or an individual of an ``<Evolution>``) or NERD
+    ``.onn`` (see :func:`ens3.formats.load_network`); a run directory or its checkpoint (``.h5``) gives one of
+    the run's individuals (:meth:`ens3.checkpoint.Checkpoint.network`). ``individual`` (best, rank:K, id:N)
+    must be ``best`` for anything but a run or an ``<Evolution>`` file.
     """
     from ens3.checkpoint import find_checkpoint, load_checkpoint
     from ens3.formats import load_network
 
     path = Path(source)
     if path.is_dir() or path.suffix == ".h5":
-        return load_checkpoint(find_checkpoint(path)).network()
+        return load_checkpoint(find_checkpoint(path)).network(individual)
     if path.exists() or path.suffix or os.sep in str(source):
         if not path.exists():
             raise NetworkError(f"{path}: no such network file (nor a library module; see `ens3 modules`)")
-        return load_network(path)
+        return load_network(path, individual)
+    if individual != "best":
+        raise NetworkError(f"--individual {individual} needs a checkpoint, a run directory or an ISEE <Evolution> "
+                           f"file, not {source}")  # fmt: skip
     if str(source) not in module_names():
         raise NetworkError(
             f"{source!r} is neither a network file nor a library module; the library has: {', '.join(module_names())}"

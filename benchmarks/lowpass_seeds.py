@@ -18,21 +18,11 @@ import time
 
 import numpy as np
 
-import hinton
 from ens3.config import task_params
 from ens3.evolution import Evolution
 from ens3.params import parse_set
 from tasks import get_task
-
-
-def steady_output(module, frequency_hz: float, rate_hz: float = 48000.0, seconds: float = 0.2) -> np.ndarray:
-    x = np.sin(2 * np.pi * frequency_hz * np.arange(int(rate_hz * seconds)) / rate_hz)
-    out = hinton.execute(module, x)[:, module.index_of(module.outputs[0].id)]
-    return out[len(out) // 2 :]
-
-
-def works(module) -> bool:
-    return steady_output(module, 100.0).max() > 0.5 and steady_output(module, 1000.0).max() < 0.0
+from tasks.auditory import filter_response, is_lowpass
 
 
 def main() -> None:
@@ -56,16 +46,16 @@ def main() -> None:
             run.step()
             if first is None and run.best_generation != seen:
                 seen = run.best_generation
-                first = run.generation if works(run.best_module()) else None
+                first = run.generation if is_lowpass(run.best_module()) else None
         best = run.best_module()
-        final = works(best)
+        low, high = filter_response(best)  # shown; is_lowpass judges them
+        final = is_lowpass(best)
         working += final
         firsts.append(first)
         fitness.append(run.best.raw_fitness[0])
         print(f"{seed:>4}  {run.best.raw_fitness[0]:8.3f}  {run.best.system_fitness[0]:8.3f}  "
-              f"{len(best.hidden):>6}  {len(best.synapses):>8}  {steady_output(best, 100.0).max():10.3f}  "
-              f"{steady_output(best, 1000.0).max():11.3f}  {'yes' if final else 'no':>6}  {first or '-':>5}  "
-              f"{time.perf_counter() - start:5.1f}s")
+              f"{len(best.hidden):>6}  {len(best.synapses):>8}  {low:10.3f}  {high:11.3f}  {'yes' if final else 'no':>6}  "
+              f"{first or '-':>5}  {time.perf_counter() - start:5.1f}s")
     found = [f for f in firsts if f]
     print(f"median best raw fitness {np.median(fitness):.3f}; a working filter in {working} of {len(args.seeds)} "
           f"seeds" + (f"; first working in generation {np.median(found):g} (median of the {len(found)} that found one)"

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+import hinton
 from datareader import SignalBuffer, mix, quantize, synth
-from ens3.neuromodule import empty
+from ens3.neuromodule import NeuroModule, empty
 from tasks.buffer_task import BufferTask
 from tasks.library import load_module
 from tasks.summaries import SUMMARIES
@@ -41,6 +42,21 @@ def lowpass_signal(rate_hz: float = 48000.0, segment_s: float = 0.025) -> Signal
     return SignalBuffer(signal.inputs, _schmitt_target(signal, LOWPASS_CUTOFF_HZ), rate_hz=rate_hz, labels=signal.labels,
                         description=f"{signal.description}; target: the input's sign a quarter period late up to "
                         f"{LOWPASS_CUTOFF_HZ:g} Hz, else -1")
+
+
+def filter_response(module: NeuroModule, rate_hz: float = 48000.0) -> tuple[float, float]:
+    """The output's largest value for a unit sine of 100 Hz and of 1000 Hz (over the second half of 0.2 s, after
+    the transient): what tells whether an evolved ``auditory-lowpass`` network filters (:func:`is_lowpass`)."""
+    t = np.arange(int(0.2 * rate_hz)) / rate_hz
+    out = module.index_of(module.outputs[0].id)
+    low, high = (hinton.execute(module, np.sin(2 * np.pi * f * t))[len(t) // 2 :, out].max() for f in (100.0, 1000.0))
+    return float(low), float(high)
+
+
+def is_lowpass(module: NeuroModule) -> bool:
+    """The main job's criterion (issue 3): it passes 100 Hz (output above 0.5) and suppresses 1000 Hz (below 0)."""
+    low, high = filter_response(module)
+    return low > 0.5 and high < 0.0
 
 
 def auditory_lowpass() -> BufferTask:

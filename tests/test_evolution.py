@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import hinton
 from ens3.checkpoint import load_checkpoint, save_checkpoint
 from ens3.config import task_params
 from ens3.evolution import Evolution
 from ens3.runner import RunDirectory
 from tasks import get_task
+from tasks.auditory import is_lowpass
 
 from run_checks import same_run
 
@@ -111,21 +111,13 @@ def test_auditory_lowpass_improves_on_its_first_generation():
     assert run.best.system_fitness[0] == max(run.history["best_system"])
 
 
-def _steady_max(module, frequency_hz: float, rate_hz: float = 48000.0) -> float:
-    """The output's maximum over the second half of 0.2 s of a unit sine (after the transient)."""
-    x = np.sin(2 * np.pi * frequency_hz * np.arange(int(0.2 * rate_hz)) / rate_hz)
-    out = hinton.execute(module, x)[:, module.index_of(module.outputs[0].id)]
-    return float(out[len(out) // 2 :].max())
-
-
 def test_the_main_job_evolves_a_working_lowpass_filter_in_nine_of_ten_seeds():
     # with ENS³'s own synapse insertion (p 0.1, sigma 1.0) it was 3 of these 10, 34 of seeds 1-90 (docs/engine.md)
     working = 0
     for seed in range(1, 11):
         run = Evolution(TASK, task_params(TASK), seed)
         run.run(100)
-        best = run.best_module()
-        working += _steady_max(best, 100.0) > 0.5 and _steady_max(best, 1000.0) < 0.0
+        working += is_lowpass(run.best_module())
     assert working >= 9
 
 

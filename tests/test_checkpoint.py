@@ -185,6 +185,14 @@ def test_readable_with_h5py_alone(saved):
         seen: list[h5py.Dataset] = []
         f.visititems(lambda name, obj: seen.append(obj) if isinstance(obj, h5py.Dataset) else None)
         assert seen and all(d.dtype.kind in "biufO" for d in seen)  # plain numbers and strings only
+        # the HDF5 types h5py itself writes: variable-length UTF-8 strings, 64-bit numbers, booleans as h5py's enum
+        for obj, name in ((f, "task"), (f["rng"], "state"), (f["history"], "columns"), (f["params"], "selection")):
+            info = h5py.check_string_dtype(obj.attrs.get_id(name).dtype)
+            assert info is not None and (info.encoding, info.length) == ("utf-8", None), name
+        assert f["population/labels"].dtype == h5py.string_dtype("utf-8")
+        assert f.attrs.get_id("generation").dtype == np.int64 and f["params"].attrs.get_id("gamma").dtype == np.float64
+        assert f["params"].attrs.get_id("decay").dtype == np.bool_ and f["population/connected"].dtype == np.bool_
+        assert f["population/weights"].chunks is None and f["population/weights"].compression is None
 
 
 def test_documented_h5py_example_runs(saved, capsys):

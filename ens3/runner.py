@@ -34,11 +34,15 @@ class RunDirectory:
         self.params = self.path / PARAMS
         self.best = self.path / BEST
         self._params_seen: tuple[int, int] | None = None
+        self._best_saved = -1  # the generation whose best network best.json holds
 
     def save(self, run: Evolution) -> None:
+        """The checkpoint, and ``best.json`` when the best network changed (or the file is gone): most
+        generations find no better network, and the JSON cost as much as a tenth of a checkpoint."""
         save_checkpoint(self.checkpoint, run.checkpoint())
-        if run.best is not None:
+        if run.best is not None and (run.best_generation != self._best_saved or not self.best.exists()):
             run.best_module().save(self.best)
+            self._best_saved = run.best_generation
 
     def write_params(self, run: Evolution) -> None:
         write_params(run.params, self.params)

@@ -56,6 +56,28 @@ def test_evolve_writes_a_run_directory(run_dir):
     assert "population = 12" in (run_dir / "params.toml").read_text()
 
 
+def test_best_json_is_rewritten_only_when_the_best_changes(tmp_path, monkeypatch):
+    from ens3.config import task_params
+    from ens3.runner import RunDirectory
+
+    task = get_task("auditory-lowpass")
+    run = Evolution(task, task_params(task, {"population": 12, "evaluation_steps": 1200}), seed=9)
+    directory, writes = RunDirectory(tmp_path), []
+    save = NeuroModule.save
+    monkeypatch.setattr(NeuroModule, "save", lambda self, path: (writes.append(run.generation), save(self, path)))
+    for _ in range(12):
+        run.step()
+        directory.save(run)
+        assert NeuroModule.load(directory.best).meta["id"] == int(run.best.ids[0])
+    best = run.history["best_system"]
+    improved = [g for g in range(1, 13) if g == 1 or best[g - 1] > max(best[: g - 1])]
+    assert writes == improved and len(writes) < 12, (writes, improved)
+    directory.best.unlink()  # a best.json the user removed comes back with the next checkpoint
+    run.step()
+    directory.save(run)
+    assert directory.best.exists()
+
+
 def test_evolved_networks_carry_the_rate_they_were_evolved_at(run_dir, tmp_path):
     # so that `ens3 analyze` needs no --rate for them: the buffer's 48 kHz, kept in the checkpoint for export
     assert load_checkpoint(run_dir).network_rate_hz == 48000.0

@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import secrets
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from datetime import datetime
@@ -24,6 +23,7 @@ import h5py
 import numpy as np
 
 from ens3.errors import CheckpointError, Ens3Error
+from ens3.files import replacing
 from ens3.neuromodule import NeuroModule
 from ens3.population import ARRAYS, Population, _empty
 
@@ -130,41 +130,13 @@ def find_checkpoint(dir_or_file: str | os.PathLike[str]) -> Path:
 
 
 def save_checkpoint(path: str | os.PathLike[str], checkpoint: Checkpoint) -> None:
-    """Write ``checkpoint`` to ``path`` atomically: a temporary ``.NAME.*.tmp`` beside it, fsync,
-    rename over ``path``, fsync the folder. On any error the temporary file is removed and an
+    """Write ``checkpoint`` to ``path`` atomically (:func:`ens3.files.replacing`: a temporary file beside it,
+    fsync, rename over ``path``, fsync the folder). On any error the temporary file is removed and an
     existing ``path`` is left as it was. Invalid contents (a bug of the caller) raise ValueError."""
-    path = Path(path)
     _check(checkpoint)
     now = datetime.now().astimezone().isoformat(timespec="seconds")
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
-    try:
-        with h5py.File(tmp, "x", track_order=True, locking=False) as f:
-            _write(f, checkpoint, created=checkpoint.created or now, updated=now)
-            f.flush()
-        fd = os.open(tmp, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    _fsync_dir(path.parent)
-
-
-def _fsync_dir(folder: Path) -> None:
-    flags = os.O_RDONLY | getattr(os, "O_DIRECTORY", 0)
-    try:
-        fd = os.open(folder, flags)
-    except OSError:  # e.g. Windows: folders cannot be opened; the rename is still atomic
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
+    with replacing(path) as tmp, h5py.File(tmp, "x", track_order=True, locking=False) as f:
+        _write(f, checkpoint, created=checkpoint.created or now, updated=now)
 
 
 def _check(c: Checkpoint) -> None:

@@ -7,7 +7,6 @@ Results go to stdout, progress and errors to stderr. A user-caused error (any
 from __future__ import annotations
 
 import json
-import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -186,6 +185,7 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
     The backend is not part of a run: resume on any (default serial), the result is the same."""
     from ens3.checkpoint import find_checkpoint, load_checkpoint
     from ens3.evolution import Evolution
+    from ens3.files import remove_stale_temporaries
     from ens3.params import parse_set
     from ens3.runner import RunDirectory
     from tasks import get_task
@@ -197,6 +197,9 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
     directory = RunDirectory(path.parent)
     if path.name != directory.checkpoint.name:
         directory.checkpoint = path
+    for stale in remove_stale_temporaries(directory.path):
+        if not quiet:
+            click.echo(f"removed {stale.name}, which a run killed while writing left", err=True)
     def progress_say(message: str) -> None:
         if not quiet or message.startswith("warning"):
             click.echo(message, err=True)
@@ -369,13 +372,10 @@ def plot(source: str, output: Path | None) -> None:
 
 def _save_npy(array: np.ndarray, path: Path) -> None:
     """Write ``array`` to exactly ``path`` (numpy would add .npy), atomically."""
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    try:
-        with open(tmp, "wb") as fh:
-            np.save(fh, array)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    from ens3.files import replacing
+
+    with replacing(path) as tmp, open(tmp, "wb") as fh:
+        np.save(fh, array)
 
 
 def _print_summary(module: Any, signals: np.ndarray, rate_hz: float | None) -> None:

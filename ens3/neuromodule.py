@@ -176,18 +176,10 @@ class NeuroModule:
         return cls.from_dict(document, source=str(path))
 
     def save(self, path: str | os.PathLike[str]) -> None:
-        """Write the module as ``ens3.neuromodule/1`` JSON, atomically (temporary file, rename)."""
-        path = Path(path)
-        tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-        try:
-            with open(tmp, "w", encoding="utf-8") as fh:
-                json.dump(self.to_dict(), fh, indent=2, allow_nan=False)
-                fh.write("\n")
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, path)
-        finally:
-            tmp.unlink(missing_ok=True)
+        """Write the module as ``ens3.neuromodule/1`` JSON, atomically (:mod:`ens3.files`)."""
+        from ens3.files import write_text
+
+        write_text(path, json.dumps(self.to_dict(), indent=2, allow_nan=False) + "\n")
 
 
 def empty(n_inputs: int, n_outputs: int, name: str = "") -> NeuroModule:

@@ -22,7 +22,6 @@ import dataclasses
 import difflib
 import math
 import os
-import tempfile
 import textwrap
 import tomllib
 from collections.abc import Iterable, Mapping, Sequence
@@ -33,6 +32,7 @@ from typing import Any
 import tomli_w
 
 from ens3.errors import ParameterError
+from ens3.files import replacing
 
 __all__ = [
     "FIELDS",
@@ -474,11 +474,9 @@ def _comment(text: str) -> str:
 
 
 def write_params(params: Params, path: str | os.PathLike[str]) -> None:
-    """Write ``params`` as a commented, flat TOML file, atomically.
-
-    The text goes to a temporary file in the same folder, is flushed and fsynced, and replaces
-    ``path`` with :func:`os.replace`, so a reader (the engine re-reading ``params.toml``) sees
-    the old file or the new one, never a part. An existing file's permissions are kept.
+    """Write ``params`` as a commented, flat TOML file, atomically (:mod:`ens3.files`), so that a reader
+    (the engine re-reading ``params.toml``) sees the old file or the new one, never a part. An existing
+    file's permissions are kept.
     """
     path = Path(path)
     text = render_params(params)
@@ -486,30 +484,9 @@ def write_params(params: Params, path: str | os.PathLike[str]) -> None:
         mode = path.stat().st_mode & 0o7777
     except OSError:
         mode = 0o644
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
+    with replacing(path) as tmp:
+        tmp.write_text(text, encoding="utf-8", newline="\n")
         os.chmod(tmp, mode)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-    try:  # make the rename itself durable (best effort; not possible everywhere)
-        dir_fd = os.open(path.parent, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(dir_fd)
-    except OSError:
-        pass
-    finally:
-        os.close(dir_fd)
 
 
 # --- command line and run-time edits ---

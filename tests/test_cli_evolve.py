@@ -294,10 +294,13 @@ def test_kill_9_leaves_a_run_that_resumes(tmp_path):
     proc.communicate(timeout=60)
     killed_at = load_checkpoint(out / "checkpoint.h5").generation
     assert killed_at >= 3
-    result = invoke("resume", out, "--generations", str(killed_at + 2), "--quiet")
+    (out / f".checkpoint.h5.{proc.pid}.0123abcd.tmp").write_bytes(b"\x89HDF half")  # as if killed mid-save
+    result = invoke("resume", out, "--generations", str(killed_at + 2))
     assert result.exit_code == 0, result.stderr
+    assert f"removed .checkpoint.h5.{proc.pid}.0123abcd.tmp" in result.stderr
     c = load_checkpoint(out / "checkpoint.h5")
     assert c.generation == killed_at + 2 and len(c.history["best_system"]) == killed_at + 2
+    assert sorted(p.name for p in out.iterdir()) == ["best.json", "checkpoint.h5", "params.toml"]
 
 
 def test_resume_keeps_an_invalid_params_edit_for_the_user_to_fix(run_dir, tmp_path):

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ens3.errors import SimulatorError
+from ens3.files import write_text
 
 _DEG = math.pi / 180.0
 
@@ -59,9 +60,7 @@ class Model:
         directory.mkdir(parents=True, exist_ok=True)
         path = directory / f"{self.name}-{digest}.urdf"
         if not path.exists():
-            partial = path.with_suffix(f".{os.getpid()}.tmp")
-            partial.write_text(self.urdf)
-            os.replace(partial, path)
+            write_text(path, self.urdf)
         return path
 
 

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ens3.errors import SimulatorError
+from ens3.files import move_into_place, temporary_beside
 
 FORMATS = (".mp4", ".gif")
 
@@ -36,7 +37,7 @@ class VideoRecorder:
         self.every = max(1, round(robot.rate_hz / fps))
         self.fps = robot.rate_hz / self.every
         self.width, self.height = size
-        self._tmp = self.path.with_name(f".{self.path.stem}.tmp{os.getpid()}{self.path.suffix}")
+        self._tmp = temporary_beside(self.path, keep_suffix=True)  # imageio picks the format by the suffix
         kwargs = {"fps": self.fps, "macro_block_size": 8} if self.path.suffix.lower() == ".mp4" else \
             {"duration": 1000.0 / self.fps, "loop": 0}
         try:
@@ -69,7 +70,7 @@ class VideoRecorder:
     def close(self) -> None:
         """Finish the file and move it into place."""
         self._writer.close()
-        os.replace(self._tmp, self.path)
+        move_into_place(self._tmp, self.path)
 
     def abort(self) -> None:
         """Drop the unfinished file."""

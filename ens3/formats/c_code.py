@@ -21,7 +21,7 @@ import os
 from pathlib import Path
 
 from ens3.formats._plan import check_prefix, literal, plan, tanh_constants
-from ens3.formats.evosun_xml import _atomic_write
+from ens3.files import write_text
 from ens3.neuromodule import NeuroModule
 
 NAME = "c"
@@ -171,6 +171,6 @@ def write(module: NeuroModule, path: str | os.PathLike[str], prefix: str = "ens3
     """Write ``FILE.c`` and ``FILE.h`` beside each other; returns both paths."""
     c_path, h_path = paths(path)
     source, header = generate(module, prefix, header_name=h_path.name)
-    _atomic_write(h_path, header)
-    _atomic_write(c_path, source)
+    write_text(h_path, header)
+    write_text(c_path, source)
     return [c_path, h_path]

@@ -25,7 +25,7 @@ from pathlib import Path
 from ens3.errors import Ens3Error
 from ens3.formats import c_code
 from ens3.formats._plan import check_prefix, literal
-from ens3.formats.evosun_xml import _atomic_write
+from ens3.files import write_text
 from ens3.neuromodule import NeuroModule
 
 KINDS = ("obstacle-avoidance", "sound-tropism", "behavior-fusion")
@@ -182,6 +182,6 @@ def write(ctrl: Controller, path: str | os.PathLike[str], prefix: str = "ens3_ne
     """Write ``FILE.c`` and ``FILE.h`` beside each other; returns both paths."""
     c_path, h_path = c_code.paths(path)
     source, header = generate(ctrl, prefix, header_name=h_path.name)
-    _atomic_write(h_path, header)
-    _atomic_write(c_path, source)
+    write_text(h_path, header)
+    write_text(c_path, source)
     return [c_path, h_path]

@@ -16,6 +16,7 @@ import subprocess
 from pathlib import Path
 
 from ens3.errors import Ens3Error
+from ens3.files import replacing, write_text
 from ens3.neuromodule import NeuroModule, Synapse
 
 EXCITATORY, INHIBITORY, NEUTRAL = "#c0392b", "#1f5fa8", "#777777"
@@ -128,16 +129,12 @@ def draw(module: NeuroModule, path: str | os.PathLike[str], fmt: str | None = No
 
 
 def _render_graphviz(dot: str, module: NeuroModule, path: Path, fmt: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    try:
+    with replacing(path) as tmp:
         done = subprocess.run([dot, f"-T{fmt}", "-o", str(tmp)], input=to_dot(module).encode(),
                               capture_output=True, timeout=60)  # fmt: skip
         if done.returncode != 0:
             message = done.stderr.decode(errors="replace").strip().splitlines()
             raise Ens3Error(f"Graphviz could not draw {module.name or 'the network'}: {message[0] if message else done.returncode}")
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 # --- matplotlib ----------------------------------------------------------------------------------
@@ -237,19 +234,16 @@ def _render_matplotlib(module: NeuroModule, path: Path, fmt: str) -> None:
     ax.set_title(module.name or "network", fontsize=11)
     fig.text(0.5, 0.02, "red arrow: excitatory   blue dot: inhibitory   double rim / bold: fixed",
              ha="center", fontsize=7, color="#555555")  # fmt: skip
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     try:
-        fig.savefig(tmp, format=fmt, dpi=150, bbox_inches="tight")
-        os.replace(tmp, path)
+        with replacing(path) as tmp:
+            fig.savefig(tmp, format=fmt, dpi=150, bbox_inches="tight")
     finally:
         plt.close(fig)
-        tmp.unlink(missing_ok=True)
 
 
 def write_dot(module: NeuroModule, path: str | os.PathLike[str]) -> list[Path]:
     """Write the DOT text; returns the files written."""
-    from ens3.formats.evosun_xml import _atomic_write
 
     path = Path(path)
-    _atomic_write(path, to_dot(module))
+    write_text(path, to_dot(module))
     return [path]

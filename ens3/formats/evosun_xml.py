@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from ens3.errors import NetworkError
+from ens3.files import write_text
 from ens3.formats._xml import (
     FormatError,
     Node,
@@ -103,24 +104,12 @@ def to_xml(module: NeuroModule) -> str:
 def write(module: NeuroModule, path: str | os.PathLike[str]) -> list[Path]:
     """Write the module as EvoSun XML; returns the files written."""
     path = Path(path)
-    _atomic_write(path, to_xml(module))
+    write_text(path, to_xml(module))
     return [path]
 
 
 def _process(fixed: bool) -> str:
     return "static" if fixed else "dynamic"
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    try:
-        with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 # --- reading -------------------------------------------------------------------------------------

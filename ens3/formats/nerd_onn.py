@@ -33,7 +33,7 @@ from ens3.formats._xml import (
     where,
     xml_text,
 )
-from ens3.formats.evosun_xml import _atomic_write
+from ens3.files import write_text
 from ens3.neuromodule import Neuron, NeuroModule, Synapse
 
 NAME = "nerd-onn"
@@ -108,7 +108,7 @@ def write(module: NeuroModule, path: str | os.PathLike[str]) -> list[Path]:
             stacklevel=2,
         )
     path = Path(path)
-    _atomic_write(path, to_xml(module))
+    write_text(path, to_xml(module))
     return [path]
 
 

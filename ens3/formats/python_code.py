@@ -16,7 +16,7 @@ import os
 from pathlib import Path
 
 from ens3.formats._plan import check_prefix, literal, plan, tanh_constants
-from ens3.formats.evosun_xml import _atomic_write
+from ens3.files import write_text
 from ens3.neuromodule import NeuroModule
 
 NAME = "python"
@@ -146,7 +146,7 @@ def generate(module: NeuroModule, prefix: str = "ens3_net") -> str:
 def write(module: NeuroModule, path: str | os.PathLike[str], prefix: str = "ens3_net") -> list[Path]:
     """Write the controller module; returns the file written."""
     path = Path(path)
-    _atomic_write(path, generate(module, prefix))
+    write_text(path, generate(module, prefix))
     return [path]
 
 

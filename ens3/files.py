@@ -1,0 +1,95 @@
+"""Writing files so that a reader, a crash or ``kill -9`` finds the old file or the new one, never a part.
+
+Every file ens3 writes (checkpoints, ``params.toml``, networks, exports, drawings, videos) is written to a
+temporary file beside its target, ``.NAME.PID.RANDOM.tmp``, fsynced and renamed over the target
+(:func:`replacing`, :func:`write_text`). A process killed while writing leaves its temporary file behind;
+:func:`remove_stale_temporaries` removes those whose process is no longer running (``ens3 resume`` does, in
+the run directory).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import secrets
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+#: a temporary file of :func:`temporary_beside`: the target's name, the writer's PID, 8 hex digits
+_TEMPORARY = re.compile(r"\.(?P<target>.+)\.(?P<pid>\d+)\.[0-9a-f]{8}\.tmp(\.\w+)?")
+
+
+def temporary_beside(path: Path, keep_suffix: bool = False) -> Path:
+    """A fresh temporary path in ``path``'s folder (with ``path``'s suffix at its end when ``keep_suffix``, for
+    writers that choose the format by it)."""
+    suffix = path.suffix if keep_suffix else ""
+    return path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp{suffix}")
+
+
+def move_into_place(tmp: Path, path: Path) -> None:
+    """fsync ``tmp``, rename it over ``path`` and fsync the folder, so that the new file survives a power cut."""
+    fd = os.open(tmp, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+    os.replace(tmp, path)
+    _fsync_folder(path.parent)
+
+
+@contextmanager
+def replacing(path: str | os.PathLike[str], keep_suffix: bool = False) -> Iterator[Path]:
+    """Yield a temporary path to write ``path``'s new contents to; it replaces ``path`` when the block ends
+    without an error, and is removed (``path`` left as it was) when it ends with one."""
+    path = Path(path)
+    tmp = temporary_beside(path, keep_suffix)
+    try:
+        yield tmp
+        move_into_place(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def write_text(path: str | os.PathLike[str], text: str) -> None:
+    """Replace ``path`` by ``text`` (UTF-8, ``\\n`` line ends)."""
+    with replacing(path) as tmp, open(tmp, "w", encoding="utf-8", newline="\n") as fh:
+        fh.write(text)
+
+
+def remove_stale_temporaries(folder: str | os.PathLike[str]) -> list[Path]:
+    """Remove the temporary files in ``folder`` that processes no longer running left (killed while writing);
+    returns them. Files of running processes, and anything not named as :func:`temporary_beside` names, stay."""
+    if os.name != "posix":  # os.kill(pid, 0) asks whether a process exists only on POSIX
+        return []
+    removed = []
+    for candidate in Path(folder).glob(".*.tmp*"):
+        match = _TEMPORARY.fullmatch(candidate.name)
+        if match and candidate.is_file() and not _running(int(match["pid"])):
+            candidate.unlink(missing_ok=True)
+            removed.append(candidate)
+    return removed
+
+
+def _running(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except (ProcessLookupError, OverflowError):  # no such process; a number no process can have
+        return False
+    except PermissionError:  # another user's
+        return True
+    return True
+
+
+def _fsync_folder(folder: Path) -> None:
+    try:
+        fd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    except OSError:  # e.g. Windows: folders cannot be opened; the rename is still atomic
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)

@@ -1,0 +1,47 @@
+"""ens3.files: every file is replaced whole or not at all, and what killed writers left is cleaned up."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from ens3.files import remove_stale_temporaries, replacing, temporary_beside, write_text
+
+
+def test_a_write_replaces_the_file_and_leaves_nothing_else(tmp_path):
+    path = tmp_path / "out.txt"
+    write_text(path, "old\n")
+    write_text(path, "new\n")
+    assert path.read_text() == "new\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["out.txt"]
+
+
+def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
+    path = tmp_path / "out.txt"
+    write_text(path, "old\n")
+    with pytest.raises(RuntimeError, match="disk on fire"), replacing(path) as tmp:
+        tmp.write_text("half")
+        raise RuntimeError("disk on fire")
+    assert path.read_text() == "old\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["out.txt"]
+
+
+def test_temporary_names_say_whose_they_are(tmp_path):
+    tmp = temporary_beside(tmp_path / "clip.mp4", keep_suffix=True)
+    assert tmp.parent == tmp_path and tmp.name.startswith(f".clip.mp4.{os.getpid()}.") and tmp.suffix == ".mp4"
+    assert temporary_beside(tmp_path / "clip.mp4") != temporary_beside(tmp_path / "clip.mp4")
+
+
+def test_only_the_temporaries_of_dead_processes_are_removed(tmp_path):
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    pid = int(dead.stdout)
+    stale = [tmp_path / f".checkpoint.h5.{pid}.0123abcd.tmp", tmp_path / f".video.gif.{pid}.89abcdef.tmp.gif"]
+    mine = tmp_path / f".best.json.{os.getpid()}.0123abcd.tmp"  # a write going on now
+    others = [tmp_path / "checkpoint.h5", tmp_path / ".notes.tmp", tmp_path / f".x.{pid}.tmp"]  # not ours
+    for path in [*stale, mine, *others]:
+        path.write_text("x")
+    assert sorted(remove_stale_temporaries(tmp_path)) == sorted(stale)
+    assert sorted(tmp_path.iterdir()) == sorted([mine, *others])

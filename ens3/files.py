@@ -16,8 +16,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-#: a temporary file of :func:`temporary_beside`: the target's name, the writer's PID, 8 hex digits
-_TEMPORARY = re.compile(r"\.(?P<target>.+)\.(?P<pid>\d+)\.[0-9a-f]{8}\.tmp(\.\w+)?")
+#: a temporary file of :func:`temporary_beside`: the target's name, the writer's PID, 8 hex digits, the suffix kept
+_TEMPORARY = re.compile(r"\..+\.(?P<pid>\d+)\.[0-9a-f]{8}\.tmp(\.\w+)?")
 
 
 def temporary_beside(path: Path, keep_suffix: bool = False) -> Path:
@@ -78,7 +78,7 @@ def _running(pid: int) -> bool:
     except (ProcessLookupError, OverflowError):  # no such process; a number no process can have
         return False
     except PermissionError:  # another user's
-        return True
+        pass
     return True
 
 

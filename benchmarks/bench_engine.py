@@ -12,11 +12,10 @@ generation's wall time: the Python of ``step`` itself (history row, best-ever, i
 per generation, medians over all generations of all repeats; the share of the rest is also given
 per repeat (median generation), so that noise from other processes on the machine shows.
 
-``--neat`` (``pip install -e '.[bench]'``) measures the peer the same way: neat-python's ``Population``
-evolving networks for the same task, N and T, each generation's genomes evaluated by the same one
-``execute_population`` call (neat's tanh(2.5 z) as weights and biases × 2.5), so that only the
-engines differ: neat's own time per generation (reproduction, speciation, stagnation, statistics) and
-the conversion of its genomes into a packed population, against ENS³'s rest.
+``--neat`` (``pip install -e '.[bench]'``) measures the peer the same way (``neat_peer.py``): neat-python's
+``Population`` on the same task, N and T, each generation evaluated by the same one ``execute_population``
+call, so that only the engines differ: neat's own time per generation (reproduction, speciation,
+stagnation, statistics) and the conversion of its genomes into a packed population, against ENS³'s rest.
 """
 
 from __future__ import annotations
@@ -24,7 +23,6 @@ from __future__ import annotations
 import argparse
 import time
 from collections import defaultdict
-from pathlib import Path
 
 import numba
 import numpy as np
@@ -34,7 +32,6 @@ import ens3.evolution
 import hinton
 import tasks.buffer_task
 from ens3.config import task_params
-from ens3 import Neuron, NeuroModule, Synapse
 from ens3.evolution import Evolution
 from tasks import get_task
 from tasks.auditory import is_lowpass
@@ -128,127 +125,25 @@ def main() -> None:
         neat_peer(task, args)
 
 
-#: neat-python's configuration for the peer: its usual values, recurrent networks from the empty genome
-#: (as ENS³ starts), tanh only, population and inputs/outputs filled in by :func:`neat_peer`
-NEAT_CONFIG = """
-[NEAT]
-fitness_criterion = max
-fitness_threshold = 1e9
-pop_size = {population}
-reset_on_extinction = True
-no_fitness_termination = True
-
-[DefaultGenome]
-num_inputs = {inputs}
-num_outputs = {outputs}
-num_hidden = 0
-feed_forward = False
-initial_connection = unconnected
-activation_default = tanh
-activation_mutate_rate = 0.0
-activation_options = tanh
-aggregation_default = sum
-aggregation_mutate_rate = 0.0
-aggregation_options = sum
-bias_init_mean = 0.0
-bias_init_stdev = 1.0
-bias_max_value = 30.0
-bias_min_value = -30.0
-bias_mutate_power = 0.5
-bias_mutate_rate = 0.7
-bias_replace_rate = 0.1
-response_init_mean = 1.0
-response_init_stdev = 0.0
-response_max_value = 30.0
-response_min_value = -30.0
-response_mutate_power = 0.0
-response_mutate_rate = 0.0
-response_replace_rate = 0.0
-weight_init_mean = 0.0
-weight_init_stdev = 1.0
-weight_max_value = 30
-weight_min_value = -30
-weight_mutate_power = 0.5
-weight_mutate_rate = 0.8
-weight_replace_rate = 0.1
-enabled_default = True
-enabled_mutate_rate = 0.01
-conn_add_prob = 0.5
-conn_delete_prob = 0.5
-node_add_prob = 0.2
-node_delete_prob = 0.2
-compatibility_disjoint_coefficient = 1.0
-compatibility_weight_coefficient = 0.5
-
-[DefaultSpeciesSet]
-compatibility_threshold = 3.0
-
-[DefaultStagnation]
-species_fitness_func = max
-max_stagnation = 20
-species_elitism = 2
-
-[DefaultReproduction]
-elitism = 2
-survival_threshold = 0.2
-"""
-
-
-def neat_module(genome, config) -> NeuroModule:
-    """A neat-python genome as the network its ``RecurrentNetwork.create`` makes, for hinton: only the nodes with
-    an expressed incoming connection are computed (the rest stay 0), and neat's tanh(2.5 z) is tanh of 2.5 × the
-    weights and bias."""
-    from neat.graphs import required_for_output
-
-    c = config.genome_config
-    required = required_for_output(c.input_keys, c.output_keys, genome.connections)
-    links = [key for key, gene in genome.connections.items()
-             if gene.enabled and (key[0] in required or key[1] in required)]  # fmt: skip
-    computed = {b for _, b in links}
-    ids = {key: k for k, key in enumerate([*c.input_keys, *c.output_keys])}
-    ids |= {key: len(ids) + k for k, key in enumerate(sorted(set(genome.nodes) - set(c.output_keys)))}
-    neurons = [Neuron(ids[key], "input") for key in c.input_keys]
-    neurons += [Neuron(ids[key], "output" if key in c.output_keys else "hidden",
-                       bias=2.5 * node.bias if key in computed else 0.0) for key, node in genome.nodes.items()]  # fmt: skip
-    synapses = [Synapse(ids[a], ids[b], 2.5 * genome.connections[a, b].weight) for a, b in links]
-    return NeuroModule(tuple(sorted(neurons, key=lambda n: n.id)), tuple(synapses))
-
-
 def neat_peer(task, args) -> None:
     """neat-python's generation on ``task`` as :func:`main` measures ENS³'s (median over the generations)."""
-    import tempfile
-
     import neat
 
-    with tempfile.NamedTemporaryFile("w", suffix=".ini", delete=False) as fh:
-        fh.write(NEAT_CONFIG.format(population=args.population, inputs=task.n_inputs, outputs=task.n_outputs))
-    config = neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet,
-                         neat.DefaultStagnation, fh.name)  # fmt: skip
-    Path(fh.name).unlink()
+    from neat_peer import check_agreement, evaluator, neat_config, neat_module
+
+    config = neat_config(args.population, task.n_inputs, task.n_outputs)
     rows: list[dict[str, float]] = []
     for repeat in range(args.repeats):
         spent: dict[str, float] = {}
-
-        def evaluate(genomes, config, spent=spent) -> None:
-            start = time.perf_counter()
-            packed = hinton.pack([neat_module(g, config) for _, g in genomes])
-            middle = time.perf_counter()
-            fitness = task.evaluate(packed, args.steps)
-            for (_, g), f in zip(genomes, fitness):
-                g.fitness = float(f)
-            spent["packing"], spent["evaluation"] = middle - start, time.perf_counter() - middle
-
+        evaluate = evaluator(task, args.steps, spent)
         population = neat.Population(config, seed=1 + repeat)
         population.run(evaluate, 3)  # as for ENS³: warm first
         for _ in range(args.generations):
             start = time.perf_counter()
             population.run(evaluate, 1)
             rows.append({"wall": time.perf_counter() - start, **spent})
+        check_agreement(population.best_genome, config, task.buffer.inputs[:500])
         best = neat_module(population.best_genome, config)
-        net, x = neat.nn.RecurrentNetwork.create(population.best_genome, config), task.buffer.inputs[:500]
-        theirs = np.array([net.activate(row) for row in x.tolist()])
-        ours = hinton.execute(best, x)[:, [best.index_of(n.id) for n in best.outputs]]
-        assert np.abs(ours - theirs).max() < 1e-9, "hinton does not run neat's network as neat does"
         works = f", a working low-pass filter: {is_lowpass(best)}" if task.name == "auditory-lowpass" else ""
         print(f"  neat-python run {repeat + 1}: best raw fitness {population.best_genome.fitness:.4f}, "
               f"{len(best.hidden)} hidden, {len(best.synapses)} synapses{works}")
@@ -262,7 +157,6 @@ def neat_peer(task, args) -> None:
     print(f"    rest          {1e6 * rest:8.1f}  (everything but evaluation; neat's own: "
           f"{1e6 * (rest - median['packing']):.1f})")
     print(f"  the rest is {100 * rest / median['wall']:.2f} % of the median generation")
-
 
 if __name__ == "__main__":
     main()

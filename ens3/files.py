@@ -60,14 +60,18 @@ def write_text(path: str | os.PathLike[str], text: str) -> None:
 
 def remove_stale_temporaries(folder: str | os.PathLike[str]) -> list[Path]:
     """Remove the temporary files in ``folder`` that processes no longer running left (killed while writing);
-    returns them. Files of running processes, and anything not named as :func:`temporary_beside` names, stay."""
+    returns them. Files of running processes, anything not named as :func:`temporary_beside` names, and files that
+    cannot be removed (housekeeping never stops a run) stay."""
     if os.name != "posix":  # os.kill(pid, 0) asks whether a process exists only on POSIX
         return []
     removed = []
     for candidate in Path(folder).glob(".*.tmp*"):
         match = _TEMPORARY.fullmatch(candidate.name)
         if match and candidate.is_file() and not _running(int(match["pid"])):
-            candidate.unlink(missing_ok=True)
+            try:
+                candidate.unlink()
+            except OSError:
+                continue
             removed.append(candidate)
     return removed
 

@@ -45,3 +45,15 @@ def test_only_the_temporaries_of_dead_processes_are_removed(tmp_path):
         path.write_text("x")
     assert sorted(remove_stale_temporaries(tmp_path)) == sorted(stale)
     assert sorted(tmp_path.iterdir()) == sorted([mine, *others])
+
+
+def test_a_temporary_that_cannot_be_removed_is_left_without_an_error(tmp_path, monkeypatch):
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    stale = tmp_path / f".params.toml.{int(dead.stdout)}.0123abcd.tmp"
+    stale.write_text("x")
+
+    def refuse(self, missing_ok=False):
+        raise PermissionError(13, "Permission denied", str(self))
+
+    monkeypatch.setattr(type(stale), "unlink", refuse)
+    assert remove_stale_temporaries(tmp_path) == [] and stale.exists()

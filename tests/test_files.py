@@ -35,9 +35,13 @@ def test_temporary_names_say_whose_they_are(tmp_path):
     assert temporary_beside(tmp_path / "clip.mp4") != temporary_beside(tmp_path / "clip.mp4")
 
 
+def _dead_pid() -> int:
+    """The PID of a process that has ended."""
+    return int(subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True).stdout)
+
+
 def test_only_the_temporaries_of_dead_processes_are_removed(tmp_path):
-    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
-    pid = int(dead.stdout)
+    pid = _dead_pid()
     stale = [tmp_path / f".checkpoint.h5.{pid}.0123abcd.tmp", tmp_path / f".video.gif.{pid}.89abcdef.tmp.gif"]
     mine = tmp_path / f".best.json.{os.getpid()}.0123abcd.tmp"  # a write going on now
     others = [tmp_path / "checkpoint.h5", tmp_path / ".notes.tmp", tmp_path / f".x.{pid}.tmp"]  # not ours
@@ -48,8 +52,7 @@ def test_only_the_temporaries_of_dead_processes_are_removed(tmp_path):
 
 
 def test_a_temporary_that_cannot_be_removed_is_left_without_an_error(tmp_path, monkeypatch):
-    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
-    stale = tmp_path / f".params.toml.{int(dead.stdout)}.0123abcd.tmp"
+    stale = tmp_path / f".params.toml.{_dead_pid()}.0123abcd.tmp"
     stale.write_text("x")
 
     def refuse(self, missing_ok=False):

@@ -158,5 +158,6 @@ def neat_peer(task, args) -> None:
           f"{1e6 * (rest - median['packing']):.1f})")
     print(f"  the rest is {100 * rest / median['wall']:.2f} % of the median generation")
 
+
 if __name__ == "__main__":
     main()

@@ -64,15 +64,12 @@ def main() -> None:
         print(f"{seed:>4}  {run.best.raw_fitness[0]:8.3f}  {run.best.system_fitness[0]:8.3f}  "
               f"{len(best.hidden):>6}  {len(best.synapses):>8}  {low:10.3f}  {high:11.3f}  {'yes' if final else 'no':>6}  "
               f"{first or '-':>5}  {time.perf_counter() - start:5.1f}s")
-    found = [f for f in firsts if f]
-    print(f"median best raw fitness {np.median(fitness):.3f}; a working filter in {working} of {len(args.seeds)} "
-          f"seeds" + (f"; first working in generation {np.median(found):g} (median of the {len(found)} that found one)"
-                      if found else ""))
+    _summary(fitness, firsts, working)
 
 
 def neat_seeds(task, params, args) -> None:
-    """The same table for neat-python: per seed the best genome's raw fitness, size, filter, first working
-    generation, and the evaluations it used."""
+    """The same table for neat-python: per seed the best genome's raw fitness, size, filter and first working
+    generation."""
     import neat
 
     from neat_peer import check_agreement, evaluator, neat_config, neat_module
@@ -98,8 +95,12 @@ def neat_seeds(task, params, args) -> None:
         fitness.append(population.best_genome.fitness)
         print(f"{seed:>4}  {fitness[-1]:8.3f}  {len(best.hidden):>6}  {len(best.synapses):>8}  "
               f"{'yes' if final else 'no':>6}  {first or '-':>5}")
+    _summary(fitness, firsts, working)
+
+
+def _summary(fitness: list[float], firsts: list[int | None], working: int) -> None:
     found = [f for f in firsts if f]
-    print(f"median best raw fitness {np.median(fitness):.3f}; a working filter in {working} of {len(args.seeds)} "
+    print(f"median best raw fitness {np.median(fitness):.3f}; a working filter in {working} of {len(firsts)} "
           f"seeds" + (f"; first working in generation {np.median(found):g} (median of the {len(found)} that found one)"
                       if found else ""))
 

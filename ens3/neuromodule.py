@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from ens3.errors import NetworkError
+from ens3.files import write_text
 
 FORMAT = "ens3.neuromodule/1"
 TRANSFERS = ("tanh",)
@@ -177,8 +178,6 @@ class NeuroModule:
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the module as ``ens3.neuromodule/1`` JSON, atomically (:mod:`ens3.files`)."""
-        from ens3.files import write_text
-
         write_text(path, json.dumps(self.to_dict(), indent=2, allow_nan=False) + "\n")
 
 

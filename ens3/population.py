@@ -55,8 +55,11 @@ class Population:
         return self.alive.shape[1]
 
     def sizes(self) -> tuple[np.ndarray, np.ndarray]:
-        """Hidden neurons and synapses per individual, each (P,)."""
-        return _sizes(self.alive, self.connected, self.n_inputs + self.n_outputs)
+        """Hidden neurons and synapses per individual, each (P,). In numpy, not the engine's compiled
+        ``_sizes``: ``ens3 inspect`` would otherwise spend 0.4 s loading a kernel to count a few slots."""
+        first_hidden = self.n_inputs + self.n_outputs
+        return (self.alive[:, first_hidden:].sum(axis=1, dtype=np.int64),
+                self.connected.sum(axis=(1, 2), dtype=np.int64))
 
     @property
     def n_hidden(self) -> np.ndarray:

@@ -76,12 +76,13 @@ def build(name, thoracic_signs, leg_joint_groups, backbone, figure, description,
         module.save(Path(__file__).resolve().parent / "modules" / f"{name}.json")
     return module
 
-def wd02(save: bool = False, **variant) -> NeuroModule:
+def wd02(save: bool = False, backbone: float = 0.2, **variant) -> NeuroModule:
     """AMOS-WD02's modular controller, trot: diagonal legs in phase. Thoracic M0 front-right, M1 hind-right, M2
-    front-left, M3 hind-left; basal M4..M7 in the same leg order; backbone M8. ``variant``: options of :func:`build`
-    (e.g. ``turn_posture``) for variants that are measured but not shipped."""
+    front-left, M3 hind-left; basal M4..M7 in the same leg order; backbone M8. ``backbone`` (the weight from each
+    VRN; 0 leaves out M8, so the controller holds the backbone still) and ``variant`` (options of :func:`build`, e.g.
+    ``turn_posture``) make the variants that are measured but not shipped (benchmarks/wd02_battery.py)."""
     return build("modular-controller-wd02", [("R", 1), ("R", -1), ("L", -1), ("L", 1)], [(-0.35, 0.35, 0.35, -0.35)],
-                 0.2, "Fig. 5.34",
+                 backbone, "Fig. 5.34",
                  "Modular neural controller of AMOS-WD02 (trot): the SO(2) oscillator (O1, O2), two VRNs (x = O1; y = I1 for the left, y = I2 for the right thoracic motors) and motor neurons. Thoracic M0 front-right, M1 hind-right, M2 front-left, M3 hind-left (from the VRNs, weights +1, -1, -1, +1: diagonal legs in phase); basal M4-M7 in the same leg order (from O2, weights -0.35, +0.35, +0.35, -0.35: a leg is lifted while it swings forward); backbone M8 (from both VRNs, +0.2 each: O1 through the VRNs, so it reverses, stops and cancels with the thoracic motors). Tuned in yars_compat at 25.6 Hz (outputs held for 3 steps of the 75 Hz robot). Inputs I1, I2 are the preprocessing outputs (right, left): -1 walks forward, +1 reverses the opposite side's thoracic motors (turning away), 0 stops them.",
                  save=save, **variant)
 

@@ -1,0 +1,203 @@
+"""AMOS-WD02's behaviour battery: one build of its controller through every test its variants were judged by.
+
+    python benchmarks/wd02_battery.py [--tail T] [--backbone W] [--turn-posture JSON] [--only TESTS]
+                                      [--seeds 0-23] [--jobs 2] [--json]
+
+WD02's obstacle avoidance is chaotic in the details: a change of a few per cent reorders which runs get stuck, so a
+variant is judged on many seeds and on every behaviour at once (docs/robots.md, "Obstacle avoidance"). The tests
+(each run independent and seeded, spread over ``--jobs`` processes):
+
+- ``obstacles``: obstacle avoidance in `obstacles`, 120 s, per sensor seed: seconds in contact, runs that turned
+  upside down at least once;
+- ``fusion``: behaviour fusion in `fusion` from the arena's start, 120 s, per seed: stopped at the source, contacts;
+- ``fusion-random``: the same from 16 random free start poses (at least 0.35 m from walls and obstacles, 0.8 m from
+  the source; seed 0);
+- ``tropism``: sound tropism from 33 start poses (0.45, 0.55, 0.65 m × bearings 0, ±30 … ±150°), 60 s: stopped
+  within 20 cm (body to source), stopped anywhere, reached 20 cm;
+- ``escape``: obstacle avoidance started inside `deadlock` (seeds 0–15) and `corner` (0–7), and from their arenas'
+  starts (0–7), 60 s: escaped, and the escape times.
+
+The variant (default: the controller as shipped): ``--tail T`` has the controllers hold the tail's tilt at T
+(−1 = 45° down) from the first step; ``--backbone W`` builds the modular controller with backbone weight W (0: the
+backbone held still); ``--turn-posture JSON`` with ``tasks/make_controllers.py``'s turning posture, e.g.
+'{"1": -0.5, "3": -0.5}'. ``--seeds`` are the sensor seeds of ``obstacles`` and ``fusion``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import multiprocessing
+import statistics
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(ROOT), str(ROOT / "benchmarks")]
+
+TESTS = ("obstacles", "fusion", "fusion-random", "tropism", "escape")
+TROPISM_POSES = tuple((d, b) for d in (0.45, 0.55, 0.65) for b in (0, 30, -30, 60, -60, 90, -90, 120, -120, 150, -150))
+ESCAPES = tuple([("deadlock", True, s) for s in range(16)] + [("corner", True, s) for s in range(8)]
+                + [(a, False, s) for a in ("deadlock", "corner") for s in range(8)])
+
+
+def apply_variant(variant: dict) -> None:
+    """Make this process run the variant: patch the controllers' tail command and the library's WD02 module."""
+    import tasks
+    import tasks.library
+    import yars_compat.controllers as controllers
+
+    if variant.get("tail") is not None:
+        reset, tilt = controllers.ComposedController.reset, float(variant["tail"])
+
+        def reset_holding_the_tail(self, seed=None):
+            reset(self, seed)
+            if self.robot.model.name == "amos-wd02":
+                self.motors[[joint.name for joint in self.robot.model.joints].index("tail_tilt")] = tilt
+
+        controllers.ComposedController.reset = reset_holding_the_tail
+    build = {k: variant[k] for k in ("backbone", "turn_posture") if variant.get(k) is not None}
+    if build:
+        from tasks.make_controllers import wd02
+
+        module, original = wd02(**build), tasks.library.load_module
+
+        def load(name):
+            return module if name == "modular-controller-wd02" else original(name)
+
+        tasks.load_module = tasks.library.load_module = load  # ComposedController loads its modules through tasks
+
+
+def _fusion_arena(start):
+    from yars_compat.arenas import parse_arena
+
+    base = json.loads((ROOT / "yars_compat" / "arenas" / "fusion.json").read_text())
+    if start is None:
+        return "fusion"
+    x, y, yaw = start
+    return parse_arena({**base, "start": {"position": [x, y], "yaw_deg": yaw}}, name="fusion")
+
+
+def random_fusion_starts(n: int = 16, seed: int = 2026) -> list[tuple[float, float, int]]:
+    """``n`` start poses on free floor of `fusion`, drawn with ``seed``."""
+    base = json.loads((ROOT / "yars_compat" / "arenas" / "fusion.json").read_text())
+    rng, poses = np.random.default_rng(seed), []
+
+    def clear(x, y):
+        if abs(x) > 1.15 or abs(y) > 1.15:
+            return False
+        for o in base["obstacles"]:
+            cx, cy = o["center"]
+            if o["type"] == "cylinder":
+                if math.hypot(x - cx, y - cy) < o["radius"] + 0.35:
+                    return False
+                continue
+            a = math.radians(o["yaw_deg"])
+            u = (x - cx) * math.cos(a) + (y - cy) * math.sin(a)
+            v = -(x - cx) * math.sin(a) + (y - cy) * math.cos(a)
+            if math.hypot(max(abs(u) - o["size"][0] / 2, 0), max(abs(v) - o["size"][1] / 2, 0)) < 0.35:
+                return False
+        sx, sy = base["sound_sources"][0]["position"]
+        return math.hypot(x - sx, y - sy) > 0.8
+
+    while len(poses) < n:
+        x, y = rng.uniform(-1.15, 1.15, 2)
+        if clear(x, y):
+            poses.append((round(float(x), 2), round(float(y), 2), int(rng.integers(-180, 180))))
+    return poses
+
+
+def run(job: tuple) -> dict:
+    """One run of the battery: (test, argument) -> its measurements."""
+    import behaviours
+    import sound_behaviours
+    from yars_compat.controllers import simulate
+
+    test, arg = job
+    if test == "obstacles":
+        return behaviours.contact_over_seeds("amos-wd02", seeds=(arg,))[0]
+    if test in ("fusion", "fusion-random"):
+        start, seed = (None, arg) if test == "fusion" else (arg, 0)
+        s = simulate("amos-wd02", "behavior-fusion", _fusion_arena(start), seconds=120.0, seed=seed).summary()
+        return {"run": arg, "stopped": s["stopped"], "collisions": s["collisions"], "fell": s["fell"]}
+    if test == "tropism":
+        distance, bearing = TROPISM_POSES[arg]
+        xy, yaw = sound_behaviours._pose(distance, bearing)
+        s = simulate("amos-wd02", "sound-tropism", sound_behaviours._arena(xy, yaw), seconds=60.0, seed=arg).summary()
+        return {"pose": [distance, bearing], "stopped": s["stopped"], "final_m": s["final_source_distance_m"],
+                "min_m": s["min_source_distance_m"], "collisions": s["collisions"]}
+    arena, inside, seed = arg
+    e = behaviours.escape("amos-wd02", arena, max_seconds=60.0, seed=seed, inside=inside)
+    return {"arena": arena, "inside": inside, "seed": seed, "trapped": e["trapped"], "escape_s": e["escape_s"],
+            "collisions": e["collisions"]}
+
+
+def jobs_for(test: str, seeds) -> list[tuple]:
+    return {"obstacles": [(test, s) for s in seeds], "fusion": [(test, s) for s in seeds],
+            "fusion-random": [(test, p) for p in random_fusion_starts()],
+            "tropism": [(test, k) for k in range(len(TROPISM_POSES))],
+            "escape": [(test, e) for e in ESCAPES]}[test]
+
+
+def summarise(test: str, rows: list[dict]) -> str:
+    if test == "obstacles":
+        c, over = [r["contact_s"] for r in rows], sum(r["falls"] > 0 for r in rows)
+        return (f"obstacles, {len(rows)} seeds: in contact median {statistics.median(c):.1f} s, mean "
+                f"{statistics.mean(c):.1f} s; over 30 s: {sum(x > 30 for x in c)}; turned over: {over}")
+    if test in ("fusion", "fusion-random"):
+        c = [r["collisions"] for r in rows]
+        return (f"{test}, {len(rows)} runs: stopped at the source {sum(r['stopped'] for r in rows)}; contact events "
+                f"median {statistics.median(c)}, mean {statistics.mean(c):.1f}; fell {sum(r['fell'] for r in rows)}")
+    if test == "tropism":
+        within, stopped = sum(r["stopped"] and r["final_m"] <= 0.2 for r in rows), sum(r["stopped"] for r in rows)
+        return (f"tropism, {len(rows)} poses: stopped within 20 cm {within}; stopped {stopped}; "
+                f"reached 20 cm {sum(r['min_m'] <= 0.2 for r in rows)}")
+    lines = []
+    for arena in ("deadlock", "corner"):
+        for inside in (True, False):
+            group = [r for r in rows if r["arena"] == arena and r["inside"] == inside]
+            out = [r["escape_s"] for r in group if r["escape_s"] is not None]
+            stuck = sum(r["trapped"] and r["escape_s"] is None for r in group)
+            times = f" in {min(out):.1f}–{max(out):.1f} s (median {statistics.median(out):.1f})" if out else ""
+            lines.append(f"{arena} {'from inside' if inside else 'from the start'}, {len(group)} seeds: not trapped "
+                         f"{sum(not r['trapped'] for r in group)}, out {len(out)}{times}, still in after 60 s {stuck}")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--tail", type=float, help="hold the tail's tilt at this from the first step (-1: 45° down)")
+    ap.add_argument("--backbone", type=float, help="the modular controller's backbone weight (0.2; 0: held still)")
+    ap.add_argument("--turn-posture", help="tasks/make_controllers.py's turn_posture, as JSON {motor: shift}")
+    ap.add_argument("--only", default=",".join(TESTS), help=f"comma-separated, of {', '.join(TESTS)}")
+    ap.add_argument("--seeds", default="0-23", help="sensor seeds of obstacles and fusion: a-b or a,b,c")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    tests = [t for t in args.only.split(",") if t]
+    unknown = sorted(set(tests) - set(TESTS))
+    if unknown:
+        ap.error(f"unknown test {', '.join(unknown)}; choose from {', '.join(TESTS)}")
+    a, dash, b = args.seeds.partition("-")
+    seeds = list(range(int(a), int(b) + 1)) if dash else [int(s) for s in args.seeds.split(",")]
+    variant = {"tail": args.tail, "backbone": args.backbone,
+               "turn_posture": None if args.turn_posture is None
+               else {int(k): float(v) for k, v in json.loads(args.turn_posture).items()}}
+    jobs = [job for test in tests for job in jobs_for(test, seeds)]
+    with multiprocessing.get_context("spawn").Pool(args.jobs, initializer=apply_variant, initargs=(variant,)) as pool:
+        rows = pool.map(run, jobs, chunksize=1)
+    results = {test: [r for job, r in zip(jobs, rows) if job[0] == test] for test in tests}
+    if args.json:
+        print(json.dumps({"variant": variant, "results": results}, default=float))
+        return
+    changed = {k: v for k, v in variant.items() if v is not None}
+    print(f"AMOS-WD02, variant {json.dumps(changed) if changed else 'as shipped'}")
+    for test in tests:
+        print(summarise(test, results[test]))
+
+
+if __name__ == "__main__":
+    main()

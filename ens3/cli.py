@@ -164,8 +164,11 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
     run = Evolution(config.task, params, config.seed if seed is None else seed, task_config=config.text,
                     backend=evaluator)
     directory = RunDirectory(new_run_directory(out, config.task.name))
-    directory.path.mkdir(parents=True, exist_ok=True)
-    directory.write_params(run)
+    try:
+        directory.path.mkdir(parents=True, exist_ok=True)
+        directory.write_params(run)
+    except OSError as exc:
+        raise UserError(f"cannot create the run directory {directory.path}: {exc.strerror or exc}") from None
     if not quiet:
         click.echo(f"evolving {config.task.name} (seed {run.seed}, {evaluator.describe()}) in {directory.path}",
                    err=True)
@@ -194,7 +197,7 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
     checkpoint = load_checkpoint(path)
     evaluator = _make_backend(backend, workers, ray_address, max_retries, batch_timeout)
     run = Evolution.from_checkpoint(checkpoint, get_task(checkpoint.task), evaluator)
-    directory = RunDirectory(path.parent)
+    directory = RunDirectory(path.parent, saved_generation=run.generation)
     if path.name != directory.checkpoint.name:
         directory.checkpoint = path
     for stale in remove_stale_temporaries(directory.path):
@@ -209,7 +212,10 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
         for key, old, new in run.set_params(parse_set(sets, run.params)):
             progress_say(f"--set: {key} {old!r} -> {new!r} from generation {run.generation + 1}")
     if sets or not directory.params.exists():  # otherwise the user's file stays as they left it
-        directory.write_params(run)
+        try:
+            directory.write_params(run)
+        except OSError as exc:
+            raise UserError(f"cannot write {directory.params}: {exc.strerror or exc}") from None
     if generations is not None and generations <= run.generation:
         click.echo(f"{path}: already at generation {run.generation}; give a larger --generations", err=True)
         return
@@ -219,25 +225,32 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
 
 
 def _drive(run: Any, directory: Any, generations: int | None, quiet: bool) -> None:
-    from ens3.progress import Progress
-    from ens3.runner import drive
-
     from ens3.backends import EvaluationFailed
+    from ens3.progress import Progress
+    from ens3.runner import WriteFailed, drive
 
     progress = Progress(generations, quiet)
     try:
         with run.backend:
             stopped = drive(run, directory, generations, progress)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # perhaps while a checkpoint was being written: the one before it is on disk
         progress.close()
-        click.echo(f"stopped at once; the checkpoint of generation {run.generation} is intact: "
-                   f"ens3 resume {directory.path}", err=True)  # fmt: skip
+        saved = directory.saved_generation
+        click.echo(f"stopped at once; the checkpoint of generation {saved} is intact: ens3 resume {directory.path}"
+                   if saved else "stopped at once, before the first checkpoint", err=True)  # fmt: skip
         sys.exit(130)
     except EvaluationFailed as exc:
         progress.close()
         kept = (f"The checkpoint of generation {run.generation} is intact: ens3 resume {directory.path}"
                 if run.generation else "No generation was completed.")  # fmt: skip
         click.echo(f"error: generation {run.generation + 1} could not be evaluated: {exc}. {kept}", err=True)
+        sys.exit(3)
+    except WriteFailed as exc:
+        progress.close()
+        saved = directory.saved_generation
+        kept = (f"The checkpoint of generation {saved} is intact: once the disk has room, ens3 resume {directory.path}"
+                if saved else "No checkpoint was written.")
+        click.echo(f"error: {exc}. {kept}", err=True)
         sys.exit(3)
     progress.close()
     if run.generation and not quiet:

@@ -9,6 +9,7 @@ last checkpoint intact.
 
 from __future__ import annotations
 
+import re
 import signal
 import sys
 from collections.abc import Iterator
@@ -25,23 +26,34 @@ PARAMS = "params.toml"
 BEST = "best.json"
 
 
+class WriteFailed(RuntimeError):
+    """A file of the run directory could not be written (the disk full, an I/O error); the files written before
+    are intact, since every file is replaced atomically."""
+
+
 class RunDirectory:
     """The files of one run."""
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, saved_generation: int = 0) -> None:
         self.path = Path(path)
         self.checkpoint = self.path / CHECKPOINT
         self.params = self.path / PARAMS
         self.best = self.path / BEST
+        #: the generation of the checkpoint on disk (0: none yet)
+        self.saved_generation = saved_generation
         self._params_seen: tuple[int, int] | None = None
         self._best_saved = -1  # the generation whose best network best.json holds
 
     def save(self, run: Evolution) -> None:
         """The checkpoint, and ``best.json`` when the best network changed (or the file is gone): most
-        generations find no better network, and the JSON cost as much as a tenth of a checkpoint."""
-        save_checkpoint(self.checkpoint, run.checkpoint())
+        generations find no better network, and the JSON cost as much as a tenth of a checkpoint. Raises
+        :class:`WriteFailed` if either cannot be written."""
+        with _writing(self.checkpoint):
+            save_checkpoint(self.checkpoint, run.checkpoint())
+        self.saved_generation = run.generation
         if run.best is not None and (run.best_generation != self._best_saved or not self.best.exists()):
-            run.best_module().save(self.best)
+            with _writing(self.best):
+                run.best_module().save(self.best)
             self._best_saved = run.best_generation
 
     def write_params(self, run: Evolution) -> None:
@@ -68,6 +80,18 @@ class RunDirectory:
         except FileNotFoundError:
             return None
         return status.st_mtime_ns, status.st_size
+
+
+@contextmanager
+def _writing(path: Path) -> Iterator[None]:
+    """Turn a failure to write ``path`` into :class:`WriteFailed`, naming the file and the reason. (h5py reports
+    some failures, e.g. a full disk while it closes the file, as RuntimeError with the system's message inside.)"""
+    try:
+        yield
+    except (OSError, RuntimeError) as exc:
+        found = re.search(r"error message = '([^']*)'", str(exc))
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else found[1] if found else str(exc)
+        raise WriteFailed(f"could not write {path}: {reason}") from exc
 
 
 def new_run_directory(out: str | None, task: str) -> Path:

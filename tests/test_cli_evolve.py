@@ -188,9 +188,10 @@ def test_evolve_from_a_config_file_and_default_run_directories(tmp_path, monkeyp
         (["resume", "{garbage}"], "garbage.h5"),
         (["export", "{garbage}", "-o", "{tmp}/x.json"], "garbage.h5"),
         (["plot", "{garbage}"], "garbage.h5"),
+        (["evolve", "auditory-lowpass", "--out", "{garbage}/run"], "cannot create the run directory"),
     ],
     ids=["task", "range", "typo", "no-equals", "too-many-steps", "missing-config", "bad-config", "empty-dir", "garbage", "resume-garbage", "export-garbage",
-         "plot-garbage"],
+         "plot-garbage", "out-under-a-file"],
 )
 def test_user_errors_exit_2_with_one_line(tmp_path, args, message, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -272,6 +273,55 @@ def test_stopping_at_once_leaves_the_last_checkpoint(tmp_path, monkeypatch):
     assert f"stopped at once; the checkpoint of generation 2 is intact: ens3 resume {out}" in result.stderr
     assert load_checkpoint(out / "checkpoint.h5").generation == 2
     assert not [p for p in os.listdir(out) if p.endswith(".tmp")]
+
+
+def test_stopping_at_once_while_saving_names_the_checkpoint_on_disk(tmp_path, monkeypatch):
+    """A second Ctrl-C during the save of generation 3: generation 3 was evolved but the file holds 2."""
+    import ens3.runner
+
+    real_save = ens3.runner.save_checkpoint
+
+    def save(path, checkpoint):
+        if checkpoint.generation == 3:
+            raise KeyboardInterrupt
+        real_save(path, checkpoint)
+
+    monkeypatch.setattr(ens3.runner, "save_checkpoint", save)
+    out = tmp_path / "run"
+    result = invoke("evolve", "auditory-lowpass", "--out", out, *FAST)
+    assert result.exit_code == 130
+    assert f"stopped at once; the checkpoint of generation 2 is intact: ens3 resume {out}" in result.stderr
+    assert load_checkpoint(out / "checkpoint.h5").generation == 2
+
+
+@pytest.mark.parametrize("failure", [
+    OSError(28, "No space left on device"),
+    RuntimeError("Disable slist on flush dest failure failed (file write failed: time = …, filename = 'x', file "
+                 "descriptor = 3, errno = 28, error message = 'No space left on device', buf = 0x5, total write "
+                 "size = 109)"),  # how h5py reports a full disk while it closes the file
+], ids=["oserror", "h5py"])
+def test_a_full_disk_stops_the_run_with_the_last_checkpoint_intact(tmp_path, monkeypatch, failure):
+    """The checkpoint of generation 3 cannot be written: exit 3, one line naming the file, the reason and the
+    checkpoint that is on disk; the run resumes from it once the disk has room."""
+    import ens3.runner
+
+    real_save = ens3.runner.save_checkpoint
+
+    def save(path, checkpoint):
+        if checkpoint.generation == 3:
+            raise failure
+        real_save(path, checkpoint)
+
+    monkeypatch.setattr(ens3.runner, "save_checkpoint", save)
+    out = tmp_path / "run"
+    result = invoke("evolve", "auditory-lowpass", "--out", out, *FAST)
+    assert result.exit_code == 3, (result.stderr, result.exception)
+    assert result.stderr.strip() == (f"error: could not write {out / 'checkpoint.h5'}: No space left on device. The "
+                                     f"checkpoint of generation 2 is intact: once the disk has room, ens3 resume {out}")
+    assert load_checkpoint(out / "checkpoint.h5").generation == 2
+    monkeypatch.setattr(ens3.runner, "save_checkpoint", real_save)
+    assert invoke("resume", out, "--generations", "4", "--quiet").exit_code == 0
+    assert load_checkpoint(out / "checkpoint.h5").generation == 4
 
 
 def test_every_shipped_run_configuration_loads():

@@ -20,13 +20,18 @@ class UserError(click.ClickException):
 
 
 class ErrorGroup(click.Group):
-    """A command group whose commands turn every :class:`Ens3Error` into a :class:`UserError`."""
+    """A command group whose commands turn every :class:`Ens3Error`, and every system error on a named file (the
+    disk full, no permission), into a :class:`UserError`."""
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
             return super().invoke(ctx)
         except Ens3Error as exc:
             raise UserError(str(exc)) from None
+        except OSError as exc:
+            if exc.filename is None or exc.strerror is None:
+                raise
+            raise UserError(f"{exc.filename}: {exc.strerror}") from None
 
 
 def check_writable(path: Path | None) -> None:

@@ -2,7 +2,7 @@
 
 Every file ens3 writes (checkpoints, ``params.toml``, networks, exports, drawings, videos) is written to a
 temporary file beside its target, ``.NAME.PID.RANDOM.tmp``, fsynced and renamed over the target
-(:func:`replacing`, :func:`write_text`). A process killed while writing leaves its temporary file behind;
+(:func:`replacing`, :func:`write_text`, :func:`save_figure`). A process killed while writing leaves its temporary file behind;
 :func:`remove_stale_temporaries` removes those whose process is no longer running (``ens3 resume`` does, in
 the run directory).
 """
@@ -41,14 +41,17 @@ def move_into_place(tmp: Path, path: Path) -> None:
 @contextmanager
 def replacing(path: str | os.PathLike[str], keep_suffix: bool = False) -> Iterator[Path]:
     """Yield a temporary path to write ``path``'s new contents to; it replaces ``path`` when the block ends
-    without an error, and is removed (``path`` left as it was) when it ends with one."""
+    without an error, and is removed (``path`` left as it was) when it ends with one. A system error (the disk
+    full, no permission) comes out as an OSError naming ``path``, not the temporary file or nothing."""
     path = Path(path)
     tmp = temporary_beside(path, keep_suffix)
     try:
         yield tmp
         move_into_place(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         tmp.unlink(missing_ok=True)
+        if isinstance(exc, OSError) and exc.errno is not None:
+            raise OSError(exc.errno, exc.strerror, str(path)) from exc
         raise
 
 
@@ -56,6 +59,12 @@ def write_text(path: str | os.PathLike[str], text: str) -> None:
     """Replace ``path`` by ``text`` (UTF-8, ``\\n`` line ends)."""
     with replacing(path) as tmp, open(tmp, "w", encoding="utf-8", newline="\n") as fh:
         fh.write(text)
+
+
+def save_figure(fig, path: str | os.PathLike[str], **savefig: object) -> None:
+    """Replace ``path`` by the matplotlib figure ``fig`` (the format from ``path``'s suffix, as ``savefig``)."""
+    with replacing(path, keep_suffix=True) as tmp:
+        fig.savefig(tmp, **savefig)
 
 
 def remove_stale_temporaries(folder: str | os.PathLike[str]) -> list[Path]:

@@ -7,6 +7,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from ens3.files import save_figure
+
 
 def plot_history(history: Mapping[str, np.ndarray], path: str | os.PathLike[str], *, title: str = "") -> None:
     import matplotlib
@@ -32,5 +34,5 @@ def plot_history(history: Mapping[str, np.ndarray], path: str | os.PathLike[str]
     if title:
         fit.set_title(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)

@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from ens3.files import save_figure
+
 _DPI = 130
 
 
@@ -27,7 +29,7 @@ def _pyplot() -> Any:
 
 
 def _save(fig: Any, path: str | os.PathLike[str]) -> None:
-    fig.savefig(path, dpi=_DPI, bbox_inches="tight")
+    save_figure(fig, path, dpi=_DPI, bbox_inches="tight")
     import matplotlib.pyplot as plt
 
     plt.close(fig)

@@ -7,6 +7,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ens3.files import save_figure
+
 
 def plot_signals(
     signals: np.ndarray,
@@ -35,5 +37,5 @@ def plot_signals(
     if title:
         axes[0, 0].set_title(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)

@@ -324,6 +324,26 @@ def test_a_full_disk_stops_the_run_with_the_last_checkpoint_intact(tmp_path, mon
     assert load_checkpoint(out / "checkpoint.h5").generation == 4
 
 
+@pytest.mark.parametrize("command", [["export", "{run}", "--format", "json", "-o", "{out}"], ["plot", "{run}"]],
+                         ids=["export", "plot"])
+def test_a_file_that_cannot_be_written_is_one_line_and_the_old_one_stays(run_dir, tmp_path, monkeypatch, command):
+    import ens3.files
+
+    run = _copy_run(run_dir, tmp_path / "run")
+    out = tmp_path / "best.json" if command[0] == "export" else run / "history.png"
+    out.write_text("what the user had")
+
+    def full(tmp, path):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(ens3.files, "move_into_place", full)
+    result = invoke(*[a.format(run=run, out=out) for a in command])
+    assert result.exit_code == 2, (result.stderr, result.exception)
+    assert result.stderr.strip() == f"error: {out}: No space left on device"
+    assert out.read_text() == "what the user had"
+    assert not [p for p in os.listdir(out.parent) if p.endswith((".tmp", ".png.tmp")) or ".tmp." in p]
+
+
 def test_every_shipped_run_configuration_loads():
     from ens3.config import load_config
 

@@ -29,6 +29,39 @@ def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["out.txt"]
 
 
+def test_a_system_error_names_the_target_not_the_temporary(tmp_path):
+    """A full disk while writing: the error says which file could not be written (the CLI shows that line)."""
+    path = tmp_path / "out.txt"
+    write_text(path, "old\n")
+    with pytest.raises(OSError) as failed, replacing(path) as tmp:
+        tmp.write_text("half")
+        raise OSError(28, "No space left on device")
+    assert (failed.value.errno, failed.value.strerror, failed.value.filename) == (28, "No space left on device",
+                                                                                   str(path))  # fmt: skip
+    with pytest.raises(FileNotFoundError) as missing, replacing(tmp_path / "nowhere" / "x.txt") as tmp:
+        tmp.write_text("x")  # the folder does not exist
+    assert missing.value.filename == str(tmp_path / "nowhere" / "x.txt")
+    assert path.read_text() == "old\n" and [p.name for p in tmp_path.iterdir()] == ["out.txt"]
+
+
+def test_a_figure_is_replaced_whole(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ens3.files import save_figure
+
+    fig = plt.figure()
+    try:
+        save_figure(fig, tmp_path / "f.png", dpi=20)
+        save_figure(fig, tmp_path / "f.svg")  # the format from the suffix, as savefig
+    finally:
+        plt.close(fig)
+    assert (tmp_path / "f.png").read_bytes()[:4] == b"\x89PNG" and b"<svg" in (tmp_path / "f.svg").read_bytes()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f.png", "f.svg"]
+
+
 def test_temporary_names_say_whose_they_are(tmp_path):
     tmp = temporary_beside(tmp_path / "clip.mp4", keep_suffix=True)
     assert tmp.parent == tmp_path and tmp.name.startswith(f".clip.mp4.{os.getpid()}.") and tmp.suffix == ".mp4"

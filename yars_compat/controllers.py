@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ens3.errors import SimulatorError
+from ens3.files import save_figure
 from hinton.executor import Executor
 from yars_compat import fusion
 
@@ -430,5 +431,5 @@ def plot_trajectory(result: SimResult, path) -> None:
     ax.set_ylabel("y (m)")
     ax.set_title(f"{result.robot}, {result.controller}, {result.arena}, {result.seconds:g} s")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize=8, frameon=False)
-    fig.savefig(path, dpi=100)
+    save_figure(fig, path, dpi=100)
     plt.close(fig)

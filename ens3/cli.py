@@ -154,7 +154,7 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
     from ens3.config import load_config
     from ens3.evolution import Evolution
     from ens3.params import parse_set
-    from ens3.runner import RunDirectory, new_run_directory
+    from ens3.runner import RunDirectory, exclusive, new_run_directory
 
     config = load_config(source)
     params = config.params.replace(population=population) if population else config.params
@@ -166,6 +166,7 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
     directory = RunDirectory(new_run_directory(out, config.task.name))
     try:
         directory.path.mkdir(parents=True, exist_ok=True)
+        click.get_current_context().with_resource(exclusive(directory.path))
         directory.write_params(run)
     except OSError as exc:
         raise UserError(f"cannot create the run directory {directory.path}: {exc.strerror or exc}") from None
@@ -190,10 +191,11 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
     from ens3.evolution import Evolution
     from ens3.files import remove_stale_temporaries
     from ens3.params import parse_set
-    from ens3.runner import RunDirectory
+    from ens3.runner import RunDirectory, exclusive
     from tasks import get_task
 
     path = find_checkpoint(source)
+    click.get_current_context().with_resource(exclusive(path.parent))
     checkpoint = load_checkpoint(path)
     evaluator = _make_backend(backend, workers, ray_address, max_retries, batch_timeout)
     run = Evolution.from_checkpoint(checkpoint, get_task(checkpoint.task), evaluator)

@@ -9,6 +9,7 @@ last checkpoint intact.
 
 from __future__ import annotations
 
+import os
 import re
 import signal
 import sys
@@ -92,6 +93,30 @@ def _writing(path: Path) -> Iterator[None]:
         found = re.search(r"error message = '([^']*)'", str(exc))
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else found[1] if found else str(exc)
         raise WriteFailed(f"could not write {path}: {reason}") from exc
+
+
+@contextmanager
+def exclusive(path: Path) -> Iterator[None]:
+    """Hold the run directory ``path`` while this process evolves it: a second ``ens3 evolve`` or ``resume`` of the
+    same run is refused instead of racing this one for the checkpoint. The lock (``flock`` on the folder) goes
+    with the process, however it ends; where there is no ``flock`` (Windows) nothing is held."""
+    try:
+        import fcntl
+    except ImportError:
+        yield
+        return
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            from ens3.errors import Ens3Error
+
+            raise Ens3Error(f"{path} is being evolved by another process (ens3 evolve or resume); stop that one "
+                            "first (Ctrl-C), or wait for it to finish") from None
+        yield
+    finally:
+        os.close(fd)
 
 
 def new_run_directory(out: str | None, task: str) -> Path:

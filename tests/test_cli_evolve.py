@@ -344,6 +344,20 @@ def test_a_file_that_cannot_be_written_is_one_line_and_the_old_one_stays(run_dir
     assert not [p for p in os.listdir(out.parent) if p.endswith((".tmp", ".png.tmp")) or ".tmp." in p]
 
 
+def test_a_run_that_is_being_evolved_cannot_be_resumed_beside_it(run_dir, tmp_path):
+    from ens3.runner import exclusive
+
+    run = _copy_run(run_dir, tmp_path / "run")
+    before = (run / "checkpoint.h5").read_bytes()
+    with exclusive(run):  # as the process evolving it holds it
+        result = invoke("resume", run, "--generations", "6", "--quiet")
+        assert result.exit_code == 2
+        assert result.stderr.strip() == (f"error: {run} is being evolved by another process (ens3 evolve or resume); "
+                                         "stop that one first (Ctrl-C), or wait for it to finish")
+    assert (run / "checkpoint.h5").read_bytes() == before
+    assert invoke("resume", run, "--generations", "6", "--quiet").exit_code == 0  # released with its holder
+
+
 def test_every_shipped_run_configuration_loads():
     from ens3.config import load_config
 
@@ -360,6 +374,8 @@ def test_kill_9_leaves_a_run_that_resumes(tmp_path):
     out = tmp_path / "run"
     proc = _start(out)
     _wait_for_generation(out, proc, 3)
+    racing = invoke("resume", out, "--quiet")  # while it runs: refused, not raced
+    assert racing.exit_code == 2 and "is being evolved by another process" in racing.stderr, racing.stderr
     proc.kill()
     proc.communicate(timeout=60)
     killed_at = load_checkpoint(out / "checkpoint.h5").generation

@@ -1,10 +1,10 @@
 """Writing files so that a reader, a crash or ``kill -9`` finds the old file or the new one, never a part.
 
-Every file ens3 writes (checkpoints, ``params.toml``, networks, exports, drawings, videos) is written to a
+Every file ens3 writes (checkpoints, ``params.toml``, networks, exports, drawings, plots, videos) is written to a
 temporary file beside its target, ``.NAME.PID.RANDOM.tmp``, fsynced and renamed over the target
-(:func:`replacing`, :func:`write_text`, :func:`save_figure`). A process killed while writing leaves its temporary file behind;
-:func:`remove_stale_temporaries` removes those whose process is no longer running (``ens3 resume`` does, in
-the run directory).
+(:func:`replacing`, :func:`write_text`, :func:`save_figure`). A process killed while writing leaves its temporary
+file behind; :func:`remove_stale_temporaries` removes those whose process is no longer running (``ens3 resume``
+does, in the run directory).
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ import secrets
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 #: a temporary file of :func:`temporary_beside`: the target's name, the writer's PID, 8 hex digits, the suffix kept
 _TEMPORARY = re.compile(r"\..+\.(?P<pid>\d+)\.[0-9a-f]{8}\.tmp(\.\w+)?")
@@ -61,7 +62,7 @@ def write_text(path: str | os.PathLike[str], text: str) -> None:
         fh.write(text)
 
 
-def save_figure(fig, path: str | os.PathLike[str], **savefig: object) -> None:
+def save_figure(fig: Any, path: str | os.PathLike[str], **savefig: Any) -> None:
     """Replace ``path`` by the matplotlib figure ``fig`` (the format from ``path``'s suffix, as ``savefig``)."""
     with replacing(path, keep_suffix=True) as tmp:
         fig.savefig(tmp, **savefig)

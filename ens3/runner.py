@@ -18,7 +18,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from ens3.checkpoint import save_checkpoint
-from ens3.errors import ParameterError
+from ens3.errors import Ens3Error, ParameterError
 from ens3.evolution import Evolution, Generation
 from ens3.params import load_params, write_params
 
@@ -110,8 +110,6 @@ def exclusive(path: Path) -> Iterator[None]:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            from ens3.errors import Ens3Error
-
             raise Ens3Error(f"{path} is being evolved by another process (ens3 evolve or resume); stop that one "
                             "first (Ctrl-C), or wait for it to finish") from None
         yield
@@ -124,8 +122,6 @@ def new_run_directory(out: str | None, task: str) -> Path:
     if out is not None:
         path = Path(out)
         if (path / CHECKPOINT).exists():
-            from ens3.errors import Ens3Error
-
             raise Ens3Error(f"{path} already holds a run; continue it with `ens3 resume {path}` or give another --out")
         return path
     path, k = Path("runs") / task, 1

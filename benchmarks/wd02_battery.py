@@ -71,19 +71,23 @@ def apply_variant(variant: dict) -> None:
         tasks.load_module = tasks.library.load_module = load  # ComposedController loads its modules through tasks
 
 
-def _fusion_arena(start):
-    from yars_compat.arenas import parse_arena
+def _fusion_doc() -> dict:
+    return json.loads((ROOT / "yars_compat" / "arenas" / "fusion.json").read_text())
 
-    base = json.loads((ROOT / "yars_compat" / "arenas" / "fusion.json").read_text())
+
+def _fusion_arena(start):
+    """`fusion` as built in, or with the robot starting at ``start`` (x, y, yaw in degrees)."""
     if start is None:
         return "fusion"
+    from yars_compat.arenas import parse_arena
+
     x, y, yaw = start
-    return parse_arena({**base, "start": {"position": [x, y], "yaw_deg": yaw}}, name="fusion")
+    return parse_arena({**_fusion_doc(), "start": {"position": [x, y], "yaw_deg": yaw}}, name="fusion")
 
 
 def random_fusion_starts(n: int = 16, seed: int = 2026) -> list[tuple[float, float, int]]:
     """``n`` start poses on free floor of `fusion`, drawn with ``seed``."""
-    base = json.loads((ROOT / "yars_compat" / "arenas" / "fusion.json").read_text())
+    base = _fusion_doc()
     rng, poses = np.random.default_rng(seed), []
 
     def clear(x, y):

@@ -99,7 +99,8 @@ def _writing(path: Path) -> Iterator[None]:
 def exclusive(path: Path) -> Iterator[None]:
     """Hold the run directory ``path`` while this process evolves it: a second ``ens3 evolve`` or ``resume`` of the
     same run is refused instead of racing this one for the checkpoint. The lock (``flock`` on the folder) goes
-    with the process, however it ends; where there is no ``flock`` (Windows) nothing is held."""
+    with the process, however it ends; where there is no ``flock`` (Windows, some network file systems) nothing is
+    held."""
     try:
         import fcntl
     except ImportError:
@@ -112,6 +113,8 @@ def exclusive(path: Path) -> Iterator[None]:
         except BlockingIOError:
             raise Ens3Error(f"{path} is being evolved by another process (ens3 evolve or resume); stop that one "
                             "first (Ctrl-C), or wait for it to finish") from None
+        except OSError:  # a file system without locks (some NFS): go on unlocked
+            pass
         yield
     finally:
         os.close(fd)

@@ -1,7 +1,7 @@
 """AMOS-WD02's behaviour battery: one build of its controller through every test its variants were judged by.
 
-    python benchmarks/wd02_battery.py [--tail T] [--backbone W] [--turn-posture JSON] [--only TESTS]
-                                      [--seeds 0-23] [--jobs 2] [--json]
+    python benchmarks/wd02_battery.py [--tail T] [--backbone W] [--turn-posture JSON] [--head-tilt DEG]
+                                      [--only TESTS] [--seeds 0-23] [--jobs 2] [--json]
 
 WD02's obstacle avoidance is chaotic in the details: a change of a few per cent reorders which runs get stuck, so a
 variant is judged on many seeds and on every behaviour at once (docs/robots.md, "Obstacle avoidance"). The tests
@@ -20,7 +20,8 @@ variant is judged on many seeds and on every behaviour at once (docs/robots.md, 
 The variant (default: the controller as shipped): ``--tail T`` has the controllers hold the tail's tilt at T
 (−1 = 45° down) from the first step; ``--backbone W`` builds the modular controller with backbone weight W (0: the
 backbone held still); ``--turn-posture JSON`` with ``tasks/make_controllers.py``'s turning posture, e.g.
-'{"1": -0.5, "3": -0.5}'. ``--seeds`` are the sensor seeds of ``obstacles`` and ``fusion``.
+'{"1": -0.5, "3": -0.5}'; ``--head-tilt DEG`` tilts the head IR sensors up by DEG instead of 6°. ``--seeds`` are
+the sensor seeds of ``obstacles`` and ``fusion``.
 """
 
 from __future__ import annotations
@@ -59,6 +60,13 @@ def apply_variant(variant: dict) -> None:
                 self.motors[[joint.name for joint in self.robot.model.joints].index("tail_tilt")] = tilt
 
         controllers.ComposedController.reset = reset_holding_the_tail
+    if variant.get("head_tilt") is not None:
+        import yars_compat.sensors as sensors
+
+        sensors.IR_MOUNTS["amos-wd02"] = tuple(
+            sensors._head(name, sensors._WD02_HEAD_FRONT, sensors._WD02_HALF_WIDTH, side, 0.10, 0.80,
+                          float(variant["head_tilt"]))
+            for name, side in (("ir_head_r", -1), ("ir_head_l", 1)))  # as yars_compat.sensors builds them
     build = {k: variant[k] for k in ("backbone", "turn_posture") if variant.get(k) is not None}
     if build:
         from tasks.make_controllers import wd02
@@ -176,6 +184,7 @@ def main() -> None:
     ap.add_argument("--tail", type=float, help="hold the tail's tilt at this from the first step (-1: 45° down)")
     ap.add_argument("--backbone", type=float, help="the modular controller's backbone weight (0.2; 0: held still)")
     ap.add_argument("--turn-posture", help="tasks/make_controllers.py's turn_posture, as JSON {motor: shift}")
+    ap.add_argument("--head-tilt", type=float, help="the head IR sensors' upward tilt in degrees (shipped 6)")
     ap.add_argument("--only", default=",".join(TESTS), help=f"comma-separated, of {', '.join(TESTS)}")
     ap.add_argument("--seeds", default="0-23", help="sensor seeds of obstacles and fusion: a-b or a,b,c")
     ap.add_argument("--jobs", type=int, default=2)
@@ -187,7 +196,7 @@ def main() -> None:
         ap.error(f"unknown test {', '.join(unknown)}; choose from {', '.join(TESTS)}")
     a, dash, b = args.seeds.partition("-")
     seeds = list(range(int(a), int(b) + 1)) if dash else [int(s) for s in args.seeds.split(",")]
-    variant = {"tail": args.tail, "backbone": args.backbone,
+    variant = {"tail": args.tail, "backbone": args.backbone, "head_tilt": args.head_tilt,
                "turn_posture": None if args.turn_posture is None
                else {int(k): float(v) for k, v in json.loads(args.turn_posture).items()}}
     jobs = [job for test in tests for job in jobs_for(test, seeds)]

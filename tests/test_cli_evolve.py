@@ -341,7 +341,7 @@ def test_a_file_that_cannot_be_written_is_one_line_and_the_old_one_stays(run_dir
     assert result.exit_code == 2, (result.stderr, result.exception)
     assert result.stderr.strip() == f"error: {out}: No space left on device"
     assert out.read_text() == "what the user had"
-    assert not [p for p in os.listdir(out.parent) if p.endswith((".tmp", ".png.tmp")) or ".tmp." in p]
+    assert not [p for p in os.listdir(out.parent) if ".tmp" in p]
 
 
 def test_a_run_that_is_being_evolved_cannot_be_resumed_beside_it(run_dir, tmp_path):

@@ -19,27 +19,12 @@ import numpy as np
 from ens3.cli_common import ErrorGroup, UserError
 
 
-class _Command(click.Command):
-    """Bad option values (``--steps abc``) become one line ``error: …``, exit 2."""
-
-    def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
-        try:
-            return super().parse_args(ctx, args)
-        except click.UsageError as exc:
-            raise UserError(f"{ctx.command_path}: {exc.format_message()}") from None
-
-
 class _Group(ErrorGroup):
-    command_class = _Command
-
     def list_commands(self, ctx: click.Context) -> list[str]:
         return list(self.commands)  # in the order of docs/analysis.md, not alphabetical
 
-    def resolve_command(self, ctx: click.Context, args: list[str]) -> Any:
-        try:
-            return super().resolve_command(ctx, args)
-        except click.UsageError as exc:
-            raise UserError(f"{exc.format_message()} Kinds: {', '.join(self.list_commands(ctx))}") from None
+    def commands_hint(self, ctx: click.Context) -> str:
+        return f"Kinds: {', '.join(self.list_commands(ctx))}"
 
 
 

@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Any
 
 import click
+from click.exceptions import NoArgsIsHelpError
 
 from ens3.errors import Ens3Error
 
@@ -19,9 +20,44 @@ class UserError(click.ClickException):
         click.echo(f"error: {self.message}", err=True)
 
 
+def _one_line(ctx: click.Context, exc: click.UsageError) -> UserError:
+    return UserError(f"{ctx.command_path}: {exc.format_message()} (see {ctx.command_path} --help)")
+
+
+class OneLineCommand(click.Command):
+    """Bad option values (``--steps abc``) and missing arguments become one line ``error: …``, exit 2 (click's own
+    report is four lines)."""
+
+    def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
+        try:
+            return super().parse_args(ctx, args)
+        except click.UsageError as exc:
+            raise _one_line(ctx, exc) from None
+
+
 class ErrorGroup(click.Group):
-    """A command group whose commands turn every :class:`Ens3Error`, and every system error on a named file (the
-    disk full, no permission), into a :class:`UserError`."""
+    """A command group whose commands turn every :class:`Ens3Error`, every system error on a named file (the disk
+    full, no permission) and every usage error into a :class:`UserError`."""
+
+    command_class = OneLineCommand
+
+    def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
+        try:
+            return super().parse_args(ctx, args)
+        except NoArgsIsHelpError:  # the bare group: its help, as click shows it
+            raise
+        except click.UsageError as exc:
+            raise _one_line(ctx, exc) from None
+
+    def resolve_command(self, ctx: click.Context, args: list[str]) -> Any:
+        try:
+            return super().resolve_command(ctx, args)
+        except click.UsageError as exc:  # no such command
+            raise UserError(f"{exc.format_message()} {self.commands_hint(ctx)}") from None
+
+    def commands_hint(self, ctx: click.Context) -> str:
+        """What an unknown command's error adds."""
+        return f"(see {ctx.command_path} --help)"
 
     def invoke(self, ctx: click.Context) -> Any:
         try:

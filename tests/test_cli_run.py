@@ -120,10 +120,20 @@ def test_the_console_script_exits_2_for_a_user_error(tmp_path):
     assert proc.stderr.strip() == f"error: {tmp_path / 'nope.json'}: no such network file (nor a library module; see `ens3 modules`)"
 
 
-def test_usage_errors_exit_2_naming_the_missing_option():
-    result = invoke("run", "simple-auditory")
+@pytest.mark.parametrize("args, line", [
+    (["run", "simple-auditory"], "error: ens3 run: Missing option '--inputs'. (see ens3 run --help)"),
+    (["evolve", "auditory-lowpass", "--generations", "-3"],
+     "error: ens3 evolve: Invalid value for '--generations': -3 is not in the range x>=1. (see ens3 evolve --help)"),
+    (["evolv"], "error: No such command 'evolv'. Did you mean 'evolve'? (see ens3 --help)"),
+    (["--bogus"], "error: ens3: No such option '--bogus'. (see ens3 --help)"),
+], ids=["missing-option", "bad-value", "no-such-command", "no-such-group-option"])
+def test_usage_errors_are_one_line_with_exit_2(args, line):
+    """Click's own report is four lines (usage, "Try … --help", a blank, the error); DESIGN.md asks for one."""
+    result = CliRunner().invoke(main, args, prog_name="ens3")
     assert result.exit_code == 2
-    assert "Error: Missing option '--inputs'." in result.stderr
+    assert result.stderr.strip() == line
+    bare = CliRunner().invoke(main, [], prog_name="ens3")
+    assert bare.exit_code == 2 and "Usage: ens3 [OPTIONS] COMMAND" in bare.output  # the bare command: its help
 
 
 def test_modules_lists_the_library():

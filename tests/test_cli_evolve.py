@@ -275,20 +275,25 @@ def test_stopping_at_once_leaves_the_last_checkpoint(tmp_path, monkeypatch):
     assert not [p for p in os.listdir(out) if p.endswith(".tmp")]
 
 
-def test_stopping_at_once_while_saving_names_the_checkpoint_on_disk(tmp_path, monkeypatch):
-    """A second Ctrl-C during the save of generation 3: generation 3 was evolved but the file holds 2."""
+def _evolve_failing_at_save(tmp_path, monkeypatch, failure: BaseException):
+    """``ens3 evolve`` whose save of generation 3 raises ``failure`` (as a full disk or a Ctrl-C there would)."""
     import ens3.runner
 
     real_save = ens3.runner.save_checkpoint
 
     def save(path, checkpoint):
         if checkpoint.generation == 3:
-            raise KeyboardInterrupt
+            raise failure
         real_save(path, checkpoint)
 
     monkeypatch.setattr(ens3.runner, "save_checkpoint", save)
     out = tmp_path / "run"
-    result = invoke("evolve", "auditory-lowpass", "--out", out, *FAST)
+    return out, invoke("evolve", "auditory-lowpass", "--out", out, *FAST)
+
+
+def test_stopping_at_once_while_saving_names_the_checkpoint_on_disk(tmp_path, monkeypatch):
+    """A second Ctrl-C during the save of generation 3: generation 3 was evolved but the file holds 2."""
+    out, result = _evolve_failing_at_save(tmp_path, monkeypatch, KeyboardInterrupt())
     assert result.exit_code == 130
     assert f"stopped at once; the checkpoint of generation 2 is intact: ens3 resume {out}" in result.stderr
     assert load_checkpoint(out / "checkpoint.h5").generation == 2
@@ -303,23 +308,12 @@ def test_stopping_at_once_while_saving_names_the_checkpoint_on_disk(tmp_path, mo
 def test_a_full_disk_stops_the_run_with_the_last_checkpoint_intact(tmp_path, monkeypatch, failure):
     """The checkpoint of generation 3 cannot be written: exit 3, one line naming the file, the reason and the
     checkpoint that is on disk; the run resumes from it once the disk has room."""
-    import ens3.runner
-
-    real_save = ens3.runner.save_checkpoint
-
-    def save(path, checkpoint):
-        if checkpoint.generation == 3:
-            raise failure
-        real_save(path, checkpoint)
-
-    monkeypatch.setattr(ens3.runner, "save_checkpoint", save)
-    out = tmp_path / "run"
-    result = invoke("evolve", "auditory-lowpass", "--out", out, *FAST)
+    out, result = _evolve_failing_at_save(tmp_path, monkeypatch, failure)
     assert result.exit_code == 3, (result.stderr, result.exception)
     assert result.stderr.strip() == (f"error: could not write {out / 'checkpoint.h5'}: No space left on device. The "
                                      f"checkpoint of generation 2 is intact: once the disk has room, ens3 resume {out}")
     assert load_checkpoint(out / "checkpoint.h5").generation == 2
-    monkeypatch.setattr(ens3.runner, "save_checkpoint", real_save)
+    monkeypatch.undo()  # the disk has room again
     assert invoke("resume", out, "--generations", "4", "--quiet").exit_code == 0
     assert load_checkpoint(out / "checkpoint.h5").generation == 4
 

@@ -214,10 +214,7 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
         for key, old, new in run.set_params(parse_set(sets, run.params)):
             progress_say(f"--set: {key} {old!r} -> {new!r} from generation {run.generation + 1}")
     if sets or not directory.params.exists():  # otherwise the user's file stays as they left it
-        try:
-            directory.write_params(run)
-        except OSError as exc:
-            raise UserError(f"cannot write {directory.params}: {exc.strerror or exc}") from None
+        directory.write_params(run)  # a failure is one line naming the file (ErrorGroup)
     if generations is not None and generations <= run.generation:
         click.echo(f"{path}: already at generation {run.generation}; give a larger --generations", err=True)
         return

@@ -64,6 +64,7 @@ def instrument(spent: dict[str, float]) -> None:
                     spent[_phase] += clock() - start
                     if _phase == "evaluation":
                         spent["evaluation_cpu"] += cpu() - start_cpu
+                        spent["networks"] += len(args[0])
 
             setattr(owner, name, timed)
 
@@ -82,7 +83,7 @@ def main() -> None:
     spent: dict[str, float] = defaultdict(float)
     instrument(spent)
     rows: list[dict[str, float]] = []
-    shares, evaluated = [], []
+    shares, individuals, networks = [], [], []
     for repeat in range(args.repeats):
         run = Evolution(task, params, seed=1 + repeat)
         run.run(3)  # compile / load every kernel first
@@ -94,9 +95,10 @@ def main() -> None:
             wall, cpu = time.perf_counter() - start, time.thread_time() - start_cpu
             row = {"wall": wall, **spent}
             row["rest_cpu"] = cpu - row.pop("evaluation_cpu", 0.0)
-            row["bookkeeping"] = wall - sum(v for k, v in spent.items() if k != "evaluation_cpu")
+            networks.append(row.pop("networks", 0))
+            row["bookkeeping"] = wall - sum(v for k, v in spent.items() if k not in ("evaluation_cpu", "networks"))
             rows.append(row)
-            evaluated.append(run.history["population"][-1])
+            individuals.append(run.history["population"][-1])
         wall = np.array([r["wall"] for r in rows[first:]])
         rest = wall - np.array([r.get("evaluation", 0.0) for r in rows[first:]])
         shares.append(100 * np.median(rest) / np.median(wall))
@@ -105,7 +107,8 @@ def main() -> None:
     rest = np.array([r["wall"] - r.get("evaluation", 0.0) for r in rows])
     print(f"numba {numba.__version__}, {numba.get_num_threads()} threads; {args.task}, N = {args.population}, "
           f"T = {args.steps}; {args.repeats} runs x {args.generations} generations, "
-          f"{np.mean(evaluated):.1f} individuals evaluated per generation")
+          f"{np.mean(individuals):.1f} individuals per generation, {np.mean(networks):.1f} of them run "
+          "(the parents keep their fitness)")
     print(f"  median per generation (us): wall {1e6 * median['wall']:.1f}")
     for p in phases:
         if any(p in r for r in rows):
@@ -119,7 +122,7 @@ def main() -> None:
     low = np.percentile(evaluation, 10)
     print(f"  with the least disturbed evaluations (10th percentile, {1e6 * low:.0f} us) and the rest's CPU time: "
           f"{100 * rest_cpu / (rest_cpu + low):.2f} %")
-    print(f"  evaluation throughput: {np.median(np.array(evaluated) * args.steps / evaluation) / 1e6:.0f} "
+    print(f"  evaluation throughput: {np.median(np.array(networks) * args.steps / evaluation) / 1e6:.0f} "
           "M network-steps/s (median)")
     if args.neat:
         neat_peer(task, args)

@@ -20,7 +20,7 @@ import numpy as np
 import ens3
 from ens3.backends import Backend, SerialBackend
 from ens3.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
-from ens3.evaluation import Done, episode_seeds, is_simulator_task
+from ens3.evaluation import Done, Outcome, episode_seeds, is_simulator_task, penalty_of
 from ens3.neuromodule import NeuroModule
 from ens3.params import Params, changes
 from ens3.population import Population
@@ -79,12 +79,10 @@ class Evolution:
         """R, V, E, S once; returns the generation's history row."""
         start = time.perf_counter()
         p = self.params
-        everyone = self._reproduce(self._room_for(self.population, p.max_hidden))
+        parents = self._room_for(self.population, p.max_hidden)
+        everyone = self._reproduce(parents)
         evaluation_start = time.perf_counter()
-        # a population task is deterministic and takes no seeds (their SeedSequences would cost ~8 µs each)
-        seeds = (episode_seeds(self.seed, self.generation, everyone.ids) if is_simulator_task(self.task)
-                 else np.zeros(len(everyone), dtype=np.int64))  # fmt: skip
-        outcome = self.backend.evaluate(self.task, everyone, seeds, p.evaluation_steps, self.on_evaluated)
+        outcome, evaluated = self._evaluate(everyone, parents.raw_fitness)
         raw = outcome.fitness
         evaluation_s = time.perf_counter() - evaluation_start
         selected = select_generation(everyone, raw, p, self.rng)
@@ -104,7 +102,7 @@ class Evolution:
             "population": len(everyone),
             "parents": len(self.population),
             "penalised": int(outcome.penalised.sum()),
-            "evaluations_per_s": len(everyone) / evaluation_s if evaluation_s > 0 else 0.0,
+            "evaluations_per_s": evaluated / evaluation_s if evaluation_s > 0 else 0.0,
             "evaluation_s": evaluation_s,
             "wall_s": time.perf_counter() - start,
         }
@@ -124,6 +122,31 @@ class Evolution:
         self.next_id += len(everyone) - len(parents)
         return everyone
 
+    def _evaluate(self, everyone: Population, parent_raw: np.ndarray) -> tuple[Outcome, int]:
+        """E: the raw fitness of ``everyone`` (the parents first), and how many networks were run for it.
+
+        A Data Reader task's fitness is a pure function of the network, the buffer and ``evaluation_steps``
+        (the executor gives the same bits whichever lane or block a network runs in), so a parent's raw
+        fitness from the last generation *is* its re-evaluation, and only the copies are run; a parent whose
+        value is unknown (NaN: first generation, or ``evaluation_steps`` changed) or may have been the
+        penalty is run again. A simulator task seeds every episode anew each generation: everyone runs."""
+        steps = self.params.evaluation_steps
+        if is_simulator_task(self.task):
+            seeds = episode_seeds(self.seed, self.generation, everyone.ids)
+            return self.backend.evaluate(self.task, everyone, seeds, steps, self.on_evaluated), len(everyone)
+        known = np.zeros(len(everyone), dtype=bool)
+        known[: len(parent_raw)] = np.isfinite(parent_raw) & (parent_raw != penalty_of(self.task))
+        todo = np.flatnonzero(~known)
+        outcome = Outcome(np.empty(len(everyone)), np.zeros(len(everyone), dtype=bool))
+        outcome.fitness[known] = parent_raw[known[: len(parent_raw)]]
+        if todo.size:
+            # the usual case, every parent known: the copies are the rows after them, evaluated as views
+            run = everyone.rows_from(todo[0]) if todo[0] + todo.size == len(everyone) else everyone.take(todo)
+            # a population task is deterministic and takes no seeds (their SeedSequences would cost ~8 µs each)
+            done = self.backend.evaluate(self.task, run, np.zeros(todo.size, dtype=np.int64), steps, self.on_evaluated)
+            outcome.fitness[todo], outcome.penalised[todo] = done.fitness, done.penalised
+        return outcome, int(todo.size)
+
     @staticmethod
     def _room_for(population: Population, max_hidden: int) -> Population:
         needed = population.n_inputs + population.n_outputs + max_hidden
@@ -135,6 +158,9 @@ class Evolution:
         """Apply new parameters from the next generation on; the changes are logged (and returned)."""
         self.task.check(params)
         changed = changes(self.params, params)
+        if any(key == "evaluation_steps" for key, _, _ in changed):
+            # the parents' fitness was measured over other steps: unknown until they are run again
+            self.population.raw_fitness = np.full(len(self.population), np.nan)
         for key, old, new in changed:
             self.param_log.append((self.generation, key, json.dumps(old), json.dumps(new)))
         self.params = params

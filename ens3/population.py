@@ -69,6 +69,10 @@ class Population:
     def n_synapses(self) -> np.ndarray:
         return self.sizes()[1]
 
+    def rows_from(self, start: int) -> Population:
+        """Individuals ``start`` … P−1 as views of this population's arrays (no copy)."""
+        return Population(self.n_inputs, self.n_outputs, self.labels, *(a[start:] for a in self.arrays()))
+
     def take(self, index: np.ndarray | Sequence[int]) -> Population:
         """The individuals at ``index`` (copies), in that order."""
         index = np.asarray(index, dtype=np.int64)

@@ -7,8 +7,11 @@ import pytest
 
 from ens3.checkpoint import load_checkpoint, save_checkpoint
 from ens3.config import task_params
+from ens3.backends import SerialBackend
+from ens3.evaluation import penalty_of
 from ens3.evolution import Evolution
 from ens3.runner import RunDirectory
+from hinton.compiled import pack_dense
 from tasks import get_task
 from tasks.auditory import is_lowpass
 
@@ -40,6 +43,51 @@ def test_a_generation_keeps_parents_unchanged_and_traces_lineage():
     assert (survivors.offspring >= 1).all()
     assert len(run.history["best_system"]) == 2
     assert run.history["population"][1] == len(parents) + parents.offspring.sum()
+
+
+class CountingBackend(SerialBackend):
+    """The serial backend, counting the networks each generation runs."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.counts: list[int] = []
+
+    def evaluate(self, task, population, seeds, steps, done=None):
+        self.counts.append(len(population))
+        return super().evaluate(task, population, seeds, steps, done)
+
+
+def _fresh_fitness(run: Evolution, steps: int) -> np.ndarray:
+    p = run.population
+    return TASK.evaluate(pack_dense(p.alive, p.bias, p.decay, p.weights, p.connected, p.n_inputs, p.n_outputs), steps)
+
+
+def test_parents_keep_their_fitness_which_is_what_running_them_again_gives():
+    backend = CountingBackend()
+    run = Evolution(TASK, task_params(TASK, {"population": 20, "evaluation_steps": 2400}), 3, backend=backend)
+    run.step()
+    for _ in range(5):
+        parents = len(run.population)
+        run.step()
+        assert backend.counts[-1] == run.history["population"][-1] - parents  # only the copies ran
+    # the kept values are bit for bit what running the parents again gives (in other lanes, other blocks)
+    np.testing.assert_array_equal(run.population.raw_fitness, _fresh_fitness(run, 2400))
+    # other evaluation steps make every parent run again, from the next generation on
+    run.set_params(run.params.replace(evaluation_steps=1200))
+    assert np.isnan(run.population.raw_fitness).all()
+    run.step()
+    assert backend.counts[-1] == run.history["population"][-1]
+    np.testing.assert_array_equal(run.population.raw_fitness, _fresh_fitness(run, 1200))
+
+
+def test_a_parent_that_may_have_got_the_penalty_runs_again():
+    backend = CountingBackend()
+    run = Evolution(TASK, task_params(TASK, {"population": 20, "evaluation_steps": 2400}), 3, backend=backend)
+    run.step()
+    run.population.raw_fitness[[0, 2]] = [penalty_of(TASK), np.nan]
+    parents = len(run.population)
+    run.step()
+    assert backend.counts[-1] == run.history["population"][-1] - parents + 2
 
 
 def test_system_fitness_is_raw_fitness_minus_costs():

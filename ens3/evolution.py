@@ -134,18 +134,22 @@ class Evolution:
         if is_simulator_task(self.task):
             seeds = episode_seeds(self.seed, self.generation, everyone.ids)
             return self.backend.evaluate(self.task, everyone, seeds, steps, self.on_evaluated), len(everyone)
-        known = np.zeros(len(everyone), dtype=bool)
-        known[: len(parent_raw)] = np.isfinite(parent_raw) & (parent_raw != penalty_of(self.task))
-        todo = np.flatnonzero(~known)
+        n = len(parent_raw)
+        stale = ~np.isfinite(parent_raw) | (parent_raw == penalty_of(self.task))
+        if stale.any():
+            todo = np.concatenate((np.flatnonzero(stale), np.arange(n, len(everyone))))
+            batch = everyone.take(todo)
+        else:  # the usual case: the copies, the rows after the parents, run as views
+            todo = slice(n, None)
+            batch = everyone.rows_from(n)
         outcome = Outcome(np.empty(len(everyone)), np.zeros(len(everyone), dtype=bool))
-        outcome.fitness[known] = parent_raw[known[: len(parent_raw)]]
-        if todo.size:
-            # the usual case, every parent known: the copies are the rows after them, evaluated as views
-            run = everyone.rows_from(todo[0]) if todo[0] + todo.size == len(everyone) else everyone.take(todo)
+        outcome.fitness[:n] = parent_raw
+        if len(batch):
             # a population task is deterministic and takes no seeds (their SeedSequences would cost ~8 µs each)
-            done = self.backend.evaluate(self.task, run, np.zeros(todo.size, dtype=np.int64), steps, self.on_evaluated)
+            done = self.backend.evaluate(self.task, batch, np.zeros(len(batch), dtype=np.int64), steps,
+                                         self.on_evaluated)  # fmt: skip
             outcome.fitness[todo], outcome.penalised[todo] = done.fitness, done.penalised
-        return outcome, int(todo.size)
+        return outcome, len(batch)
 
     @staticmethod
     def _room_for(population: Population, max_hidden: int) -> Population:

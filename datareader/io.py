@@ -27,6 +27,7 @@ import numpy as np
 
 from datareader.buffer import SignalBuffer
 from ens3.errors import SignalError
+from ens3.files import replacing
 
 SUFFIXES = (".npy", ".csv", ".wav", ".h5", ".hdf5")
 _SUPPORTED = ", ".join(SUFFIXES)
@@ -104,14 +105,15 @@ def save(buffer: SignalBuffer, path: str | os.PathLike) -> None:
     if not path.parent.is_dir():
         raise SignalError(f"{path}: the directory {path.parent} does not exist; create it first")
     try:
-        if suffix == ".npy":
-            np.save(path, buffer.inputs, allow_pickle=False)
-        elif suffix == ".csv":
-            np.savetxt(path, buffer.inputs, delimiter=",", fmt="%.17g")
-        elif suffix == ".wav":
-            _write_wav(buffer, path)
-        else:
-            _write_h5(buffer, path)
+        with replacing(path, keep_suffix=True) as tmp:  # a crash or Ctrl-C leaves the old file as it was
+            if suffix == ".npy":
+                np.save(tmp, buffer.inputs, allow_pickle=False)
+            elif suffix == ".csv":
+                np.savetxt(tmp, buffer.inputs, delimiter=",", fmt="%.17g")
+            elif suffix == ".wav":
+                _write_wav(buffer, tmp)
+            else:
+                _write_h5(buffer, tmp)
     except OSError as exc:
         raise SignalError(f"{path}: cannot write the file ({exc.strerror or exc})") from None
 

@@ -68,6 +68,10 @@ class ErrorGroup(click.Group):
             if exc.filename is None or exc.strerror is None:
                 raise
             raise UserError(f"{exc.filename}: {exc.strerror}") from None
+        except KeyboardInterrupt:  # click would say "Aborted!"; evolve and resume stop at a generation themselves
+            click.echo(f"{ctx.command_path} {ctx.invoked_subcommand}: interrupted; files are written only when "
+                       "complete, so none was left half-written", err=True)
+            ctx.exit(130)
 
 
 def check_writable(path: Path | None) -> None:

@@ -272,6 +272,21 @@ def test_save_errors(tmp_path):
         save(buffer, tmp_path / "a.mat")
 
 
+def test_a_save_that_is_interrupted_leaves_the_old_file_as_it_was(tmp_path, monkeypatch):
+    path = tmp_path / "a.h5"
+    save(SignalBuffer(np.arange(4.0)), path)
+
+    def half_written(buffer, target):
+        target.write_bytes(b"HDF")  # the start of a file, then Ctrl-C
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(datareader.io, "_write_h5", half_written)
+    with pytest.raises(KeyboardInterrupt):
+        save(SignalBuffer(np.ones(8)), path)
+    np.testing.assert_array_equal(load(path).inputs[:, 0], np.arange(4.0))
+    assert [p.name for p in tmp_path.iterdir()] == ["a.h5"]
+
+
 # --- transforms ----------------------------------------------------------------------------------------------
 
 

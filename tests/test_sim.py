@@ -93,6 +93,19 @@ def test_cli_sim_bad_input_exits_2(args, message):
     assert message in result.output
 
 
+def test_cli_sim_interrupted_says_so_in_one_line_with_exit_130(monkeypatch):
+    import yars_compat.controllers
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(yars_compat.controllers, "simulate", interrupted)
+    result = CliRunner().invoke(main, ["sim", "--robot", "amos-wd02", "--controller", "forward"], prog_name="ens3")
+    assert result.exit_code == 130
+    assert result.output.strip().splitlines() == [
+        "ens3 sim: interrupted; files are written only when complete, so none was left half-written"]
+
+
 def test_cli_sim_reports_the_source_distance_and_the_stop(tmp_path):
     result = CliRunner().invoke(main, ["sim", "--robot", "amos-wd02", "--controller", "sound-tropism", "--arena",
                                        "sound-source", "--seconds", "2", "--json"])

@@ -1,7 +1,7 @@
 """AMOS-WD02's behaviour battery: one build of its controller through every test its variants were judged by.
 
     python benchmarks/wd02_battery.py [--tail T] [--backbone W] [--turn-posture JSON] [--head-tilt DEG]
-                                      [--only TESTS] [--seeds 0-23] [--jobs 2] [--json]
+                                      [--fold-back] [--only TESTS] [--seeds 0-23] [--jobs 2] [--json]
 
 WD02's obstacle avoidance is chaotic in the details: a change of a few per cent reorders which runs get stuck, so a
 variant is judged on many seeds and on every behaviour at once (docs/robots.md, "Obstacle avoidance"). The tests
@@ -20,7 +20,9 @@ variant is judged on many seeds and on every behaviour at once (docs/robots.md, 
 The variant (default: the controller as shipped): ``--tail T`` has the controllers hold the tail's tilt at T
 (−1 = 45° down) from the first step; ``--backbone W`` builds the modular controller with backbone weight W (0: the
 backbone held still); ``--turn-posture JSON`` with ``tasks/make_controllers.py``'s turning posture, e.g.
-'{"1": -0.5, "3": -0.5}'; ``--head-tilt DEG`` tilts the head IR sensors up by DEG instead of 6°. ``--seeds`` are
+'{"1": -0.5, "3": -0.5}'; ``--head-tilt DEG`` tilts the head IR sensors up by DEG instead of 6°; ``--fold-back``
+makes an IR reading fall again nearer than the sensor's minimum range, linearly to −1 at 0 m, as a Sharp sensor's
+output voltage does below its peak (the shipped model reads +1 there). ``--seeds`` are
 the sensor seeds of ``obstacles`` and ``fusion``.
 """
 
@@ -67,6 +69,20 @@ def apply_variant(variant: dict) -> None:
             sensors._head(name, sensors._WD02_HEAD_FRONT, sensors._WD02_HALF_WIDTH, side, 0.10, 0.80,
                           float(variant["head_tilt"]))
             for name, side in (("ir_head_r", -1), ("ir_head_l", 1)))  # as yars_compat.sensors builds them
+    if variant.get("fold_back"):
+        import yars_compat.sensors as sensors
+
+        def read_folding_back(self, rng, frames=None):
+            # as IRSensors.read, but nearer than the minimum range the reading falls again, linearly to -1 at 0 m,
+            # as a Sharp triangulation sensor's output voltage does below the distance of its peak
+            d = self.distances(frames)
+            measured = d + rng.standard_normal(len(self.mounts)) * self._sigma
+            reading = np.where(measured < self._lo, -1.0 + 2.0 * measured / self._lo,
+                               1.0 - 2.0 * (measured - self._lo) / self._span)
+            reading = np.where(np.isfinite(d) & (measured <= self._hi), reading, -1.0)
+            return np.minimum(np.maximum(reading, -1.0), 1.0)
+
+        sensors.IRSensors.read = read_folding_back
     build = {k: variant[k] for k in ("backbone", "turn_posture") if variant.get(k) is not None}
     if build:
         from tasks.make_controllers import wd02
@@ -185,6 +201,8 @@ def main() -> None:
     ap.add_argument("--backbone", type=float, help="the modular controller's backbone weight (0.2; 0: held still)")
     ap.add_argument("--turn-posture", help="tasks/make_controllers.py's turn_posture, as JSON {motor: shift}")
     ap.add_argument("--head-tilt", type=float, help="the head IR sensors' upward tilt in degrees (shipped 6)")
+    ap.add_argument("--fold-back", action="store_true",
+                    help="IR readings fall again nearer than the minimum range (a Sharp sensor's voltage curve)")
     ap.add_argument("--only", default=",".join(TESTS), help=f"comma-separated, of {', '.join(TESTS)}")
     ap.add_argument("--seeds", default="0-23", help="sensor seeds of obstacles and fusion: a-b or a,b,c")
     ap.add_argument("--jobs", type=int, default=2)
@@ -196,7 +214,7 @@ def main() -> None:
         ap.error(f"unknown test {', '.join(unknown)}; choose from {', '.join(TESTS)}")
     a, dash, b = args.seeds.partition("-")
     seeds = list(range(int(a), int(b) + 1)) if dash else [int(s) for s in args.seeds.split(",")]
-    variant = {"tail": args.tail, "backbone": args.backbone, "head_tilt": args.head_tilt,
+    variant = {"tail": args.tail, "backbone": args.backbone, "head_tilt": args.head_tilt, "fold_back": args.fold_back or None,
                "turn_posture": None if args.turn_posture is None
                else {int(k): float(v) for k, v in json.loads(args.turn_posture).items()}}
     jobs = [job for test in tests for job in jobs_for(test, seeds)]

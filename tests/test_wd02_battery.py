@@ -17,22 +17,27 @@ import wd02_battery as battery  # noqa: E402
 
 
 def test_a_worker_runs_the_variant_it_is_given():
-    """The tail held 45° down from the first step, the backbone motor left out, the head sensors tilted (in a fresh
-    process: the variant patches the controllers for the whole process, as in the battery's workers)."""
+    """The tail held 45° down from the first step, the backbone motor left out, the head sensors tilted, readings
+    that fall again below the minimum range (in a fresh process: the variant patches the controllers for the whole
+    process, as in the battery's workers)."""
     code = (
         "import sys; sys.path.insert(0, 'benchmarks')\n"
         "import wd02_battery\n"
-        "wd02_battery.apply_variant({'tail': -1.0, 'backbone': 0.0, 'head_tilt': 30.0})\n"
+        "wd02_battery.apply_variant({'tail': -1.0, 'backbone': 0.0, 'head_tilt': 30.0, 'fold_back': True})\n"
         "from yars_compat.controllers import ComposedController\n"
         "from yars_compat.robot import Robot\n"
         "for name in ('amos-wd02', 'amos-wd06'):\n"
         "    with Robot(name) as r:\n"
         "        c = ComposedController(r, 'forward'); c.reset(0)\n"
         "        print(c.motors[10], len(c.modular.network.outs), round(r.ir.mounts[0].direction[2], 6))\n"
+        "import numpy as np\n"
+        "with Robot('amos-wd02', ir_noise=0.0) as r:\n"
+        "    r.ir.distances = lambda frames=None: np.array([0.05, 0.45])\n"
+        "    print(*r.ir.read(np.random.default_rng(0)).round(6))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True).stdout
-    # WD02: tail down, M8 gone, head rays 30° up; WD06 untouched
-    assert out.split() == ["-1.0", "8", "0.5", "0.0", "18", "0.0"]
+    # WD02: tail down, M8 gone, head rays 30° up; WD06 untouched; 5 cm (half the minimum range) reads 0, 45 cm 0
+    assert out.split() == ["-1.0", "8", "0.5", "0.0", "18", "0.0", "0.0", "0.0"]
 
 
 def test_the_battery_makes_the_runs_its_docstring_names():

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from ens3.backends import SerialBackend
 from ens3.checkpoint import load_checkpoint, save_checkpoint
 from ens3.config import task_params
-from ens3.backends import SerialBackend
 from ens3.evaluation import penalty_of
 from ens3.evolution import Evolution
 from ens3.runner import RunDirectory
@@ -20,8 +20,9 @@ from run_checks import same_run
 TASK = get_task("auditory-lowpass")
 
 
-def short_run(seed: int = 3, **params) -> Evolution:
-    return Evolution(TASK, task_params(TASK, {"population": 20, "evaluation_steps": 2400, **params}), seed)
+def short_run(seed: int = 3, backend=None, **params) -> Evolution:
+    return Evolution(TASK, task_params(TASK, {"population": 20, "evaluation_steps": 2400, **params}), seed,
+                     backend=backend)
 
 
 def test_a_generation_keeps_parents_unchanged_and_traces_lineage():
@@ -64,7 +65,7 @@ def _fresh_fitness(run: Evolution, steps: int) -> np.ndarray:
 
 def test_parents_keep_their_fitness_which_is_what_running_them_again_gives():
     backend = CountingBackend()
-    run = Evolution(TASK, task_params(TASK, {"population": 20, "evaluation_steps": 2400}), 3, backend=backend)
+    run = short_run(backend=backend)
     run.step()
     for _ in range(5):
         parents = len(run.population)
@@ -82,7 +83,7 @@ def test_parents_keep_their_fitness_which_is_what_running_them_again_gives():
 
 def test_a_parent_that_may_have_got_the_penalty_runs_again():
     backend = CountingBackend()
-    run = Evolution(TASK, task_params(TASK, {"population": 20, "evaluation_steps": 2400}), 3, backend=backend)
+    run = short_run(backend=backend)
     run.step()
     run.population.raw_fitness[[0, 2]] = [penalty_of(TASK), np.nan]
     parents = len(run.population)

@@ -1,0 +1,153 @@
+"""AMOS-WD06's behaviour battery: one build of its obstacle avoidance among chair legs, obstacles and traps.
+
+    python benchmarks/wd06_battery.py [--thoracic-gain G] [--head-angle DEG] [--leg-angles FRONT,MIDDLE]
+                                      [--only TESTS] [--seeds 0-14] [--escape-seconds 150] [--jobs 2] [--json]
+
+WD06's leg contacts among chair legs are chaotic in the details, as WD02's obstacle avoidance is: a variant is
+judged on many seeds and on every behaviour at once (docs/robots.md, "AMOS-WD06 among chair legs"). The tests (each
+run independent and seeded, spread over ``--jobs`` processes):
+
+- ``chair``: obstacle avoidance in `chair-legs`, 60 s, per sensor seed: contact events of a leg link with a chair or
+  desk leg, and whether the head was pinned on one (body contact in more than 1500 steps);
+- ``obstacles``: obstacle avoidance in `obstacles`, 120 s, per sensor seed: contact events;
+- ``escape``: started inside `deadlock` (seeds 0–7), `corner` and `corridor` (0–3), and from the `deadlock` and
+  `corner` arenas' starts (0–3), up to ``--escape-seconds``: escaped, and the escape times.
+
+The variant (default: as shipped): ``--thoracic-gain G`` builds the modular controller with thoracic weights ±G
+instead of ±1 (0.4 walks at the book's ≈ 0.07 m/s); ``--head-angle DEG`` turns the head IR sensors DEG to either
+side instead of 25°; ``--leg-angles F,M`` points the front and middle leg sensors F and M degrees outward instead
+of 30°. ``--seeds`` are the sensor seeds of ``chair`` and ``obstacles``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing
+import statistics
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(ROOT), str(ROOT / "benchmarks")]
+
+TESTS = ("chair", "obstacles", "escape")
+ESCAPES = tuple([("deadlock", True, s) for s in range(8)]
+                + [(a, True, s) for a in ("corner", "corridor") for s in range(4)]
+                + [(a, False, s) for a in ("deadlock", "corner") for s in range(4)])
+#: body contact steps beyond which the head counts as pinned on a post (a third of a 60 s run)
+PINNED_STEPS = 1500
+
+
+def apply_variant(variant: dict) -> None:
+    """Make this process run the variant: patch the WD06 sensor mounts and the library's WD06 module."""
+    import yars_compat.sensors as sensors
+
+    head = variant.get("head_angle")
+    front, middle = variant.get("leg_angles") or (None, None)
+    if head is not None or front is not None:
+        def leg(name, which, side, deg):
+            origin = (sensors._COXA_HALF_WIDTH + 0.001, side * sensors._WD06_COXA_LEN, 0.0)
+            return sensors.IRMount(name, f"coxa_{which}", origin, sensors._heading(side * deg), 0.04, 0.30)
+
+        def head_mount(name, side):  # as yars_compat.sensors builds it, with another angle
+            mount = sensors._head(name, sensors._WD06_HEAD_FRONT, sensors._WD06_HALF_WIDTH, side, 0.20, 1.50)
+            deg = sensors.HEAD_ANGLE_DEG if head is None else float(head)
+            return sensors.IRMount(mount.name, mount.link, mount.origin, sensors._heading(side * deg),
+                                   mount.min_range, mount.max_range)
+
+        f = sensors.LEG_OUTWARD_DEG if front is None else float(front)
+        m = sensors.LEG_OUTWARD_DEG if middle is None else float(middle)
+        sensors.IR_MOUNTS["amos-wd06"] = (head_mount("ir_head_r", -1), leg("ir_front_r", "fr", -1, f),
+                                          leg("ir_middle_r", "mr", -1, m), head_mount("ir_head_l", 1),
+                                          leg("ir_front_l", "fl", 1, f), leg("ir_middle_l", "ml", 1, m))
+    if variant.get("thoracic_gain") is not None:
+        import tasks
+        import tasks.library
+        from tasks.make_controllers import wd06
+
+        module, original = wd06(thoracic_gain=float(variant["thoracic_gain"])), tasks.library.load_module
+
+        def load(name):
+            return module if name == "modular-controller-wd06" else original(name)
+
+        tasks.load_module = tasks.library.load_module = load  # ComposedController loads its modules through tasks
+
+
+def run(job: tuple) -> dict:
+    """One run of the battery: (test, argument, escape seconds) -> its measurements."""
+    import behaviours
+
+    test, arg, escape_seconds = job
+    if test == "chair":
+        c = behaviours.chair_legs("amos-wd06", seconds=60.0, seed=arg)
+        return {"seed": arg, "leg_events": c["leg_contact_events"], "pinned": c["body_contact_steps"] > PINNED_STEPS}
+    if test == "obstacles":
+        (row,) = behaviours.contact_over_seeds("amos-wd06", seeds=(arg,))
+        return {"seed": arg, "collisions": row["collisions"], "falls": row["falls"]}
+    arena, inside, seed = arg
+    e = behaviours.escape("amos-wd06", arena, max_seconds=escape_seconds, seed=seed, inside=inside)
+    return {"arena": arena, "inside": inside, "seed": seed, "trapped": e["trapped"], "escape_s": e["escape_s"]}
+
+
+def jobs_for(test: str, seeds, escape_seconds: float = 150.0) -> list[tuple]:
+    args = ESCAPES if test == "escape" else seeds
+    return [(test, a, escape_seconds) for a in args]
+
+
+def summarise(test: str, rows: list[dict], escape_seconds: float = 150.0) -> str:
+    if test == "chair":
+        events = [r["leg_events"] for r in rows]
+        return (f"chair, {len(rows)} seeds: leg contact events median {statistics.median(events):g}, most "
+                f"{max(events)}; runs without {sum(e == 0 for e in events)}; "
+                f"head pinned {sum(r['pinned'] for r in rows)}")
+    if test == "obstacles":
+        c = [r["collisions"] for r in rows]
+        return (f"obstacles, {len(rows)} seeds: contact events {sum(c)} in all, most {max(c)}; "
+                f"turned over {sum(r['falls'] > 0 for r in rows)}")
+    lines = []
+    for arena, inside in (("deadlock", True), ("corner", True), ("corridor", True), ("deadlock", False),
+                          ("corner", False)):
+        group = [r for r in rows if r["arena"] == arena and r["inside"] == inside]
+        out = [r["escape_s"] for r in group if r["escape_s"] is not None]
+        times = f" in {min(out):.1f}–{max(out):.1f} s" if out else ""
+        lines.append(f"{arena} {'from inside' if inside else 'from the start'}, {len(group)} seeds: not trapped "
+                     f"{sum(not r['trapped'] for r in group)}, out {len(out)}{times}, still in after "
+                     f"{escape_seconds:g} s {sum(r['trapped'] and r['escape_s'] is None for r in group)}")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--thoracic-gain", type=float, help="the thoracic motor weights (shipped 1; 0.4: the book's speed)")
+    ap.add_argument("--head-angle", type=float, help="the head IR sensors' angle to either side (shipped 25°)")
+    ap.add_argument("--leg-angles", help="front,middle leg sensors' outward angles in degrees (shipped 30,30)")
+    ap.add_argument("--only", default=",".join(TESTS), help=f"comma-separated, of {', '.join(TESTS)}")
+    ap.add_argument("--seeds", default="0-14", help="sensor seeds of chair and obstacles: a-b or a,b,c")
+    ap.add_argument("--escape-seconds", type=float, default=150.0)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    tests = [t for t in args.only.split(",") if t]
+    unknown = sorted(set(tests) - set(TESTS))
+    if unknown:
+        ap.error(f"unknown test {', '.join(unknown)}; choose from {', '.join(TESTS)}")
+    a, dash, b = args.seeds.partition("-")
+    seeds = list(range(int(a), int(b) + 1)) if dash else [int(s) for s in args.seeds.split(",")]
+    variant = {"thoracic_gain": args.thoracic_gain, "head_angle": args.head_angle,
+               "leg_angles": None if args.leg_angles is None else [float(v) for v in args.leg_angles.split(",")]}
+    jobs = [job for test in tests for job in jobs_for(test, seeds, args.escape_seconds)]
+    with multiprocessing.get_context("spawn").Pool(args.jobs, initializer=apply_variant, initargs=(variant,)) as pool:
+        rows = pool.map(run, jobs, chunksize=1)
+    results = {test: [r for job, r in zip(jobs, rows) if job[0] == test] for test in tests}
+    if args.json:
+        print(json.dumps({"variant": variant, "results": results}, default=float))
+        return
+    changed = {k: v for k, v in variant.items() if v is not None}
+    print(f"AMOS-WD06, variant {json.dumps(changed) if changed else 'as shipped'}")
+    for test in tests:
+        print(summarise(test, results[test], args.escape_seconds))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,6 +1,7 @@
 """AMOS-WD06's behaviour battery: one build of its obstacle avoidance among chair legs, obstacles and traps.
 
-    python benchmarks/wd06_battery.py [--thoracic-gain G] [--head-angle DEG] [--leg-angles FRONT,MIDDLE]
+    python benchmarks/wd06_battery.py [--thoracic-gain G] [--basal B] [--distal D] [--head-angle DEG]
+                                      [--leg-angles FRONT,MIDDLE]
                                       [--only TESTS] [--seeds 0-14] [--escape-seconds 150] [--jobs 2] [--json]
 
 WD06's leg contacts among chair legs are chaotic in the details, as WD02's obstacle avoidance is: a variant is
@@ -14,7 +15,8 @@ run independent and seeded, spread over ``--jobs`` processes):
   `corner` arenas' starts (0–3), up to ``--escape-seconds``: escaped, and the escape times.
 
 The variant (default: as shipped): ``--thoracic-gain G`` builds the modular controller with thoracic weights ±G
-instead of ±1 (0.4 walks at the book's ≈ 0.07 m/s); ``--head-angle DEG`` turns the head IR sensors DEG to either
+instead of ±1 (0.4 walks at the book's ≈ 0.07 m/s), ``--basal B`` and ``--distal D`` with basal and distal weights
+±B and ±D instead of ±0.3 (a negative D flexes the tibia while the leg is up); ``--head-angle DEG`` turns the head IR sensors DEG to either
 side instead of 25°; ``--leg-angles F,M`` points the front and middle leg sensors F and M degrees outward instead
 of 30°. ``--seeds`` are the sensor seeds of ``chair`` and ``obstacles``.
 """
@@ -61,12 +63,13 @@ def apply_variant(variant: dict) -> None:
         sensors.IR_MOUNTS["amos-wd06"] = (head_mount("ir_head_r", -1), leg("ir_front_r", "fr", -1, f),
                                           leg("ir_middle_r", "mr", -1, m), head_mount("ir_head_l", 1),
                                           leg("ir_front_l", "fl", 1, f), leg("ir_middle_l", "ml", 1, m))
-    if variant.get("thoracic_gain") is not None:
+    build = {k: float(variant[k]) for k in ("thoracic_gain", "basal", "distal") if variant.get(k) is not None}
+    if build:
         import tasks
         import tasks.library
         from tasks.make_controllers import wd06
 
-        module, original = wd06(thoracic_gain=float(variant["thoracic_gain"])), tasks.library.load_module
+        module, original = wd06(**build), tasks.library.load_module
 
         def load(name):
             return module if name == "modular-controller-wd06" else original(name)
@@ -120,6 +123,8 @@ def summarise(test: str, rows: list[dict], escape_seconds: float = 150.0) -> str
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--thoracic-gain", type=float, help="the thoracic motor weights (shipped 1; 0.4: the book's speed)")
+    ap.add_argument("--basal", type=float, help="the basal motor weights (shipped 0.3)")
+    ap.add_argument("--distal", type=float, help="the distal motor weights (shipped 0.3; < 0 flexes while up)")
     ap.add_argument("--head-angle", type=float, help="the head IR sensors' angle to either side (shipped 25°)")
     ap.add_argument("--leg-angles", help="front,middle leg sensors' outward angles in degrees (shipped 30,30)")
     ap.add_argument("--only", default=",".join(TESTS), help=f"comma-separated, of {', '.join(TESTS)}")
@@ -134,7 +139,8 @@ def main() -> None:
         ap.error(f"unknown test {', '.join(unknown)}; choose from {', '.join(TESTS)}")
     a, dash, b = args.seeds.partition("-")
     seeds = list(range(int(a), int(b) + 1)) if dash else [int(s) for s in args.seeds.split(",")]
-    variant = {"thoracic_gain": args.thoracic_gain, "head_angle": args.head_angle,
+    variant = {"thoracic_gain": args.thoracic_gain, "basal": args.basal, "distal": args.distal,
+               "head_angle": args.head_angle,
                "leg_angles": None if args.leg_angles is None else [float(v) for v in args.leg_angles.split(",")]}
     jobs = [job for test in tests for job in jobs_for(test, seeds, args.escape_seconds)]
     with multiprocessing.get_context("spawn").Pool(args.jobs, initializer=apply_variant, initargs=(variant,)) as pool:

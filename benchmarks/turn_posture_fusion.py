@@ -20,10 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path[:0] = [str(Path(__file__).resolve().parents[1]), str(Path(__file__).resolve().parent)]
 
-import tasks  # noqa: E402
-import tasks.library  # noqa: E402
+from batteries import use_module  # noqa: E402
 from tasks.make_controllers import wd02 as build_wd02  # noqa: E402
 
 #: start poses (x, y, yaw in degrees) in free floor of the `fusion` arena; the first is the arena's own
@@ -34,16 +33,11 @@ STARTS = ((-0.9, -0.9, 45), (-1.0, 0.0, 0), (0.0, -1.0, 90), (1.0, -1.1, 135), (
 def run(module, arena, seed: int) -> dict:
     from yars_compat.controllers import simulate
 
-    original = tasks.library.load_module
-
-    def load(name):
-        return module if name == "modular-controller-wd02" else original(name)
-
-    tasks.load_module = tasks.library.load_module = load  # ComposedController loads the module through tasks
+    undo = use_module(module)
     try:
         res = simulate("amos-wd02", "behavior-fusion", arena, seconds=120.0, seed=seed)
     finally:
-        tasks.load_module = tasks.library.load_module = original
+        undo()
     s = res.summary()
     reach = np.flatnonzero(res.source_distance <= 0.2)
     return {"seed": seed, "collisions": s["collisions"], "reached_s": round(reach[0] / 75.0, 1) if len(reach) else None,

@@ -31,7 +31,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import multiprocessing
 import statistics
 import sys
 from pathlib import Path
@@ -41,6 +40,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT), str(ROOT / "benchmarks")]
 
+from batteries import parse_seeds, parse_tests, run_battery, use_module  # noqa: E402
+
 TESTS = ("obstacles", "fusion", "fusion-random", "tropism", "escape")
 TROPISM_POSES = tuple((d, b) for d in (0.45, 0.55, 0.65) for b in (0, 30, -30, 60, -60, 90, -90, 120, -120, 150, -150))
 ESCAPES = tuple([("deadlock", True, s) for s in range(16)] + [("corner", True, s) for s in range(8)]
@@ -49,8 +50,6 @@ ESCAPES = tuple([("deadlock", True, s) for s in range(16)] + [("corner", True, s
 
 def apply_variant(variant: dict) -> None:
     """Make this process run the variant: patch the controllers' tail command and the library's WD02 module."""
-    import tasks
-    import tasks.library
     import yars_compat.controllers as controllers
 
     if variant.get("tail") is not None:
@@ -87,12 +86,7 @@ def apply_variant(variant: dict) -> None:
     if build:
         from tasks.make_controllers import wd02
 
-        module, original = wd02(**build), tasks.library.load_module
-
-        def load(name):
-            return module if name == "modular-controller-wd02" else original(name)
-
-        tasks.load_module = tasks.library.load_module = load  # ComposedController loads its modules through tasks
+        use_module(wd02(**build))
 
 
 def _fusion_doc() -> dict:
@@ -208,27 +202,13 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    tests = [t for t in args.only.split(",") if t]
-    unknown = sorted(set(tests) - set(TESTS))
-    if unknown:
-        ap.error(f"unknown test {', '.join(unknown)}; choose from {', '.join(TESTS)}")
-    a, dash, b = args.seeds.partition("-")
-    seeds = list(range(int(a), int(b) + 1)) if dash else [int(s) for s in args.seeds.split(",")]
-    variant = {"tail": args.tail, "backbone": args.backbone, "head_tilt": args.head_tilt, "fold_back": args.fold_back or None,
+    tests, seeds = parse_tests(ap, args.only, TESTS), parse_seeds(args.seeds)
+    variant = {"tail": args.tail, "backbone": args.backbone, "head_tilt": args.head_tilt,
+               "fold_back": args.fold_back or None,
                "turn_posture": None if args.turn_posture is None
                else {int(k): float(v) for k, v in json.loads(args.turn_posture).items()}}
     jobs = [job for test in tests for job in jobs_for(test, seeds)]
-    with multiprocessing.get_context("spawn").Pool(args.jobs, initializer=apply_variant, initargs=(variant,)) as pool:
-        rows = pool.map(run, jobs, chunksize=1)
-    results = {test: [r for job, r in zip(jobs, rows) if job[0] == test] for test in tests}
-    if args.json:
-        print(json.dumps({"variant": variant, "results": results}, default=float))
-        return
-    changed = {k: v for k, v in variant.items() if v is not None}
-    print(f"AMOS-WD02, variant {json.dumps(changed) if changed else 'as shipped'}")
-    for test in tests:
-        print(summarise(test, results[test]))
-
+    run_battery("AMOS-WD02", tests, jobs, variant, apply_variant, run, summarise, args.jobs, args.json)
 
 if __name__ == "__main__":
     main()

@@ -16,22 +16,22 @@ run independent and seeded, spread over ``--jobs`` processes):
 
 The variant (default: as shipped): ``--thoracic-gain G`` builds the modular controller with thoracic weights ±G
 instead of ±1 (0.4 walks at the book's ≈ 0.07 m/s), ``--basal B`` and ``--distal D`` with basal and distal weights
-±B and ±D instead of ±0.3 (a negative D flexes the tibia while the leg is up); ``--head-angle DEG`` turns the head IR sensors DEG to either
-side instead of 25°; ``--leg-angles F,M`` points the front and middle leg sensors F and M degrees outward instead
-of 30°. ``--seeds`` are the sensor seeds of ``chair`` and ``obstacles``.
+±B and ±D instead of ±0.3 (a negative D flexes the tibia while the leg is up); ``--head-angle DEG`` turns the head
+IR sensors DEG to either side instead of 25°; ``--leg-angles F,M`` points the front and middle leg sensors F and M
+degrees outward instead of 30°. ``--seeds`` are the sensor seeds of ``chair`` and ``obstacles``.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
-import multiprocessing
 import statistics
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT), str(ROOT / "benchmarks")]
+
+from batteries import parse_seeds, parse_tests, run_battery, use_module  # noqa: E402
 
 TESTS = ("chair", "obstacles", "escape")
 ESCAPES = tuple([("deadlock", True, s) for s in range(8)]
@@ -65,16 +65,9 @@ def apply_variant(variant: dict) -> None:
                                           leg("ir_front_l", "fl", 1, f), leg("ir_middle_l", "ml", 1, m))
     build = {k: float(variant[k]) for k in ("thoracic_gain", "basal", "distal") if variant.get(k) is not None}
     if build:
-        import tasks
-        import tasks.library
         from tasks.make_controllers import wd06
 
-        module, original = wd06(**build), tasks.library.load_module
-
-        def load(name):
-            return module if name == "modular-controller-wd06" else original(name)
-
-        tasks.load_module = tasks.library.load_module = load  # ComposedController loads its modules through tasks
+        use_module(wd06(**build))
 
 
 def run(job: tuple) -> dict:
@@ -133,27 +126,13 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    tests = [t for t in args.only.split(",") if t]
-    unknown = sorted(set(tests) - set(TESTS))
-    if unknown:
-        ap.error(f"unknown test {', '.join(unknown)}; choose from {', '.join(TESTS)}")
-    a, dash, b = args.seeds.partition("-")
-    seeds = list(range(int(a), int(b) + 1)) if dash else [int(s) for s in args.seeds.split(",")]
+    tests, seeds = parse_tests(ap, args.only, TESTS), parse_seeds(args.seeds)
     variant = {"thoracic_gain": args.thoracic_gain, "basal": args.basal, "distal": args.distal,
                "head_angle": args.head_angle,
                "leg_angles": None if args.leg_angles is None else [float(v) for v in args.leg_angles.split(",")]}
     jobs = [job for test in tests for job in jobs_for(test, seeds, args.escape_seconds)]
-    with multiprocessing.get_context("spawn").Pool(args.jobs, initializer=apply_variant, initargs=(variant,)) as pool:
-        rows = pool.map(run, jobs, chunksize=1)
-    results = {test: [r for job, r in zip(jobs, rows) if job[0] == test] for test in tests}
-    if args.json:
-        print(json.dumps({"variant": variant, "results": results}, default=float))
-        return
-    changed = {k: v for k, v in variant.items() if v is not None}
-    print(f"AMOS-WD06, variant {json.dumps(changed) if changed else 'as shipped'}")
-    for test in tests:
-        print(summarise(test, results[test], args.escape_seconds))
-
+    run_battery("AMOS-WD06", tests, jobs, variant, apply_variant, run,
+                lambda test, rows: summarise(test, rows, args.escape_seconds), args.jobs, args.json)
 
 if __name__ == "__main__":
     main()

@@ -65,8 +65,8 @@ def apply_variant(variant: dict) -> None:
         import yars_compat.sensors as sensors
 
         sensors.IR_MOUNTS["amos-wd02"] = tuple(
-            sensors._head(name, sensors._WD02_HEAD_FRONT, sensors._WD02_HALF_WIDTH, side, 0.10, 0.80,
-                          float(variant["head_tilt"]))
+            sensors._head(name, sensors._WD02_HEAD_FRONT, sensors._WD02_HALF_WIDTH, side,
+                          sensors.WD02_HEAD_ANGLE_DEG, 0.10, 0.80, float(variant["head_tilt"]))
             for name, side in (("ir_head_r", -1), ("ir_head_l", 1)))  # as yars_compat.sensors builds them
     if variant.get("fold_back"):
         import yars_compat.sensors as sensors

@@ -15,10 +15,12 @@ run independent and seeded, spread over ``--jobs`` processes):
   `corner` arenas' starts (0–3), up to ``--escape-seconds``: escaped, and the escape times.
 
 The variant (default: as shipped): ``--thoracic-gain G`` builds the modular controller with thoracic weights ±G
-instead of ±1 (0.4 walks at the book's ≈ 0.07 m/s), ``--basal B`` and ``--distal D`` with basal and distal weights
-±B and ±D instead of ±0.3 (a negative D flexes the tibia while the leg is up); ``--head-angle DEG`` turns the head
-IR sensors DEG to either side instead of 25°; ``--leg-angles F,M`` points the front and middle leg sensors F and M
-degrees outward instead of 30°. ``--seeds`` are the sensor seeds of ``chair`` and ``obstacles``.
+instead of ±0.4 (0.4 walks at the book's ≈ 0.07 m/s, 1 twice as fast), ``--basal B`` and ``--distal D`` with basal
+and distal weights ±B and ±D instead of 0.45 and −0.2 (a negative D flexes the tibia while the leg is up);
+``--head-angle DEG`` turns the head IR sensors DEG to either side instead of 15°; ``--leg-angles F,M`` points the
+front and middle leg sensors F and M degrees outward instead of 45°. The build shipped until session 9 is
+``--thoracic-gain 1 --basal 0.3 --distal 0.3 --head-angle 25 --leg-angles 30,30``. ``--seeds`` are the sensor seeds
+of ``chair`` and ``obstacles``.
 """
 
 from __future__ import annotations
@@ -48,18 +50,14 @@ def apply_variant(variant: dict) -> None:
     head = variant.get("head_angle")
     front, middle = variant.get("leg_angles") or (None, None)
     if head is not None or front is not None:
-        def leg(name, which, side, deg):
-            origin = (sensors._COXA_HALF_WIDTH + 0.001, side * sensors._WD06_COXA_LEN, 0.0)
-            return sensors.IRMount(name, f"coxa_{which}", origin, sensors._heading(side * deg), 0.04, 0.30)
-
-        def head_mount(name, side):  # as yars_compat.sensors builds it, with another angle
-            mount = sensors._head(name, sensors._WD06_HEAD_FRONT, sensors._WD06_HALF_WIDTH, side, 0.20, 1.50)
-            deg = sensors.HEAD_ANGLE_DEG if head is None else float(head)
-            return sensors.IRMount(mount.name, mount.link, mount.origin, sensors._heading(side * deg),
-                                   mount.min_range, mount.max_range)
-
+        deg = sensors.WD06_HEAD_ANGLE_DEG if head is None else float(head)
         f = sensors.LEG_OUTWARD_DEG if front is None else float(front)
         m = sensors.LEG_OUTWARD_DEG if middle is None else float(middle)
+
+        def head_mount(name, side):  # as yars_compat.sensors builds them, with other angles
+            return sensors._head(name, sensors._WD06_HEAD_FRONT, sensors._WD06_HALF_WIDTH, side, deg, 0.20, 1.50)
+
+        leg = sensors._leg
         sensors.IR_MOUNTS["amos-wd06"] = (head_mount("ir_head_r", -1), leg("ir_front_r", "fr", -1, f),
                                           leg("ir_middle_r", "mr", -1, m), head_mount("ir_head_l", 1),
                                           leg("ir_front_l", "fl", 1, f), leg("ir_middle_l", "ml", 1, m))
@@ -115,11 +113,11 @@ def summarise(test: str, rows: list[dict], escape_seconds: float = 150.0) -> str
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--thoracic-gain", type=float, help="the thoracic motor weights (shipped 1; 0.4: the book's speed)")
-    ap.add_argument("--basal", type=float, help="the basal motor weights (shipped 0.3)")
-    ap.add_argument("--distal", type=float, help="the distal motor weights (shipped 0.3; < 0 flexes while up)")
-    ap.add_argument("--head-angle", type=float, help="the head IR sensors' angle to either side (shipped 25°)")
-    ap.add_argument("--leg-angles", help="front,middle leg sensors' outward angles in degrees (shipped 30,30)")
+    ap.add_argument("--thoracic-gain", type=float, help="the thoracic motor weights (shipped 0.4: the book's speed)")
+    ap.add_argument("--basal", type=float, help="the basal motor weights (shipped 0.45)")
+    ap.add_argument("--distal", type=float, help="the distal motor weights (shipped -0.2: < 0 flexes while up)")
+    ap.add_argument("--head-angle", type=float, help="the head IR sensors' angle to either side (shipped 15°)")
+    ap.add_argument("--leg-angles", help="front,middle leg sensors' outward angles in degrees (shipped 45,45)")
     ap.add_argument("--only", default=",".join(TESTS), help=f"comma-separated, of {', '.join(TESTS)}")
     ap.add_argument("--seeds", default="0-14", help="sensor seeds of chair and obstacles: a-b or a,b,c")
     ap.add_argument("--escape-seconds", type=float, default=150.0)

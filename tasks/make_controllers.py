@@ -87,16 +87,18 @@ def wd02(save: bool = False, backbone: float = 0.2, **variant) -> NeuroModule:
                  save=save, **variant)
 
 
-def wd06(save: bool = False, thoracic_gain: float = 1.0, basal: float = 0.3, distal: float = 0.3) -> NeuroModule:
+def wd06(save: bool = False, thoracic_gain: float = 0.4, basal: float = 0.45, distal: float = -0.2) -> NeuroModule:
     """AMOS-WD06's modular controller, tripod: (front-right, middle-left, hind-right) against (front-left,
     middle-right, hind-left). Thoracic M0-M2 right front/middle/hind, M3-M5 left; basal M6-M11 and distal M12-M17 in
-    the same leg order. ``thoracic_gain``, ``basal`` and ``distal`` (the weights' sizes; a negative ``distal``
-    flexes the tibia while the leg is up) make the variants measured but not shipped (benchmarks/wd06_battery.py)."""
+    the same leg order. ``thoracic_gain``, ``basal`` and ``distal`` are the weights' sizes (a negative ``distal``
+    flexes the tibia while the leg is up). The shipped 0.4 walks at the book's ≈ 0.07 m/s; the tibia flexed while up
+    keeps the short-striding front and hind feet from dragging (docs/robots.md); other values make the variants
+    measured in benchmarks/wd06_battery.py."""
     tripod = (1, -1, 1, -1, 1, -1)
     g = thoracic_gain
     return build("modular-controller-wd06", [("R", g), ("R", -g), ("R", g), ("L", -g), ("L", g), ("L", -g)],
                  [tuple(-basal * s for s in tripod), tuple(distal * s for s in tripod)], False, "Fig. 5.35",
-                 "Modular neural controller of AMOS-WD06 (tripod): the same oscillator and VRNs as the AMOS-WD02 controller; thoracic M0-M2 right front/middle/hind and M3-M5 left (from the VRNs, weights +1, -1, +1, -1, +1, -1: front-right, middle-left and hind-right in phase); basal M6-M11 (from O2, weights -0.3, +0.3, -0.3, +0.3, -0.3, +0.3: a leg is lifted while it swings forward) and distal M12-M17 (from O2, +0.3, -0.3, +0.3, -0.3, +0.3, -0.3: the tibia extends while the leg is up) in the same leg order. No backbone motor: it is held fixed while walking. Tuned in yars_compat at 25.6 Hz (outputs held for 3 steps of the 75 Hz robot).",
+                 "Modular neural controller of AMOS-WD06 (tripod): the same oscillator and VRNs as the AMOS-WD02 controller; thoracic M0-M2 right front/middle/hind and M3-M5 left (from the VRNs, weights +0.4, -0.4, +0.4, -0.4, +0.4, -0.4: front-right, middle-left and hind-right in phase; 0.4 walks at the book's speed, about 0.07 m/s); basal M6-M11 (from O2, weights -0.45, +0.45, -0.45, +0.45, -0.45, +0.45: a leg is lifted while it swings forward) and distal M12-M17 (from O2, -0.2, +0.2, -0.2, +0.2, -0.2, +0.2: the tibia flexes while the leg is up, so the feet do not drag) in the same leg order. No backbone motor: it is held fixed while walking. Tuned in yars_compat at 25.6 Hz (outputs held for 3 steps of the 75 Hz robot).",
                  save=save)
 
 

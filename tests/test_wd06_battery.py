@@ -17,13 +17,14 @@ import wd06_battery as battery  # noqa: E402
 
 
 def test_a_worker_runs_the_variant_it_is_given():
-    """Thoracic weights 0.4, basal 0.45, distal −0.2, head rays at ±15°, leg sensors at 45°, in a fresh process (the variant patches the
-    library and the sensor mounts for the whole process, as in the battery's workers); WD02 is left alone."""
+    """The build shipped until session 9 (thoracic weights 1, basal 0.3, distal 0.3, head rays at ±25°, leg sensors
+    at 30°), in a fresh process (the variant patches the library and the sensor mounts for the whole process, as in
+    the battery's workers); WD02 is left alone."""
     code = (
         "import math, sys; sys.path.insert(0, 'benchmarks')\n"
         "import wd06_battery\n"
-        "wd06_battery.apply_variant({'thoracic_gain': 0.4, 'basal': 0.45, 'distal': -0.2, 'head_angle': 15.0,\n"
-        "                            'leg_angles': [45.0, 45.0]})\n"
+        "wd06_battery.apply_variant({'thoracic_gain': 1.0, 'basal': 0.3, 'distal': 0.3, 'head_angle': 25.0,\n"
+        "                            'leg_angles': [30.0, 30.0]})\n"
         "import tasks\n"
         "from yars_compat.robot import Robot\n"
         "m = tasks.load_module('modular-controller-wd06')\n"
@@ -34,8 +35,8 @@ def test_a_worker_runs_the_variant_it_is_given():
         "        print(*(round(math.degrees(math.atan2(mt.direction[1], mt.direction[0]))) for mt in r.ir.mounts))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True).stdout
-    # thoracic M0 +0.4, basal M6 -0.45, distal M12 -0.2 (shipped +1, -0.3, +0.3)
-    assert out.splitlines() == ["0.4 -0.45 -0.2", "-15 -45 -45 15 45 45", "-25 25"]
+    # thoracic M0 +1, basal M6 -0.3, distal M12 +0.3 (shipped +0.4, -0.45, -0.2)
+    assert out.splitlines() == ["1.0 -0.3 0.3", "-25 -30 -30 25 30 30", "-25 25"]
 
 
 def test_the_battery_makes_the_runs_its_docstring_names():

@@ -45,39 +45,42 @@ def _heading(deg: float, up_deg: float = 0.0) -> tuple[float, float, float]:
 # The head segments' front faces (link frame x of the front face) and half-widths, as in models.py.
 _WD02_HEAD_FRONT, _WD02_HALF_WIDTH = 0.01 + 0.13, 0.075
 _WD06_HEAD_FRONT, _WD06_HALF_WIDTH = 0.01 + 0.13, 0.06
-HEAD_ANGLE_DEG = 25.0
+# The head sensors' angle to either side of the body axis: SPEC §6's ±25° for WD02. The book gives no angle for WD06;
+# ±15° sees a thin post ahead before the legs reach it and, with the leg sensors at 45°, still the obstacles beside
+# (docs/robots.md, "AMOS-WD06 among chair legs").
+WD02_HEAD_ANGLE_DEG, WD06_HEAD_ANGLE_DEG = 25.0, 15.0
 # AMOS-WD02's head sensors look 6° up: walking backward the machine pitches nose-down by up to ≈ 9°, and level
 # sensors then see the floor within their 80 cm as an obstacle, which keeps it walking backward (docs/robots.md).
 WD02_HEAD_TILT_DEG = 6.0
-# Leg sensors on the coxa's outer end, on its front face, looking forward and 30° outward when the thoracic joint is
-# in the middle of its range (they turn with the thoracic joint); outward so that the middle legs' sensors look past
-# the front legs.
-LEG_OUTWARD_DEG = 30.0
+# WD06's leg sensors sit on the coxa's outer end, on its front face, looking 45° outward from forward when the thoracic
+# joint is in the middle of its range (they turn with the thoracic joint): the middle legs' sensors look past the front
+# legs, and they see what the legs on their side will sweep into when the machine turns (docs/robots.md).
+LEG_OUTWARD_DEG = 45.0
 _COXA_HALF_WIDTH, _WD06_COXA_LEN = 0.015, 0.025
 
 
-def _head(name: str, front: float, half_width: float, side: int, lo: float, hi: float,
+def _head(name: str, front: float, half_width: float, side: int, deg: float, lo: float, hi: float,
           up_deg: float = 0.0) -> IRMount:
     return IRMount(name, "head", (front + 0.001, side * (half_width - 0.015), 0.0),
-                   _heading(side * HEAD_ANGLE_DEG, up_deg), lo, hi)
+                   _heading(side * deg, up_deg), lo, hi)
 
 
-def _leg(name: str, leg: str, side: int) -> IRMount:
+def _leg(name: str, leg: str, side: int, deg: float) -> IRMount:
     return IRMount(name, f"coxa_{leg}", (_COXA_HALF_WIDTH + 0.001, side * _WD06_COXA_LEN, 0.0),
-                   _heading(side * LEG_OUTWARD_DEG),
-                   0.04, 0.30)
+                   _heading(side * deg), 0.04, 0.30)
 
 
 IR_MOUNTS: dict[str, tuple[IRMount, ...]] = {
     # AMOS-WD02: two 10–80 cm sensors on the head at ±25° to the body axis, right first (antenna-2: I1 right, I2 left)
-    "amos-wd02": tuple(_head(name, _WD02_HEAD_FRONT, _WD02_HALF_WIDTH, side, 0.10, 0.80, WD02_HEAD_TILT_DEG)
+    "amos-wd02": tuple(_head(name, _WD02_HEAD_FRONT, _WD02_HALF_WIDTH, side, WD02_HEAD_ANGLE_DEG, 0.10, 0.80,
+                             WD02_HEAD_TILT_DEG)
                        for name, side in (("ir_head_r", -1), ("ir_head_l", 1))),
     # AMOS-WD06: the right side first, then the left (antenna-6: I1–I3 right, I4–I6 left); on each side the 20–150 cm
     # head sensor, then the 4–30 cm sensors on the front and the middle leg
-    "amos-wd06": (_head("ir_head_r", _WD06_HEAD_FRONT, _WD06_HALF_WIDTH, -1, 0.20, 1.50),
-                  _leg("ir_front_r", "fr", -1), _leg("ir_middle_r", "mr", -1),
-                  _head("ir_head_l", _WD06_HEAD_FRONT, _WD06_HALF_WIDTH, 1, 0.20, 1.50),
-                  _leg("ir_front_l", "fl", 1), _leg("ir_middle_l", "ml", 1)),
+    "amos-wd06": (_head("ir_head_r", _WD06_HEAD_FRONT, _WD06_HALF_WIDTH, -1, WD06_HEAD_ANGLE_DEG, 0.20, 1.50),
+                  _leg("ir_front_r", "fr", -1, LEG_OUTWARD_DEG), _leg("ir_middle_r", "mr", -1, LEG_OUTWARD_DEG),
+                  _head("ir_head_l", _WD06_HEAD_FRONT, _WD06_HALF_WIDTH, 1, WD06_HEAD_ANGLE_DEG, 0.20, 1.50),
+                  _leg("ir_front_l", "fl", 1, LEG_OUTWARD_DEG), _leg("ir_middle_l", "ml", 1, LEG_OUTWARD_DEG)),
 }
 
 

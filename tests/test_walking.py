@@ -60,7 +60,7 @@ def test_wd06_walks_with_two_alternating_tripods():
 def test_turning_directions_and_backward_walking(robot):
     t = behaviours.turning(robot, seconds=4.0)
     assert t["left"]["heading_change_deg"] > 30 and t["right"]["heading_change_deg"] < -30  # counter-clockwise +
-    least = 2.0 * FULL_SPEED_MPS[robot]  # in 4 s (measured: WD02 0.52 m forward, 0.61 backward; WD06 0.25, 0.26)
+    least = 2.0 * FULL_SPEED_MPS[robot]  # in 4 s (measured: WD02 0.51 m forward, 0.53 backward; WD06 0.26 either way)
     assert t["backward"]["along_start_heading_m"] < -least
     assert t["forward"]["along_start_heading_m"] > least
     for side in ("left", "right"):  # it turns more than it walks (WD02 spirals: 0.26 m in 4 s, forward 0.52)

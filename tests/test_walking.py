@@ -98,8 +98,8 @@ def test_wd02_started_in_the_deadlock_turns_around_and_out():
 
 @pytest.mark.slow
 def test_wd06_started_in_the_deadlock_gets_out_in_the_end():
-    """WD06 turns back and forth in the 70 cm wide dead end: turning toward a side wall, the leg sensor on that side sees
-    it and the preprocessing turns the other way. The first four seeds, up to 150 s each (measured: 120, 78 and 72 s,
+    """WD06 turns back and forth in the 70 cm wide dead end: turning toward a side wall, the leg sensor on that side
+    sees it and the preprocessing turns the other way. The first four seeds, up to 150 s each (measured: 120, 78 and 72 s,
     seed 0 still in; seeds 0–23: 23 out in 21–121 s; docs/robots.md, Measurements)."""
     runs = [behaviours.escape("amos-wd06", "deadlock", max_seconds=150.0, seed=seed, inside=True)
             for seed in range(4)]

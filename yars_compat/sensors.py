@@ -78,9 +78,11 @@ IR_MOUNTS: dict[str, tuple[IRMount, ...]] = {
     # AMOS-WD06: the right side first, then the left (antenna-6: I1–I3 right, I4–I6 left); on each side the 20–150 cm
     # head sensor, then the 4–30 cm sensors on the front and the middle leg
     "amos-wd06": (_head("ir_head_r", _WD06_HEAD_FRONT, _WD06_HALF_WIDTH, -1, WD06_HEAD_ANGLE_DEG, 0.20, 1.50),
-                  _leg("ir_front_r", "fr", -1, LEG_OUTWARD_DEG), _leg("ir_middle_r", "mr", -1, LEG_OUTWARD_DEG),
+                  _leg("ir_front_r", "fr", -1, LEG_OUTWARD_DEG),
+                  _leg("ir_middle_r", "mr", -1, LEG_OUTWARD_DEG),
                   _head("ir_head_l", _WD06_HEAD_FRONT, _WD06_HALF_WIDTH, 1, WD06_HEAD_ANGLE_DEG, 0.20, 1.50),
-                  _leg("ir_front_l", "fl", 1, LEG_OUTWARD_DEG), _leg("ir_middle_l", "ml", 1, LEG_OUTWARD_DEG)),
+                  _leg("ir_front_l", "fl", 1, LEG_OUTWARD_DEG),
+                  _leg("ir_middle_l", "ml", 1, LEG_OUTWARD_DEG)),
 }
 
 

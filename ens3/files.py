@@ -63,9 +63,15 @@ def write_text(path: str | os.PathLike[str], text: str) -> None:
 
 
 def save_figure(fig: Any, path: str | os.PathLike[str], **savefig: Any) -> None:
-    """Replace ``path`` by the matplotlib figure ``fig`` (the format from ``path``'s suffix, as ``savefig``)."""
-    with replacing(path, keep_suffix=True) as tmp:
-        fig.savefig(tmp, **savefig)
+    """Replace ``path`` by the matplotlib figure ``fig`` (the format from ``path``'s suffix, as ``savefig``), then
+    close ``fig``, whether the save worked or not (pyplot keeps every open figure until it is closed)."""
+    import matplotlib.pyplot as plt
+
+    try:
+        with replacing(path, keep_suffix=True) as tmp:
+            fig.savefig(tmp, **savefig)
+    finally:
+        plt.close(fig)
 
 
 def remove_stale_temporaries(folder: str | os.PathLike[str]) -> list[Path]:

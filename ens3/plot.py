@@ -35,4 +35,3 @@ def plot_history(history: Mapping[str, np.ndarray], path: str | os.PathLike[str]
         fit.set_title(title)
     fig.tight_layout()
     save_figure(fig, path, dpi=110)
-    plt.close(fig)

@@ -30,9 +30,6 @@ def _pyplot() -> Any:
 
 def _save(fig: Any, path: str | os.PathLike[str]) -> None:
     save_figure(fig, path, dpi=_DPI, bbox_inches="tight")
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
 
 
 def _hz(value: float) -> str:

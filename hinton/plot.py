@@ -38,4 +38,3 @@ def plot_signals(
         axes[0, 0].set_title(title)
     fig.tight_layout()
     save_figure(fig, path, dpi=110)
-    plt.close(fig)

@@ -52,14 +52,16 @@ def test_a_figure_is_replaced_whole(tmp_path):
 
     from ens3.files import save_figure
 
-    fig = plt.figure()
-    try:
-        save_figure(fig, tmp_path / "f.png", dpi=20)
-        save_figure(fig, tmp_path / "f.svg")  # the format from the suffix, as savefig
-    finally:
-        plt.close(fig)
+    for name in ("f.png", "f.svg"):  # the format from the suffix, as savefig
+        fig = plt.figure()
+        save_figure(fig, tmp_path / name, dpi=20)
+        assert not plt.fignum_exists(fig.number)  # closed
     assert (tmp_path / "f.png").read_bytes()[:4] == b"\x89PNG" and b"<svg" in (tmp_path / "f.svg").read_bytes()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["f.png", "f.svg"]
+    fig = plt.figure()
+    with pytest.raises(FileNotFoundError):
+        save_figure(fig, tmp_path / "nowhere" / "f.png")
+    assert not plt.fignum_exists(fig.number)  # closed when the save fails too
 
 
 def test_temporary_names_say_whose_they_are(tmp_path):

@@ -432,4 +432,3 @@ def plot_trajectory(result: SimResult, path) -> None:
     ax.set_title(f"{result.robot}, {result.controller}, {result.arena}, {result.seconds:g} s")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize=8, frameon=False)
     save_figure(fig, path, dpi=100)
-    plt.close(fig)

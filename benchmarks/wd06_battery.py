@@ -2,7 +2,8 @@
 
     python benchmarks/wd06_battery.py [--thoracic-gain G] [--basal B] [--distal D] [--head-angle DEG]
                                       [--leg-angles FRONT,MIDDLE]
-                                      [--only TESTS] [--seeds 0-14] [--escape-seconds 150] [--jobs 2] [--json]
+                                      [--only TESTS] [--seeds 0-14] [--escape-seeds SEEDS] [--escape-seconds 150]
+                                      [--jobs 2] [--json]
 
 WD06's leg contacts among chair legs are chaotic in the details, as WD02's obstacle avoidance is: a variant is
 judged on many seeds and on every behaviour at once (docs/robots.md, "AMOS-WD06 among chair legs"). The tests (each
@@ -12,7 +13,8 @@ run independent and seeded, spread over ``--jobs`` processes):
   desk leg, and whether the head was pinned on one (body contact in more than 1500 steps);
 - ``obstacles``: obstacle avoidance in `obstacles`, 120 s, per sensor seed: contact events;
 - ``escape``: started inside `deadlock` (seeds 0–7), `corner` and `corridor` (0–3), and from the `deadlock` and
-  `corner` arenas' starts (0–3), up to ``--escape-seconds``: escaped, and the escape times.
+  `corner` arenas' starts (0–3), up to ``--escape-seconds``: escaped, and the escape times. ``--escape-seeds``
+  runs each of the five with those seeds instead.
 
 The variant (default: as shipped): ``--thoracic-gain G`` builds the modular controller with thoracic weights ±G
 instead of ±0.4 (0.4 walks at the book's ≈ 0.07 m/s, 1 twice as fast), ``--basal B`` and ``--distal D`` with basal
@@ -36,9 +38,7 @@ sys.path[:0] = [str(ROOT), str(ROOT / "benchmarks")]
 from batteries import parse_seeds, parse_tests, run_battery, use_module  # noqa: E402
 
 TESTS = ("chair", "obstacles", "escape")
-ESCAPES = tuple([("deadlock", True, s) for s in range(8)]
-                + [(a, True, s) for a in ("corner", "corridor") for s in range(4)]
-                + [(a, False, s) for a in ("deadlock", "corner") for s in range(4)])
+TRAPS = (("deadlock", True), ("corner", True), ("corridor", True), ("deadlock", False), ("corner", False))
 #: body contact steps beyond which the head counts as pinned on a post (a third of a 60 s run)
 PINNED_STEPS = 1500
 
@@ -84,8 +84,15 @@ def run(job: tuple) -> dict:
     return {"arena": arena, "inside": inside, "seed": seed, "trapped": e["trapped"], "escape_s": e["escape_s"]}
 
 
-def jobs_for(test: str, seeds, escape_seconds: float = 150.0) -> list[tuple]:
-    args = ESCAPES if test == "escape" else seeds
+def escapes(seeds=None) -> list[tuple]:
+    """The escape runs (arena, started inside, seed): ``seeds`` for each trap, or by default 0–7 from inside the
+    dead end and 0–3 for the others."""
+    return [(arena, inside, s) for arena, inside in TRAPS
+            for s in (seeds if seeds is not None else range(8 if (arena, inside) == ("deadlock", True) else 4))]
+
+
+def jobs_for(test: str, seeds, escape_seconds: float = 150.0, escape_seeds=None) -> list[tuple]:
+    args = escapes(escape_seeds) if test == "escape" else seeds
     return [(test, a, escape_seconds) for a in args]
 
 
@@ -100,8 +107,7 @@ def summarise(test: str, rows: list[dict], escape_seconds: float = 150.0) -> str
         return (f"obstacles, {len(rows)} seeds: contact events {sum(c)} in all, most {max(c)}; "
                 f"turned over {sum(r['falls'] > 0 for r in rows)}")
     lines = []
-    for arena, inside in (("deadlock", True), ("corner", True), ("corridor", True), ("deadlock", False),
-                          ("corner", False)):
+    for arena, inside in TRAPS:
         group = [r for r in rows if r["arena"] == arena and r["inside"] == inside]
         out = [r["escape_s"] for r in group if r["escape_s"] is not None]
         times = f" in {min(out):.1f}–{max(out):.1f} s" if out else ""
@@ -120,6 +126,7 @@ def main() -> None:
     ap.add_argument("--leg-angles", help="front,middle leg sensors' outward angles in degrees (shipped 45,45)")
     ap.add_argument("--only", default=",".join(TESTS), help=f"comma-separated, of {', '.join(TESTS)}")
     ap.add_argument("--seeds", default="0-14", help="sensor seeds of chair and obstacles: a-b or a,b,c")
+    ap.add_argument("--escape-seeds", help="sensor seeds of every escape run instead of the defaults: a-b or a,b,c")
     ap.add_argument("--escape-seconds", type=float, default=150.0)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--json", action="store_true")
@@ -128,7 +135,8 @@ def main() -> None:
     variant = {"thoracic_gain": args.thoracic_gain, "basal": args.basal, "distal": args.distal,
                "head_angle": args.head_angle,
                "leg_angles": None if args.leg_angles is None else [float(v) for v in args.leg_angles.split(",")]}
-    jobs = [job for test in tests for job in jobs_for(test, seeds, args.escape_seconds)]
+    escape_seeds = None if args.escape_seeds is None else parse_seeds(args.escape_seeds)
+    jobs = [job for test in tests for job in jobs_for(test, seeds, args.escape_seconds, escape_seeds)]
     run_battery("AMOS-WD06", tests, jobs, variant, apply_variant, run,
                 lambda test, rows: summarise(test, rows, args.escape_seconds), args.jobs, args.json)
 

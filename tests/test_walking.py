@@ -135,6 +135,6 @@ def test_wd02_obstacle_avoidance_does_not_turn_over():
 def test_two_minutes_of_obstacle_avoidance_touch_less_than_walking_blind(robot):
     o = behaviours.obstacles(robot, seconds=120.0)
     seeing, blind = o["obstacle-avoidance"], o["forward"]
-    assert seeing["collisions"] < blind["collisions"] / 2  # WD02 131 against 425 (it backs into things), WD06 0 / 183
+    assert seeing["collisions"] < blind["collisions"] / 2  # WD02 131 against 425 (it backs into things), WD06 0 / 158
     assert seeing["falls"] == 0 and not seeing["fell"]
     assert seeing["path_length_m"] > 3.0

@@ -415,17 +415,19 @@ def main(argv=None) -> None:
     ap.add_argument("--obstacle-seconds", type=float, default=120.0)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--trap-seeds", default="0,1,2,3,4",
-                    help="sensor-noise seeds of the escape and chair-legs runs (0,1,2,3,4)")
+                    help="sensor-noise seeds of the escape and chair-legs runs: a,b,c or a-b (0,1,2,3,4)")
     ap.add_argument("--obstacle-seeds", default="0,1,2,3,4,5",
-                    help="sensor-noise seeds of the contact section (0,1,2,3,4,5)")
+                    help="sensor-noise seeds of the contact section: a,b,c or a-b (0,1,2,3,4,5)")
     ap.add_argument("--json", action="store_true", help="print one JSON object instead of the tables")
     args = ap.parse_args(argv)
     only = tuple(s.strip() for s in args.only.split(",") if s.strip())
     unknown = set(only) - set(SECTIONS)
     if unknown:
         ap.error(f"unknown sections {', '.join(sorted(unknown))}")
-    trap_seeds = tuple(int(v) for v in args.trap_seeds.split(",") if v.strip())
-    obstacle_seeds = tuple(int(v) for v in args.obstacle_seeds.split(",") if v.strip())
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from batteries import parse_seeds
+
+    trap_seeds, obstacle_seeds = tuple(parse_seeds(args.trap_seeds)), tuple(parse_seeds(args.obstacle_seeds))
     data = measure(tuple(args.robot or ROBOTS), only, args.seconds, args.obstacle_seconds, args.seed, trap_seeds,
                    obstacle_seeds)
     if args.json:

@@ -46,3 +46,9 @@ def test_the_battery_makes_the_runs_its_docstring_names():
     rows = [{"leg_events": e, "pinned": p} for e, p in ((0, False), (3, True), (0, False))]
     assert battery.summarise("chair", rows) == ("chair, 3 seeds: leg contact events median 0, most 3; runs without 2; "
                                                 "head pinned 1")
+
+
+def test_seeds_are_a_range_or_a_list():
+    from batteries import parse_seeds
+
+    assert parse_seeds("8-11") == [8, 9, 10, 11] and parse_seeds("3") == [3] and parse_seeds("0,5,2") == [0, 5, 2]

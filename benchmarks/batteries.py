@@ -1,6 +1,6 @@
 """What the behaviour batteries share (``wd02_battery.py``, ``wd06_battery.py``): a variant's module in place of the
-library's (``turn_posture_fusion.py`` uses that too), the ``--only`` and ``--seeds`` arguments (``behaviours.py`` parses its seeds the same way), and the runs spread
-over worker processes and reported."""
+library's (``turn_posture_fusion.py`` uses that too), the ``--only`` and ``--seeds`` arguments (``behaviours.py``
+parses its seeds the same way), and the runs spread over worker processes and reported."""
 
 from __future__ import annotations
 

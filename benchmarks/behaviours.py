@@ -284,7 +284,7 @@ def chair_legs(robot: str = "amos-wd06", seconds: float = 60.0, seed: int = 0,
         n_walls = len(r.arena.wall_boxes())
         legs = r.obstacle_bodies[n_walls:]  # the arena's obstacles come after its four walls
         names = {index: name for name, index in r.link_index.items()}
-        leg_links = {i for i, name in names.items() if name.split("_")[0] in ("coxa", "femur", "tibia", "foot")}
+        leg_links = r.leg_links
         leg_steps = body_steps = leg_events = body_events = 0
         leg_touch = body_touch = False
         touched = set()

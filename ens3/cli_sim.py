@@ -64,7 +64,8 @@ def sim(robot: str, controller: str, arena: str | None, seconds: float, seed: in
             ("mean speed", f"{summary['mean_speed_mps']:.3f} m/s"),
             ("final pose", f"x {x:+.3f} m, y {y:+.3f} m, yaw {yaw:+.1f} deg"),
             ("heading change", f"{summary['heading_change_deg']:+.1f} deg"),
-            ("collisions", str(summary["collisions"])), ("falls", str(summary["falls"]))]  # fmt: skip
+            ("collisions", f"{summary['collisions']} ({summary['leg_collisions']} of the legs)"),
+            ("falls", str(summary["falls"]))]  # fmt: skip
     if "min_source_distance_m" in summary:
         rows += [("source", f"nearest {summary['min_source_distance_m']:.3f} m, at the end "
                             f"{summary['final_source_distance_m']:.3f} m"),

@@ -62,6 +62,22 @@ def test_wd02_avoids_the_corner_without_touching():
     assert s["collisions"] == 0 and abs(s["heading_change_deg"]) > 45
 
 
+def test_leg_collisions_are_the_contacts_of_the_legs_alone():
+    """WD06 walking blind past a thin post beside its right front leg touches it with that leg only (3 contact
+    events); into a box dead ahead, with its head only (2 events, no leg)."""
+    from yars_compat.arenas import parse_arena
+
+    def walk_past(obstacle):
+        arena = parse_arena({"format": "ens3.arena/1", "size": [3.0, 3.0], "walls": True, "obstacles": [obstacle],
+                             "sound_sources": [], "start": {"position": [0.0, 0.0], "yaw_deg": 0.0}})
+        return simulate("amos-wd06", "forward", arena=arena, seconds=6.0).summary()
+
+    beside = walk_past({"type": "cylinder", "center": [0.35, -0.12], "radius": 0.02, "height": 0.45})
+    ahead = walk_past({"type": "box", "center": [0.45, 0.0], "size": [0.1, 0.1, 0.3], "yaw_deg": 0.0})
+    assert beside["collisions"] > 0 and beside["leg_collisions"] == beside["collisions"], beside
+    assert ahead["collisions"] > 0 and ahead["leg_collisions"] == 0, ahead
+
+
 def test_cli_sim_json_has_the_documented_keys(tmp_path):
     png = tmp_path / "t.png"
     result = CliRunner().invoke(main, ["sim", "--robot", "amos-wd02", "--controller", "forward", "--arena", "open",
@@ -69,7 +85,7 @@ def test_cli_sim_json_has_the_documented_keys(tmp_path):
     assert result.exit_code == 0, result.output
     data = json.loads(result.output)
     assert {"robot", "controller", "arena", "seconds", "seed", "path_length_m", "displacement_m", "mean_speed_mps",
-            "final_pose", "heading_change_deg", "collisions", "falls", "fell"} <= set(data)
+            "final_pose", "heading_change_deg", "collisions", "leg_collisions", "falls", "fell"} <= set(data)
     assert len(data["final_pose"]) == 3 and data["seconds"] == 1.0 and data["arena"] == "open"
     assert png.stat().st_size > 1000
 

@@ -231,14 +231,16 @@ REST_SECONDS = 1.0
 @dataclass
 class Recording:
     """What an episode did, per control step: poses (T+1, 3: x, y, unwrapped yaw), contact with an obstacle or wall
-    (T), upside down (T); ``source`` is the (x, y) of the arena's first sound source, if it has one. A non-finite pose
-    ends the recording: the rest of the trajectory is NaN."""
+    (T), upside down (T); ``source`` is the (x, y) of the arena's first sound source, if it has one; ``leg_contact``
+    (T) the contacts of a leg link (coxa, femur, tibia, foot) with an obstacle or wall. A non-finite pose ends the
+    recording: the rest of the trajectory is NaN."""
 
     trajectory: np.ndarray
     contact: np.ndarray
     upside_down: np.ndarray
     rate_hz: float
     source: tuple[float, float] | None = None
+    leg_contact: np.ndarray | None = None
 
     @property
     def seconds(self) -> float:
@@ -247,6 +249,10 @@ class Recording:
     def collisions(self) -> int:
         """Contact onsets: steps touching an obstacle or wall after a step that did not."""
         return _onsets(self.contact)
+
+    def leg_collisions(self) -> int:
+        """Contact onsets of the legs alone (a leg link touching an obstacle or wall after a step it did not)."""
+        return 0 if self.leg_contact is None else _onsets(self.leg_contact)
 
     def falls(self) -> int:
         """Times the machine turned upside down."""
@@ -278,6 +284,7 @@ def record(controller, robot, steps: int, each_step=None) -> Recording:
     obstacles = set(robot.obstacle_bodies)
     trajectory = np.full((steps + 1, 3), np.nan)
     contact = np.zeros(steps, dtype=bool)
+    leg_contact = np.zeros(steps, dtype=bool)
     upside = np.zeros(steps, dtype=bool)
     pos, yaw = robot.base_position(), robot.base_yaw()
     trajectory[0] = pos[0], pos[1], yaw
@@ -289,12 +296,15 @@ def record(controller, robot, steps: int, each_step=None) -> Recording:
             break
         trajectory[t + 1] = pos[0], pos[1], yaw
         if obstacles:
-            contact[t] = any(c[2] in obstacles for c in p.getContactPoints(bodyA=robot.body, physicsClientId=client))
+            links = [c[3] for c in p.getContactPoints(bodyA=robot.body, physicsClientId=client) if c[2] in obstacles]
+            contact[t] = bool(links)
+            leg_contact[t] = any(link in robot.leg_links for link in links)
         upside[t] = robot.upside_down()
         if each_step is not None:
             each_step(t)
     sources = robot.arena.sound_sources if robot.arena is not None else ()
-    return Recording(trajectory, contact, upside, robot.rate_hz, tuple(sources[0].position) if sources else None)
+    return Recording(trajectory, contact, upside, robot.rate_hz, tuple(sources[0].position) if sources else None,
+                     leg_contact)
 
 
 @dataclass
@@ -310,6 +320,7 @@ class SimResult:
     fell: bool
     source_distance: np.ndarray | None = None  # (T + 1,): nearest source to the robot's nearest point (m)
     arena_obj: object = field(default=None, repr=False)
+    leg_collisions: int = 0  # the contact events of the legs alone (a part of ``collisions``'s contacts)
 
     def summary(self) -> dict:
         xy = self.trajectory[:, :2]
@@ -322,7 +333,8 @@ class SimResult:
             "mean_speed_mps": displacement / self.seconds if self.seconds else 0.0,
             "final_pose": [float(x), float(y), math.degrees(float(yaw))],
             "heading_change_deg": math.degrees(float(yaw - self.trajectory[0, 2])),
-            "collisions": self.collisions, "falls": self.falls, "fell": self.fell,
+            "collisions": self.collisions, "leg_collisions": self.leg_collisions, "falls": self.falls,
+            "fell": self.fell,
         }  # fmt: skip
         if self.source_distance is not None:
             resting = at_rest(self.trajectory, (len(xy) - 1) / self.seconds)
@@ -340,7 +352,7 @@ def simulate(robot: str, controller, arena=None, seconds: float = 10.0, seed: in
     it headless.
 
     Collisions count contact events (a step with a contact between the robot and an obstacle or wall after a step
-    without); falls count the times the machine turned upside down. The heading is unwrapped (turning twice around
+    without), leg collisions those of the leg links alone; falls count the times the machine turned upside down. The heading is unwrapped (turning twice around
     gives 720°). With sound sources in the arena, the distance from the nearest source to the nearest point of the
     robot's body is recorded each step."""
     from yars_compat.arenas import load_arena
@@ -398,7 +410,7 @@ def simulate(robot: str, controller, arena=None, seconds: float = 10.0, seed: in
         label = controller if named else (getattr(controller, "name", "") or "network")
         return SimResult(robot, label, str(name or "none"), steps / r.rate_hz, seed, rec.trajectory,
                          rec.collisions(), rec.falls(), bool(rec.upside_down[-1]) if steps else False, distance,
-                         arena_obj)
+                         arena_obj, rec.leg_collisions())
 
 
 def plot_trajectory(result: SimResult, path) -> None:

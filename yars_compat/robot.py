@@ -30,6 +30,8 @@ from yars_compat.sensors import IR_MOUNTS, IRSensors, link_frames
 _SETTLE_SECONDS = 1.0
 
 
+_LEG_SEGMENTS = ("coxa", "femur", "tibia", "foot")
+
 class Robot:
     """``Robot("amos-wd02", arena="obstacles")``: a machine standing in an arena (default: bare flat ground at the
     origin), reset by restoring a saved state. ``seed`` (default 0) seeds the sensor noise; ``ir_noise`` is the IR
@@ -100,6 +102,8 @@ class Robot:
         self.link_index = links
         self.joint_indices = np.array([names[spec.name] for spec in self.model.joints], dtype=int)
         self.foot_links = tuple(links[name] for name in self.model.feet)
+        #: the links of the legs (coxa, femur, tibia, foot), for telling a leg's contact from the body's
+        self.leg_links = frozenset(j for name, j in links.items() if name.split("_")[0] in _LEG_SEGMENTS)
         self._lower = np.array([spec.lower for spec in self.model.joints])
         self._upper = np.array([spec.upper for spec in self.model.joints])
         self._span = self._upper - self._lower

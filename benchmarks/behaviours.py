@@ -284,15 +284,14 @@ def chair_legs(robot: str = "amos-wd06", seconds: float = 60.0, seed: int = 0,
         n_walls = len(r.arena.wall_boxes())
         legs = r.obstacle_bodies[n_walls:]  # the arena's obstacles come after its four walls
         names = {index: name for name, index in r.link_index.items()}
-        leg_links = r.leg_links
         leg_steps = body_steps = leg_events = body_events = 0
         leg_touch = body_touch = False
         touched = set()
         for _ in range(int(round(seconds * r.rate_hz))):
             ctrl.step()
             points = _contacts(p, c, r.body, legs)
-            leg_now = any(cp[3] in leg_links for cp in points)
-            body_now = any(cp[3] not in leg_links for cp in points)
+            leg_now = any(cp[3] in r.leg_links for cp in points)
+            body_now = any(cp[3] not in r.leg_links for cp in points)
             touched |= {names.get(cp[3], "trunk") for cp in points}
             leg_steps += leg_now
             body_steps += body_now

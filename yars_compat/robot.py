@@ -28,9 +28,8 @@ from yars_compat.models import Model, load_model
 from yars_compat.sensors import IR_MOUNTS, IRSensors, link_frames
 
 _SETTLE_SECONDS = 1.0
-
-
 _LEG_SEGMENTS = ("coxa", "femur", "tibia", "foot")
+
 
 class Robot:
     """``Robot("amos-wd02", arena="obstacles")``: a machine standing in an arena (default: bare flat ground at the

@@ -1,12 +1,13 @@
 """What the behaviour batteries share (``wd02_battery.py``, ``wd06_battery.py``): a variant's module in place of the
 library's (``turn_posture_fusion.py`` uses that too), the ``--only`` and ``--seeds`` arguments (``behaviours.py``
-parses its seeds the same way), and the runs spread over worker processes and reported."""
+parses its seeds the same way), the escape summaries, and the runs spread over worker processes and reported."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import multiprocessing
+import statistics
 from collections.abc import Callable, Sequence
 
 
@@ -41,6 +42,21 @@ def parse_seeds(text: str) -> list[int]:
     """``--seeds``: a range ``a-b`` or a list ``a,b,c``."""
     a, dash, b = text.partition("-")
     return list(range(int(a), int(b) + 1)) if dash else [int(s) for s in text.split(",")]
+
+
+def escape_lines(rows: list[dict], traps: Sequence[tuple[str, bool]], seconds: float) -> list[str]:
+    """One line per (arena, started inside) of ``traps``: escape runs (rows with ``arena``, ``inside``, ``trapped``,
+    ``escape_s``) not trapped, out (with the times), and still in after ``seconds``."""
+    lines = []
+    for arena, inside in traps:
+        group = [r for r in rows if r["arena"] == arena and r["inside"] == inside]
+        out = [r["escape_s"] for r in group if r["escape_s"] is not None]
+        stuck = sum(r["trapped"] and r["escape_s"] is None for r in group)
+        times = f" in {min(out):.1f}–{max(out):.1f} s (median {statistics.median(out):.1f})" if out else ""
+        lines.append(f"{arena} {'from inside' if inside else 'from the start'}, {len(group)} seeds: not trapped "
+                     f"{sum(not r['trapped'] for r in group)}, out {len(out)}{times}, still in after {seconds:g} s "
+                     f"{stuck}")
+    return lines
 
 
 def run_battery(machine: str, tests: list[str], jobs: list[tuple], variant: dict, apply_variant, run,

@@ -40,7 +40,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT), str(ROOT / "benchmarks")]
 
-from batteries import parse_seeds, parse_tests, run_battery, use_module  # noqa: E402
+from batteries import escape_lines, parse_seeds, parse_tests, run_battery, use_module  # noqa: E402
 
 TESTS = ("obstacles", "fusion", "fusion-random", "tropism", "escape")
 TROPISM_POSES = tuple((d, b) for d in (0.45, 0.55, 0.65) for b in (0, 30, -30, 60, -60, 90, -90, 120, -120, 150, -150))
@@ -177,16 +177,8 @@ def summarise(test: str, rows: list[dict]) -> str:
         within, stopped = sum(r["stopped"] and r["final_m"] <= 0.2 for r in rows), sum(r["stopped"] for r in rows)
         return (f"tropism, {len(rows)} poses: stopped within 20 cm {within}; stopped {stopped}; "
                 f"reached 20 cm {sum(r['min_m'] <= 0.2 for r in rows)}")
-    lines = []
-    for arena in ("deadlock", "corner"):
-        for inside in (True, False):
-            group = [r for r in rows if r["arena"] == arena and r["inside"] == inside]
-            out = [r["escape_s"] for r in group if r["escape_s"] is not None]
-            stuck = sum(r["trapped"] and r["escape_s"] is None for r in group)
-            times = f" in {min(out):.1f}–{max(out):.1f} s (median {statistics.median(out):.1f})" if out else ""
-            lines.append(f"{arena} {'from inside' if inside else 'from the start'}, {len(group)} seeds: not trapped "
-                         f"{sum(not r['trapped'] for r in group)}, out {len(out)}{times}, still in after 60 s {stuck}")
-    return "\n".join(lines)
+    traps = [(arena, inside) for arena in ("deadlock", "corner") for inside in (True, False)]
+    return "\n".join(escape_lines(rows, traps, 60.0))
 
 
 def main() -> None:

@@ -35,7 +35,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT), str(ROOT / "benchmarks")]
 
-from batteries import parse_seeds, parse_tests, run_battery, use_module  # noqa: E402
+from batteries import escape_lines, parse_seeds, parse_tests, run_battery, use_module  # noqa: E402
 
 TESTS = ("chair", "obstacles", "escape")
 TRAPS = (("deadlock", True), ("corner", True), ("corridor", True), ("deadlock", False), ("corner", False))
@@ -106,15 +106,7 @@ def summarise(test: str, rows: list[dict], escape_seconds: float = 150.0) -> str
         c = [r["collisions"] for r in rows]
         return (f"obstacles, {len(rows)} seeds: contact events {sum(c)} in all, most {max(c)}; "
                 f"turned over {sum(r['falls'] > 0 for r in rows)}")
-    lines = []
-    for arena, inside in TRAPS:
-        group = [r for r in rows if r["arena"] == arena and r["inside"] == inside]
-        out = [r["escape_s"] for r in group if r["escape_s"] is not None]
-        times = f" in {min(out):.1f}–{max(out):.1f} s" if out else ""
-        lines.append(f"{arena} {'from inside' if inside else 'from the start'}, {len(group)} seeds: not trapped "
-                     f"{sum(not r['trapped'] for r in group)}, out {len(out)}{times}, still in after "
-                     f"{escape_seconds:g} s {sum(r['trapped'] and r['escape_s'] is None for r in group)}")
-    return "\n".join(lines)
+    return "\n".join(escape_lines(rows, TRAPS, escape_seconds))
 
 
 def main() -> None:

@@ -87,6 +87,11 @@ def wd02(save: bool = False, backbone: float = 0.2, **variant) -> NeuroModule:
                  save=save, **variant)
 
 
+def _signed(size: float, signs) -> str:
+    """``size`` times each sign, as the module descriptions list weights: "+0.4, -0.4, ..."."""
+    return ", ".join(f"{size * sign:+g}" for sign in signs)
+
+
 def wd06(save: bool = False, thoracic_gain: float = 0.4, basal: float = 0.45, distal: float = -0.2) -> NeuroModule:
     """AMOS-WD06's modular controller, tripod: (front-right, middle-left, hind-right) against (front-left,
     middle-right, hind-left). Thoracic M0-M2 right front/middle/hind, M3-M5 left; basal M6-M11 and distal M12-M17 in
@@ -96,9 +101,16 @@ def wd06(save: bool = False, thoracic_gain: float = 0.4, basal: float = 0.45, di
     measured in benchmarks/wd06_battery.py."""
     tripod = (1, -1, 1, -1, 1, -1)
     g = thoracic_gain
+    tibia = "flexes while the leg is up, so the feet do not drag" if distal < 0 else "extends while the leg is up"
     return build("modular-controller-wd06", [("R", g), ("R", -g), ("R", g), ("L", -g), ("L", g), ("L", -g)],
                  [tuple(-basal * s for s in tripod), tuple(distal * s for s in tripod)], False, "Fig. 5.35",
-                 "Modular neural controller of AMOS-WD06 (tripod): the same oscillator and VRNs as the AMOS-WD02 controller; thoracic M0-M2 right front/middle/hind and M3-M5 left (from the VRNs, weights +0.4, -0.4, +0.4, -0.4, +0.4, -0.4: front-right, middle-left and hind-right in phase; 0.4 walks at the book's speed, about 0.07 m/s); basal M6-M11 (from O2, weights -0.45, +0.45, -0.45, +0.45, -0.45, +0.45: a leg is lifted while it swings forward) and distal M12-M17 (from O2, -0.2, +0.2, -0.2, +0.2, -0.2, +0.2: the tibia flexes while the leg is up, so the feet do not drag) in the same leg order. No backbone motor: it is held fixed while walking. Tuned in yars_compat at 25.6 Hz (outputs held for 3 steps of the 75 Hz robot).",
+                 "Modular neural controller of AMOS-WD06 (tripod): the same oscillator and VRNs as the AMOS-WD02 "
+                 "controller; thoracic M0-M2 right front/middle/hind and M3-M5 left (from the VRNs, weights "
+                 f"{_signed(g, tripod)}: front-right, middle-left and hind-right in phase; 0.4 walks at the book's "
+                 f"speed, about 0.07 m/s); basal M6-M11 (from O2, weights {_signed(-basal, tripod)}: a leg is lifted "
+                 f"while it swings forward) and distal M12-M17 (from O2, {_signed(distal, tripod)}: the tibia {tibia}) "
+                 "in the same leg order. No backbone motor: it is held fixed while walking. Tuned in yars_compat at "
+                 "25.6 Hz (outputs held for 3 steps of the 75 Hz robot).",
                  save=save)
 
 

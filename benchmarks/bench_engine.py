@@ -42,7 +42,7 @@ PHASES = {
     "fitness": [(tasks.buffer_task, "fitness")],  # the formula of E (before 47c9e70: also a kernel summing E)
     "breeding": [(Evolution, "_reproduce")],  # R and V, one compiled call
     "packing": [(ens3.evaluation, "pack_dense")],
-    "selection": [(ens3.evolution, "select_generation")],  # S and the survivors
+    "selection": [(ens3.evolution, "select_generation")],  # S: the counts, in place
 }
 
 

@@ -10,6 +10,7 @@ anything that is not a complete checkpoint of this version.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -186,17 +187,27 @@ def _put_attr(obj: h5py.Group, name: str, value: str | np.generic | np.ndarray) 
     """``obj.attrs[name] = value`` by HDF5's own calls: h5py's ``attrs`` writes each attribute under a
     temporary name and renames it, which made attributes half of a checkpoint's cost (72 against 29 µs each)."""
     data = np.asarray(value, dtype=_STR if isinstance(value, str) else None)
-    space = h5py.h5s.create(h5py.h5s.SCALAR) if data.ndim == 0 else h5py.h5s.create_simple(data.shape)
-    h5py.h5a.create(obj.id, name.encode(), h5py.h5t.py_create(data.dtype, logical=True), space).write(data)
+    h5py.h5a.create(obj.id, name.encode(), _h5_type(data.dtype), _h5_space(data.shape)).write(data)
 
 
 def _put_dataset(group: h5py.Group, name: str, data: np.ndarray) -> None:
     """``group.create_dataset(name, data=data)`` (contiguous, no filters) by HDF5's own calls: h5py's own
     checks and guesses chunking, filters and fill values for every dataset (47 against 78 µs each)."""
-    space = h5py.h5s.create_simple(data.shape)
-    dataset = h5py.h5d.create(group.id, name.encode(), h5py.h5t.py_create(data.dtype, logical=True), space)
+    dataset = h5py.h5d.create(group.id, name.encode(), _h5_type(data.dtype), _h5_space(data.shape))
     if data.size:
         dataset.write(h5py.h5s.ALL, h5py.h5s.ALL, np.ascontiguousarray(data))
+
+
+@functools.lru_cache(maxsize=None)
+def _h5_type(dtype: np.dtype) -> h5py.h5t.TypeID:
+    """HDF5's type for ``dtype``, made once: a checkpoint has five dtypes and ~100 objects (saves ~5 µs each)."""
+    return h5py.h5t.py_create(dtype, logical=True)
+
+
+@functools.lru_cache(maxsize=256)
+def _h5_space(shape: tuple[int, ...]) -> h5py.h5s.SpaceID:
+    """HDF5's dataspace of ``shape`` (scalar for ``()``), made once per shape (~3 µs each)."""
+    return h5py.h5s.create(h5py.h5s.SCALAR) if not shape else h5py.h5s.create_simple(shape)
 
 
 def _write_population(g: h5py.Group, pop: Population) -> None:

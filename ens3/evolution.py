@@ -64,7 +64,7 @@ class Evolution:
         self.seed = int(seed)
         self.rng = np.random.default_rng(self.seed)
         self.generation = 0
-        self.population = Population.from_module(task.start, params.population, params.max_hidden)
+        self._source = self._parents = Population.from_module(task.start, params.population, params.max_hidden)
         self.next_id = params.population
         self.history: dict[str, list[float | int]] = {column: [] for column in HISTORY_COLUMNS}
         self.best: Population | None = None
@@ -79,10 +79,9 @@ class Evolution:
         """R, V, E, S once; returns the generation's history row."""
         start = time.perf_counter()
         p = self.params
-        parents = self._room_for(self.population, p.max_hidden)
-        everyone = self._reproduce(parents)
+        everyone, n_parents = self._reproduce(self._room_for(self._source, p.max_hidden))
         evaluation_start = time.perf_counter()
-        outcome, evaluated = self._evaluate(everyone, parents.raw_fitness)
+        outcome, evaluated = self._evaluate(everyone, n_parents)
         raw = outcome.fitness
         evaluation_s = time.perf_counter() - evaluation_start
         selected = select_generation(everyone, raw, p, self.rng)
@@ -90,7 +89,7 @@ class Evolution:
         if self.best is None or everyone.system_fitness[best] > self.best.system_fitness[0]:
             self.best = everyone.take([best])
             self.best_generation = self.generation + 1
-        self.population = selected.parents
+        self._source, self._parents = everyone, None
         self.generation += 1
         mean_system, median_system, mean_raw, median_raw = selected.centers
         row = {
@@ -100,7 +99,7 @@ class Evolution:
             "best_hidden": int(selected.hidden[best]),
             "best_synapses": int(selected.synapses[best]),
             "population": len(everyone),
-            "parents": len(self.population),
+            "parents": selected.parents,
             "penalised": int(outcome.penalised.sum()),
             "evaluations_per_s": evaluated / evaluation_s if evaluation_s > 0 else 0.0,
             "evaluation_s": evaluation_s,
@@ -115,15 +114,24 @@ class Evolution:
         while self.generation < generations:
             self.step()
 
-    def _reproduce(self, parents: Population) -> Population:
-        """R and V: the parents, one generation older, followed by their copies (new ids, the parent's id
-        as parent id, age 0, not yet evaluated), the copies mutated; one compiled call."""
-        everyone = breed(parents, self.params, self._key, self.next_id)
-        self.next_id += len(everyone) - len(parents)
-        return everyone
+    @property
+    def population(self) -> Population:
+        """The parents of the next generation, each with its offspring count (what a checkpoint holds)."""
+        if self._parents is None:  # made when asked for: the run loop breeds from the selected generation itself
+            self._parents = self._source = self._source.survivors(self._source.offspring)  # the same next generation
+        return self._parents
 
-    def _evaluate(self, everyone: Population, parent_raw: np.ndarray) -> tuple[Outcome, int]:
-        """E: the raw fitness of ``everyone`` (the parents first), and how many networks were run for it.
+    def _reproduce(self, source: Population) -> tuple[Population, int]:
+        """R and V by ``source``'s offspring counts: the parents, one generation older, followed by their
+        copies (new ids, the parent's id as parent id, age 0, not yet evaluated), the copies mutated; one
+        compiled call. Returns them and how many parents lead."""
+        everyone = breed(source, self.params, self._key, self.next_id)
+        copies = int(source.offspring.sum())
+        self.next_id += copies
+        return everyone, len(everyone) - copies
+
+    def _evaluate(self, everyone: Population, n: int) -> tuple[Outcome, int]:
+        """E: the raw fitness of ``everyone`` (the ``n`` parents first), and how many networks were run for it.
 
         A Data Reader task's fitness is a pure function of the network, the buffer and ``evaluation_steps``
         (the executor gives the same bits whichever lane or block a network runs in), so a parent's raw
@@ -134,22 +142,21 @@ class Evolution:
         if is_simulator_task(self.task):
             seeds = episode_seeds(self.seed, self.generation, everyone.ids)
             return self.backend.evaluate(self.task, everyone, seeds, steps, self.on_evaluated), len(everyone)
-        n = len(parent_raw)
-        stale = ~np.isfinite(parent_raw) | (parent_raw == penalty_of(self.task))
-        if stale.any():
-            todo = np.concatenate((np.flatnonzero(stale), np.arange(n, len(everyone))))
+        fitness = everyone.raw_fitness  # the parents' from the last generation, NaN for the copies
+        penalty = penalty_of(self.task)
+        known = fitness[:n]
+        if np.isfinite(known).all() and not (known == penalty).any():  # the usual case: the copies run, as views
+            todo, batch = slice(n, None), everyone.rows_from(n)
+        else:
+            todo = np.flatnonzero(~np.isfinite(fitness) | (fitness == penalty))
             batch = everyone.take(todo)
-        else:  # the usual case: the copies, the rows after the parents, run as views
-            todo = slice(n, None)
-            batch = everyone.rows_from(n)
-        outcome = Outcome(np.empty(len(everyone)), np.zeros(len(everyone), dtype=bool))
-        outcome.fitness[:n] = parent_raw
+        penalised = np.zeros(len(everyone), dtype=bool)
         if len(batch):
             # a population task is deterministic and takes no seeds (their SeedSequences would cost ~8 µs each)
             done = self.backend.evaluate(self.task, batch, np.zeros(len(batch), dtype=np.int64), steps,
                                          self.on_evaluated)  # fmt: skip
-            outcome.fitness[todo], outcome.penalised[todo] = done.fitness, done.penalised
-        return outcome, len(batch)
+            fitness[todo], penalised[todo] = done.fitness, done.penalised
+        return Outcome(fitness, penalised), len(batch)
 
     @staticmethod
     def _room_for(population: Population, max_hidden: int) -> Population:
@@ -218,7 +225,7 @@ class Evolution:
         run.rng = np.random.default_rng()
         run.rng.bit_generator.state = checkpoint.rng_state
         run.generation = checkpoint.generation
-        run.population = checkpoint.population
+        run._source = run._parents = checkpoint.population
         run.next_id = checkpoint.next_id
         zeros = np.zeros(checkpoint.generation, dtype=np.int64)  # columns added since (penalised) read as 0
         run.history = {column: list(checkpoint.history.get(column, zeros).tolist()) for column in HISTORY_COLUMNS}

@@ -234,29 +234,41 @@ def _system_fitness(raw, alive, connected, first_hidden, cost_neuron, cost_synap
 
 
 @njit(cache=True)
+def brood(offspring):  # pragma: no cover - compiled
+    """(parents, copies, lowest count) of a reproduction by ``offspring``: the individuals with a count
+    of at least 1 are the parents, each adding that many copies."""
+    parents = copies = 0
+    lowest = offspring[0] if offspring.shape[0] else 0
+    for n in offspring:
+        parents += n >= 1
+        copies += max(n, 0)
+        lowest = min(lowest, n)
+    return parents, copies, lowest
+
+
+@njit(cache=True)
 def _reproduce(first_id, *arrays):  # pragma: no cover - compiled
-    """R: parents (the first 13 arrays), one generation older, then their copies into the last 13
-    (see :func:`ens3.variation.breed`); False, with nothing written, if an offspring count is negative."""
+    """R from the first 13 arrays into the last 13 (see :func:`ens3.variation.breed`): the individuals
+    with an offspring count ≥ 1, one generation older and keeping their fitness, then their copies
+    (unevaluated). The caller sized the last 13 by :func:`brood` and refused negative counts."""
     src, dst = arrays[:13], arrays[13:]
     ids, parent_ids, ages, offspring, raw, system = dst[:6]
-    n = src[0].shape[0]
-    for i in range(n):  # before any write: the caller sized dst by the sum of the counts
-        if src[3][i] < 0:
-            return False
+    n = 0
+    for i in range(src[0].shape[0]):
+        if src[3][i] >= 1:
+            _copy(src, i, dst, n)
+            ages[n] += 1
+            n += 1
     k = n
-    for i in range(n):
-        _copy(src, i, dst, i)
-        ages[i] += 1
+    for i in range(src[0].shape[0]):
         for _ in range(src[3][i]):
             _copy(src, i, dst, k)
             parent_ids[k] = src[0][i]
             ids[k] = first_id + k - n
             ages[k] = 0
+            raw[k] = system[k] = np.nan
             k += 1
     offspring[:] = 0
-    raw[:] = np.nan
-    system[:] = np.nan
-    return True
 
 
 @njit(cache=True)

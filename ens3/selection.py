@@ -1,9 +1,9 @@
 """ENS³'s selection operator S (SPEC §3): expected offspring by ISEE's formula, Poisson counts, elitism.
 
 :func:`select` is S on arrays of fitness. :func:`select_generation` is what the run loop calls once an
-evaluated generation's raw fitness is known: the cost penalty, S and the centers of the history row in one
-compiled call, then the survivors in another, since every Python operation between two evaluations counts
-(issue 3: the rest of a generation must cost ≤ 5 % of it).
+evaluated generation's raw fitness is known: the cost penalty, S (the counts written into the generation's
+``offspring``) and the centers of the history row in one compiled call, since every Python operation between two
+evaluations counts (issue 3: the rest of a generation must cost ≤ 5 % of it).
 
 The Poisson counts of a generation come from one stream (:mod:`ens3.streams`) seeded by one draw from the
 run's numpy Generator: the Generator stays the run's source of randomness (its state is in the checkpoint),
@@ -85,32 +85,33 @@ def select(
 
 @dataclass(frozen=True, eq=False)
 class Selection:
-    """What S made of an evaluated generation: the next ``parents`` (everyone with n_i ≥ 1, n_i as their
-    offspring), the index of the ``best``, everyone's ``hidden`` neurons and ``synapses``, and
-    ``centers``: mean and median of the system fitness, then of the raw fitness (the history row's)."""
+    """What S made of an evaluated generation: the index of the ``best``, how many individuals become
+    ``parents`` (n_i ≥ 1), everyone's ``hidden`` neurons and ``synapses``, and ``centers``: mean and median
+    of the system fitness, then of the raw fitness (the history row's)."""
 
-    parents: Population
     best: int
+    parents: int
     hidden: np.ndarray
     synapses: np.ndarray
     centers: tuple[float, float, float, float]
 
 
 def select_generation(everyone: Population, raw: np.ndarray, params, rng: np.random.Generator) -> Selection:
-    """Cost-penalise and select a generation whose raw fitness is ``raw`` (SPEC §3, E's end and S).
+    """Cost-penalise and select a generation whose raw fitness is ``raw`` (SPEC §3, E's end and S), in place.
 
     Sets everyone's raw and system fitness (raw − ``cost_neuron`` · hidden − ``cost_synapse`` ·
-    synapses); the counts are what :func:`select` draws from ``rng`` in the same state.
+    synapses) and offspring counts n_i, which are what :func:`select` draws from ``rng`` in the same state:
+    ``everyone`` is then what :func:`ens3.variation.breed` makes the next generation of, and
+    ``everyone.survivors(everyone.offspring)`` the parents it keeps.
     """
     p = params
     raw = np.asarray(raw, dtype=np.float64)
-    counts = np.empty(raw.shape[0], dtype=np.int64)
     system, hidden, synapses, best, n_parents, *centers = _penalise_and_select(
         raw, everyone.alive, everyone.connected, everyone.ids, everyone.n_inputs + everyone.n_outputs,
         float(p.cost_neuron), float(p.cost_synapse), p.selection == "rank", p.population,
-        float(p.selection_pressure), p.keep_best, _seed(rng), counts)  # fmt: skip
+        float(p.selection_pressure), p.keep_best, _seed(rng), everyone.offspring)  # fmt: skip
     everyone.raw_fitness, everyone.system_fitness = raw, system
-    return Selection(everyone.survivors(counts, n_parents), best, hidden, synapses, tuple(centers))
+    return Selection(best, n_parents, hidden, synapses, tuple(centers))
 
 
 def _seed(rng: np.random.Generator) -> np.uint64:

@@ -163,18 +163,33 @@ def parents_with_offspring(offspring: list[int]) -> Population:
 
 
 def test_reproduction_keeps_the_parents_older_then_their_copies_in_order():
-    parents = parents_with_offspring([2, 0, 1, 3])
+    parents = parents_with_offspring([2, 1, 1, 3])
     everyone = breed(parents, Params(**NOTHING), run_key(7), first_id=100)
-    assert len(everyone) == 4 + 6
-    source = [0, 1, 2, 3, 0, 0, 2, 3, 3, 3]
-    np.testing.assert_array_equal(everyone.ids, [10, 4, 7, 30, 100, 101, 102, 103, 104, 105])
-    np.testing.assert_array_equal(everyone.parent_ids, [-1, 0, 1, 2, 10, 10, 7, 30, 30, 30])
-    np.testing.assert_array_equal(everyone.ages, [1, 4, 2, 3, 0, 0, 0, 0, 0, 0])
-    assert (everyone.offspring == 0).all() and np.isnan(everyone.raw_fitness).all()
-    assert np.isnan(everyone.system_fitness).all()
+    assert len(everyone) == 4 + 7
+    source = [0, 1, 2, 3, 0, 0, 1, 2, 3, 3, 3]
+    np.testing.assert_array_equal(everyone.ids, [10, 4, 7, 30, 100, 101, 102, 103, 104, 105, 106])
+    np.testing.assert_array_equal(everyone.parent_ids, [-1, 0, 1, 2, 10, 10, 4, 7, 30, 30, 30])
+    np.testing.assert_array_equal(everyone.ages, [1, 4, 2, 3, 0, 0, 0, 0, 0, 0, 0])
+    assert (everyone.offspring == 0).all()
+    # the parents keep their last fitness (a Data Reader task's re-evaluation), the copies are unevaluated
+    np.testing.assert_array_equal(everyone.raw_fitness[:4], parents.raw_fitness)
+    np.testing.assert_array_equal(everyone.system_fitness[:4], parents.system_fitness)
+    assert np.isnan(everyone.raw_fitness[4:]).all() and np.isnan(everyone.system_fitness[4:]).all()
     for name in ("alive", "bias", "decay", "neuron_fixed", "weights", "connected", "synapse_fixed"):
         np.testing.assert_array_equal(getattr(everyone, name), getattr(parents, name)[source], err_msg=name)
     assert parents.ages.tolist() == [0, 3, 1, 2]  # the parents themselves are left as they were
+
+
+def test_reproducing_a_selected_generation_leaves_out_who_got_no_offspring():
+    """The run loop breeds from the selected generation itself: an individual with n_i = 0 is not a parent."""
+    selected = parents_with_offspring([2, 0, 1, 3])
+    everyone = breed(selected, Params(**NOTHING), run_key(7), first_id=100)
+    survivors = selected.survivors(selected.offspring)
+    np.testing.assert_array_equal(everyone.ids, [10, 7, 30, 100, 101, 102, 103, 104, 105])
+    for name in ("parent_ids", "ages", "weights", "connected", "raw_fitness"):
+        np.testing.assert_array_equal(getattr(everyone, name),
+                                      getattr(breed(survivors, Params(**NOTHING), run_key(7), first_id=100), name),
+                                      err_msg=name)  # fmt: skip
 
 
 def test_take_and_survivors_copy_whole_individuals():
@@ -270,11 +285,11 @@ def test_the_best_and_the_elite_follow_the_ranking_ties_and_nan_included(keep_be
 
 
 def test_breeding_mutates_the_copies_exactly_as_mutate_does_and_never_the_parents():
-    parents = parents_with_offspring([2, 0, 1, 3])
+    parents = parents_with_offspring([2, 1, 1, 3])
     params = Params(**{**NOTHING, "p_weight": 1.0, "p_insert_synapse": 0.5, "p_insert_neuron": 0.5})
     everyone = breed(parents, params, run_key(7), first_id=100)
     unmutated = breed(parents, Params(**NOTHING), run_key(7), first_id=100)
-    copies = unmutated.take(np.arange(4, 10))
+    copies = unmutated.take(np.arange(4, 11))
     mutate(copies, params, run_key(7))
     for name in ("alive", "bias", "decay", "weights", "connected"):
         np.testing.assert_array_equal(getattr(everyone, name)[4:], getattr(copies, name), err_msg=name)
@@ -297,8 +312,8 @@ def test_selecting_a_generation_penalises_size_and_draws_what_select_draws(mode)
     counts, best = select(everyone.system_fitness, everyone.ids, target_size=6, pressure=params.selection_pressure,
                           keep_best=2, mode=mode, rng=np.random.default_rng(5))  # fmt: skip
     assert chosen.best == best
-    np.testing.assert_array_equal(chosen.parents.ids, everyone.ids[counts >= 1])
-    np.testing.assert_array_equal(chosen.parents.offspring, counts[counts >= 1])
+    np.testing.assert_array_equal(everyone.offspring, counts)  # S's counts, in place
+    assert chosen.parents == np.count_nonzero(counts >= 1)
     f = everyone.system_fitness
     assert chosen.centers == (f.mean(), np.median(f), raw.mean(), np.median(raw))
 

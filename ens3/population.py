@@ -234,7 +234,7 @@ def _system_fitness(raw, alive, connected, first_hidden, cost_neuron, cost_synap
 
 
 @njit(cache=True)
-def brood(offspring):  # pragma: no cover - compiled
+def _brood(offspring):  # pragma: no cover - compiled
     """(parents, copies, lowest count) of a reproduction by ``offspring``: the individuals with a count
     of at least 1 are the parents, each adding that many copies."""
     parents = copies = 0
@@ -250,7 +250,7 @@ def brood(offspring):  # pragma: no cover - compiled
 def _reproduce(first_id, *arrays):  # pragma: no cover - compiled
     """R from the first 13 arrays into the last 13 (see :func:`ens3.variation.breed`): the individuals
     with an offspring count ≥ 1, one generation older and keeping their fitness, then their copies
-    (unevaluated). The caller sized the last 13 by :func:`brood` and refused negative counts."""
+    (unevaluated). The caller sized the last 13 by :func:`_brood` and refused negative counts."""
     src, dst = arrays[:13], arrays[13:]
     ids, parent_ids, ages, offspring, raw, system = dst[:6]
     n = 0

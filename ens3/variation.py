@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from ens3.jit import njit
-from ens3.population import Population, _reproduce, brood
+from ens3.population import Population, _reproduce, _brood
 from ens3.streams import normal, stream_seed, uniform
 
 
@@ -70,56 +70,40 @@ def _remove_neuron(i, alive, bias, decay, weights, connected):  # pragma: no cov
 
 
 @njit(cache=True, inline="always")
-def _alive_slots(alive, slots):  # pragma: no cover - compiled
-    """Write the indices of the alive slots, ascending, into ``slots``; return how many there are."""
-    n = 0
-    for i in range(alive.shape[0]):
-        if alive[i]:
-            slots[n] = i
-            n += 1
-    return n
-
-
-@njit(cache=True, inline="always")
-def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out, rates, state, slots):  # pragma: no cover
-    """V on one network. The loops over synapses visit only the alive slots (a synapse joins two alive
-    neurons), in ascending order: the same trials, in the same order, as loops over every slot pair."""
+def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out, rates, state):  # pragma: no cover
     (p_w, s_w, lim_w, p_b, s_b, lim_b, decay_on, p_d, s_d,
      p_is, p_in, connectivity, max_hidden, p_ds, p_dn) = rates  # fmt: skip
     C = alive.shape[0]
     first_hidden = n_in + n_out
-    n = _alive_slots(alive, slots)
     # 1 weight change
-    for a in range(n):
-        i = slots[a]
-        for b in range(n):
-            j = slots[b]
+    for i in range(C):
+        for j in range(C):
             if connected[i, j] and not sfix[i, j] and uniform(state) < p_w:
                 weights[i, j] = _perturb(weights[i, j], s_w, lim_w, state)
     # 2 bias change, 3 decay change: computing, non-fixed neurons
-    for a in range(n):
-        i = slots[a]
-        if i >= n_in and not nfix[i] and uniform(state) < p_b:
+    for i in range(n_in, C):
+        if alive[i] and not nfix[i] and uniform(state) < p_b:
             bias[i] = _perturb(bias[i], s_b, lim_b, state)
     if decay_on > 0.0:
-        for a in range(n):
-            i = slots[a]
-            if i >= n_in and not nfix[i] and uniform(state) < p_d:
+        for i in range(n_in, C):
+            if alive[i] and not nfix[i] and uniform(state) < p_d:
                 decay[i] = _perturb_decay(decay[i], s_d, state)
     # 4 insert synapses: every absent ordered pair, target not an input, neither end fixed
-    for a in range(n):
-        i = slots[a]
-        if i >= n_in and not nfix[i]:
-            for b in range(n):
-                j = slots[b]
-                if not nfix[j] and not connected[i, j] and uniform(state) < p_is:
+    for i in range(n_in, C):
+        if alive[i] and not nfix[i]:
+            for j in range(C):
+                if alive[j] and not nfix[j] and not connected[i, j] and uniform(state) < p_is:
                     connected[i, j] = True
                     weights[i, j] = s_w * normal(state)
     # 5 insert neurons: one trial per existing neuron while fewer than max_hidden
+    existing = 0
     hidden = 0
-    for a in range(n):
-        hidden += slots[a] >= first_hidden
-    for _ in range(n):
+    for i in range(C):
+        if alive[i]:
+            existing += 1
+            if i >= first_hidden:
+                hidden += 1
+    for _ in range(existing):
         if uniform(state) >= p_in or hidden >= max_hidden:
             continue
         h = -1
@@ -143,11 +127,8 @@ def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out,
         else:
             hidden += 1
     # 6 delete synapses
-    n = _alive_slots(alive, slots)
-    for a in range(n):
-        i = slots[a]
-        for b in range(n):
-            j = slots[b]
+    for i in range(C):
+        for j in range(C):
             if connected[i, j] and not sfix[i, j] and uniform(state) < p_ds:
                 connected[i, j] = False
                 weights[i, j] = 0.0
@@ -165,11 +146,9 @@ def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out,
 def _mutate_all(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out, rates, key, ids):  # pragma: no cover
     # one thread: mutating ~50 small networks takes microseconds, less than waking a thread pool
     state = np.empty(1, dtype=np.uint64)
-    slots = np.empty(alive.shape[1], dtype=np.int64)
     for p in range(alive.shape[0]):
         state[0] = stream_seed(key, ids[p])
-        _mutate_one(alive[p], bias[p], decay[p], nfix[p], weights[p], connected[p], sfix[p], n_in, n_out, rates, state,
-                    slots)  # fmt: skip
+        _mutate_one(alive[p], bias[p], decay[p], nfix[p], weights[p], connected[p], sfix[p], n_in, n_out, rates, state)
 
 
 @njit(cache=True)
@@ -194,7 +173,7 @@ def breed(source: Population, params, key: np.uint64, first_id: int) -> Populati
     1, in order — one generation older and keeping their fitness, followed by their copies — ``offspring[i]``
     of individual i, in order — with new ids from ``first_id`` on, their parent's id and age 0, unevaluated
     (fitness NaN) and mutated by :func:`mutate`'s rules. Nobody has offspring yet."""
-    n_parents, n_copies, lowest = brood(source.offspring)
+    n_parents, n_copies, lowest = _brood(source.offspring)
     if lowest < 0:
         raise ValueError(f"offspring counts must not be negative: {lowest}")
     everyone = source.blank(n_parents + n_copies)

@@ -7,6 +7,7 @@ Results go to stdout, progress and errors to stderr. A user-caused error (any
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -126,6 +127,19 @@ def _make_backend(backend: str | None, workers: int | None, ray_address: str | N
     return make_backend(name, workers, ray_address=ray_address, max_retries=max_retries, batch_timeout=batch_timeout)
 
 
+def _a_number(ctx: click.Context, param: click.Parameter, value: float) -> float:
+    if math.isnan(value):
+        raise click.BadParameter("nan is not a number of seconds; give e.g. 1 (or 0 for every generation)")
+    return value
+
+
+_checkpoint_interval_option = click.option(
+    "--checkpoint-interval", type=click.FloatRange(min=0), default=0.0, show_default=True, metavar="SECONDS",
+    callback=_a_number,
+    help="Write the checkpoint at most this often (0: after every generation). The last generation is always "
+         "written when the run ends or is stopped; a resume from any checkpoint gives the same run.")
+
+
 @main.command()
 @click.argument("source")
 @click.option("--generations", type=click.IntRange(min=1), help="Stop after this many generations in total.")
@@ -134,14 +148,16 @@ def _make_backend(backend: str | None, workers: int | None, ray_address: str | N
 @click.option("--out", help="Run directory (default: runs/TASK, or runs/TASK-2 … if taken).")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
 @_backend_options
+@_checkpoint_interval_option
 @click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings.")
 def evolve(source: str, generations: int | None, seed: int | None, population: int | None, out: str | None,
            sets: tuple[str, ...], backend: str | None, workers: int | None, ray_address: str | None,
-           max_retries: int | None, batch_timeout: float | None, quiet: bool) -> None:
+           max_retries: int | None, batch_timeout: float | None, checkpoint_interval: float, quiet: bool) -> None:
     """Evolve networks for a task (SOURCE: a task name or a run configuration .toml).
 
-    The run directory gets checkpoint.h5 after every generation, params.toml (edit it to change
-    parameters while the run goes on) and best.json. Ctrl-C stops at the next generation boundary.
+    The run directory gets checkpoint.h5 after every generation (or every --checkpoint-interval
+    seconds), params.toml (edit it to change parameters while the run goes on) and best.json. Ctrl-C
+    stops at the next generation boundary.
 
     The backend (--backend, --workers) changes how fast a run goes, never its result: the same seed gives
     the same run on every backend and number of workers.
@@ -173,7 +189,7 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
     if not quiet:
         click.echo(f"evolving {config.task.name} (seed {run.seed}, {evaluator.describe()}) in {directory.path}",
                    err=True)
-    _drive(run, directory, generations, quiet)
+    _drive(run, directory, generations, quiet, checkpoint_interval)
 
 
 @main.command()
@@ -181,9 +197,11 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
 @click.option("--generations", type=click.IntRange(min=1), help="Continue to this many generations in total.")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
 @_backend_options
+@_checkpoint_interval_option
 @click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings.")
 def resume(source: str, generations: int | None, sets: tuple[str, ...], backend: str | None, workers: int | None,
-           ray_address: str | None, max_retries: int | None, batch_timeout: float | None, quiet: bool) -> None:
+           ray_address: str | None, max_retries: int | None, batch_timeout: float | None, checkpoint_interval: float,
+           quiet: bool) -> None:
     """Continue a run (SOURCE: its directory or checkpoint) exactly where it stopped.
 
     The backend is not part of a run: resume on any (default serial), the result is the same."""
@@ -220,10 +238,10 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
         return
     if not quiet:
         click.echo(f"resuming {checkpoint.task} at generation {run.generation} in {directory.path}", err=True)
-    _drive(run, directory, generations, quiet)
+    _drive(run, directory, generations, quiet, checkpoint_interval)
 
 
-def _drive(run: Any, directory: Any, generations: int | None, quiet: bool) -> None:
+def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, checkpoint_interval: float = 0.0) -> None:
     from ens3.backends import EvaluationFailed
     from ens3.progress import Progress
     from ens3.runner import WriteFailed, drive
@@ -231,7 +249,7 @@ def _drive(run: Any, directory: Any, generations: int | None, quiet: bool) -> No
     progress = Progress(generations, quiet)
     try:
         with run.backend:
-            stopped = drive(run, directory, generations, progress)
+            stopped = drive(run, directory, generations, progress, checkpoint_interval)
     except KeyboardInterrupt:  # perhaps while a checkpoint was being written: the one before it is on disk
         progress.close()
         saved = directory.saved_generation

@@ -1,7 +1,7 @@
-"""Driving a run in its directory: a checkpoint after every generation, live parameters, stopping, progress.
+"""Driving a run in its directory: checkpoints, live parameters, stopping, progress.
 
 The run directory holds ``checkpoint.h5`` (everything a resume needs, written atomically after every
-generation), ``params.toml`` (re-read at every generation boundary: edit it to change a running
+generation, or every few seconds: :func:`drive`), ``params.toml`` (re-read at every generation boundary: edit it to change a running
 evolution, as EvoSun allowed) and ``best.json`` (the best network so far). Ctrl-C or SIGTERM ends the
 run at the next generation boundary with a checkpoint; a second Ctrl-C stops at once, leaving the
 last checkpoint intact.
@@ -13,6 +13,7 @@ import os
 import re
 import signal
 import sys
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -158,16 +159,36 @@ def _stop_on_signals() -> Iterator[_Stop]:
             signal.signal(s, handler)
 
 
-def drive(run: Evolution, directory: RunDirectory, generations: int | None, progress) -> bool:
-    """Run to ``generations`` completed generations (None: until stopped); True if stopped early."""
+def drive(run: Evolution, directory: RunDirectory, generations: int | None, progress,
+          checkpoint_interval: float = 0.0) -> bool:
+    """Run to ``generations`` completed generations (None: until stopped); True if stopped early.
+
+    The checkpoint is written after every generation, or, with ``checkpoint_interval`` > 0, after the first
+    generation that ends at least that many seconds after the last checkpoint — and always after the last one,
+    however the run ends short of a second Ctrl-C (its own stop, the generation limit, a failed evaluation). A run
+    is the same whichever generations were written, since a resumed run is identical to an uninterrupted one."""
+    last = time.monotonic()
     with _stop_on_signals() as stop:
-        while generations is None or run.generation < generations:
-            if stop.requested:
-                return True
-            progress.begin_generation(run)
-            run.on_evaluated = progress.evaluated
-            done: Generation = run.step()
-            directory.save(run)
-            progress.generation(run, done)
-            directory.reload_params(run, progress.say)
+        try:
+            while not stop.requested and (generations is None or run.generation < generations):
+                progress.begin_generation(run)
+                run.on_evaluated = progress.evaluated
+                done: Generation = run.step()
+                if time.monotonic() - last >= checkpoint_interval:
+                    directory.save(run)
+                    last = time.monotonic()
+                progress.generation(run, done)
+                directory.reload_params(run, progress.say)
+        except (KeyboardInterrupt, WriteFailed):  # the second Ctrl-C stops at once; a failed write is not retried
+            raise
+        except BaseException:  # a failed evaluation: the generations before it are kept
+            _save_the_last(run, directory)
+            raise
+        _save_the_last(run, directory)
         return stop.requested
+
+
+def _save_the_last(run: Evolution, directory: RunDirectory) -> None:
+    """Write the last completed generation's checkpoint if the one on disk is older."""
+    if run.generation > directory.saved_generation:
+        directory.save(run)

@@ -275,6 +275,69 @@ def test_stopping_at_once_leaves_the_last_checkpoint(tmp_path, monkeypatch):
     assert not [p for p in os.listdir(out) if p.endswith(".tmp")]
 
 
+def _count_saves(monkeypatch) -> list[int]:
+    """The generations whose checkpoints ``ens3 evolve`` writes from now on."""
+    import ens3.runner
+
+    saved: list[int] = []
+    real_save = ens3.runner.save_checkpoint
+
+    def save(path, checkpoint):
+        saved.append(checkpoint.generation)
+        real_save(path, checkpoint)
+
+    monkeypatch.setattr(ens3.runner, "save_checkpoint", save)
+    return saved
+
+
+def _same_run(a, b) -> bool:
+    clock = ("wall_s", "evaluation_s", "evaluations_per_s")
+    return a.generation == b.generation and all(
+        np.array_equal(a.history[k], b.history[k]) for k in a.history if k not in clock
+    ) and all(np.array_equal(getattr(a.population, k), getattr(b.population, k), equal_nan=True)
+              for k in ("ids", "ages", "offspring", "raw_fitness", "weights", "connected"))  # fmt: skip
+
+
+def test_a_checkpoint_interval_writes_only_the_last_generation_of_a_short_run_and_the_same_run(tmp_path, monkeypatch):
+    saved = _count_saves(monkeypatch)
+    every = invoke("evolve", "auditory-lowpass", "--out", tmp_path / "every", "--generations", "4", *FAST)
+    assert every.exit_code == 0 and saved == [1, 2, 3, 4]
+    saved.clear()
+    rare = invoke("evolve", "auditory-lowpass", "--out", tmp_path / "rare", "--generations", "4",
+                  "--checkpoint-interval", "3600", *FAST)  # fmt: skip
+    assert rare.exit_code == 0 and saved == [4]
+    assert _same_run(load_checkpoint(tmp_path / "rare" / "checkpoint.h5"),
+                     load_checkpoint(tmp_path / "every" / "checkpoint.h5"))  # fmt: skip
+    saved.clear()
+    resumed = invoke("resume", tmp_path / "rare", "--generations", "7", "--checkpoint-interval", "3600", "--quiet")
+    assert resumed.exit_code == 0 and saved == [7]
+
+
+def test_a_checkpoint_interval_still_writes_the_generation_a_stop_or_a_failure_ends_at(tmp_path, monkeypatch):
+    from ens3.backends import EvaluationFailed
+
+    real_step = Evolution.step
+
+    def step(self):
+        if self.generation == 2 and self.seed == 1:
+            os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C during generation 3: the run stops after it
+        if self.generation == 3 and self.seed == 2:
+            raise EvaluationFailed("a worker died")
+        return real_step(self)
+
+    monkeypatch.setattr(Evolution, "step", step)
+    saved = _count_saves(monkeypatch)
+    stopped = invoke("evolve", "auditory-lowpass", "--out", tmp_path / "stopped", "--seed", "1",
+                     "--checkpoint-interval", "3600", *FAST)  # fmt: skip
+    assert stopped.exit_code == 0 and saved == [3], stopped.stderr
+    assert f"stopped at generation 3; continue with: ens3 resume {tmp_path / 'stopped'}" in stopped.stderr
+    saved.clear()
+    failed = invoke("evolve", "auditory-lowpass", "--out", tmp_path / "failed", "--seed", "2",
+                    "--checkpoint-interval", "3600", *FAST)  # fmt: skip
+    assert failed.exit_code == 3 and saved == [3]
+    assert "generation 4 could not be evaluated" in failed.stderr and "checkpoint of generation 3 is intact" in failed.stderr
+
+
 def _evolve_failing_at_save(tmp_path, monkeypatch, failure: BaseException):
     """``ens3 evolve`` whose save of generation 3 raises ``failure`` (as a full disk or a Ctrl-C there would)."""
     import ens3.runner

@@ -127,17 +127,17 @@ def _make_backend(backend: str | None, workers: int | None, ray_address: str | N
     return make_backend(name, workers, ray_address=ray_address, max_retries=max_retries, batch_timeout=batch_timeout)
 
 
-def _a_number(ctx: click.Context, param: click.Parameter, value: float) -> float:
-    if math.isnan(value):
+def _a_number(ctx: click.Context, param: click.Parameter, value: float | None) -> float | None:
+    if value is not None and math.isnan(value):
         raise click.BadParameter("nan is not a number of seconds; give e.g. 1 (or 0 for every generation)")
     return value
 
 
 _checkpoint_interval_option = click.option(
-    "--checkpoint-interval", type=click.FloatRange(min=0), default=0.0, show_default=True, metavar="SECONDS",
-    callback=_a_number,
-    help="Write the checkpoint at most this often (0: after every generation). The last generation is always "
-         "written when the run ends or is stopped; a resume from any checkpoint gives the same run.")
+    "--checkpoint-interval", type=click.FloatRange(min=0), callback=_a_number, metavar="SECONDS",
+    help="Write the checkpoint at most this often (default 0, or the run configuration's: after every "
+         "generation). The last generation is always written when the run ends or is stopped; a resume from any "
+         "checkpoint gives the same run.")
 
 
 @main.command()
@@ -152,7 +152,8 @@ _checkpoint_interval_option = click.option(
 @click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings.")
 def evolve(source: str, generations: int | None, seed: int | None, population: int | None, out: str | None,
            sets: tuple[str, ...], backend: str | None, workers: int | None, ray_address: str | None,
-           max_retries: int | None, batch_timeout: float | None, checkpoint_interval: float, quiet: bool) -> None:
+           max_retries: int | None, batch_timeout: float | None, checkpoint_interval: float | None,
+           quiet: bool) -> None:
     """Evolve networks for a task (SOURCE: a task name or a run configuration .toml).
 
     The run directory gets checkpoint.h5 after every generation (or every --checkpoint-interval
@@ -176,6 +177,7 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
     params = config.params.replace(population=population) if population else config.params
     params = parse_set(sets, params)
     generations = generations or config.generations
+    checkpoint_interval = config.checkpoint_interval if checkpoint_interval is None else checkpoint_interval
     evaluator = _make_backend(backend, workers, ray_address, max_retries, batch_timeout, config)
     run = Evolution(config.task, params, config.seed if seed is None else seed, task_config=config.text,
                     backend=evaluator)
@@ -200,8 +202,8 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
 @_checkpoint_interval_option
 @click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings.")
 def resume(source: str, generations: int | None, sets: tuple[str, ...], backend: str | None, workers: int | None,
-           ray_address: str | None, max_retries: int | None, batch_timeout: float | None, checkpoint_interval: float,
-           quiet: bool) -> None:
+           ray_address: str | None, max_retries: int | None, batch_timeout: float | None,
+           checkpoint_interval: float | None, quiet: bool) -> None:
     """Continue a run (SOURCE: its directory or checkpoint) exactly where it stopped.
 
     The backend is not part of a run: resume on any (default serial), the result is the same."""
@@ -241,7 +243,8 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
     _drive(run, directory, generations, quiet, checkpoint_interval)
 
 
-def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, checkpoint_interval: float = 0.0) -> None:
+def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, checkpoint_interval: float | None = None
+           ) -> None:
     from ens3.backends import EvaluationFailed
     from ens3.progress import Progress
     from ens3.runner import WriteFailed, drive
@@ -249,7 +252,7 @@ def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, check
     progress = Progress(generations, quiet)
     try:
         with run.backend:
-            stopped = drive(run, directory, generations, progress, checkpoint_interval)
+            stopped = drive(run, directory, generations, progress, checkpoint_interval or 0.0)
     except KeyboardInterrupt:  # perhaps while a checkpoint was being written: the one before it is on disk
         progress.close()
         saved = directory.saved_generation

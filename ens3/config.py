@@ -11,13 +11,14 @@ A configuration file is TOML::
     ray_address = "host:6379"   # optional, ray only: an existing cluster (default: a local Ray)
     max_retries = 3             # optional: times a batch is sent again after its worker died
     batch_timeout = 600         # optional: seconds without an answer before a worker counts as hung (default none)
+    checkpoint_interval = 1     # optional: write the checkpoint at most every 1 s (default 0: every generation)
 
     [params]                    # optional: any evolution parameter (docs/parameters.md)
     population = 50
 
 Parameters are layered: ENS³'s defaults, then the task's own, then the file's ``[params]``, then the
-command line (``--population``, ``--set``). The backend keys say how the run is evaluated, not what it
-is: they do not change its results, and the command line overrides them.
+command line (``--population``, ``--set``). The backend keys and ``checkpoint_interval`` say how the run is
+evaluated and saved, not what it is: they do not change its results, and the command line overrides them.
 """
 
 from __future__ import annotations
@@ -33,7 +34,8 @@ from tasks import get_task
 from tasks.registry import Task
 
 DEFAULT_SEED = 1
-_KEYS = {"task", "seed", "generations", "params", "backend", "workers", "ray_address", "max_retries", "batch_timeout"}
+_KEYS = {"task", "seed", "generations", "params", "backend", "workers", "ray_address", "max_retries", "batch_timeout",
+         "checkpoint_interval"}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -55,6 +57,7 @@ class RunConfig:
     generations: int | None
     text: str  # the configuration as TOML, kept in the checkpoint
     backend: BackendConfig = BackendConfig()
+    checkpoint_interval: float = 0.0  # seconds (``ens3 evolve --checkpoint-interval``)
 
 
 def task_params(task: Task, overrides: dict | None = None, source: str = "parameters") -> Params:
@@ -91,8 +94,11 @@ def load_config(source: str) -> RunConfig:
     params = document.get("params", {})
     if not isinstance(params, dict):
         raise ParameterError(f"{path}: params must be a table ([params])")
+    interval = document.get("checkpoint_interval", 0.0)
+    if isinstance(interval, bool) or not isinstance(interval, (int, float)) or not interval >= 0:
+        raise ParameterError(f"{path}: checkpoint_interval must be a number of seconds ≥ 0, got {interval!r}")
     return RunConfig(task, task_params(task, params, f"{path} [params]"), seed, generations, text,
-                     _backend_config(document, path))
+                     _backend_config(document, path), float(interval))
 
 
 def _backend_config(document: dict, path: Path) -> BackendConfig:

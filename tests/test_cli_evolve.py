@@ -298,7 +298,7 @@ def _same_run(a, b) -> bool:
               for k in ("ids", "ages", "offspring", "raw_fitness", "weights", "connected"))  # fmt: skip
 
 
-def test_a_checkpoint_interval_writes_only_the_last_generation_of_a_short_run_and_the_same_run(tmp_path, monkeypatch):
+def test_a_checkpoint_interval_writes_only_the_last_generation_and_the_same_run(tmp_path, monkeypatch):
     saved = _count_saves(monkeypatch)
     every = invoke("evolve", "auditory-lowpass", "--out", tmp_path / "every", "--generations", "4", *FAST)
     assert every.exit_code == 0 and saved == [1, 2, 3, 4]
@@ -311,6 +311,20 @@ def test_a_checkpoint_interval_writes_only_the_last_generation_of_a_short_run_an
     saved.clear()
     resumed = invoke("resume", tmp_path / "rare", "--generations", "7", "--checkpoint-interval", "3600", "--quiet")
     assert resumed.exit_code == 0 and saved == [7]
+
+
+def test_a_run_configuration_sets_the_checkpoint_interval_and_the_command_line_overrides_it(tmp_path, monkeypatch):
+    config = tmp_path / "run.toml"
+    config.write_text('task = "auditory-lowpass"\ngenerations = 3\ncheckpoint_interval = 3600\n')
+    saved = _count_saves(monkeypatch)
+    assert invoke("evolve", config, "--out", tmp_path / "a", *FAST).exit_code == 0 and saved == [3]
+    saved.clear()
+    assert invoke("evolve", config, "--out", tmp_path / "b", "--checkpoint-interval", "0", *FAST).exit_code == 0
+    assert saved == [1, 2, 3]
+    for bad in ("-1", '"often"', "nan", "true"):
+        config.write_text(f'task = "auditory-lowpass"\ncheckpoint_interval = {bad}\n')
+        result = invoke("evolve", config, "--out", tmp_path / "c", "--quiet")
+        assert result.exit_code == 2 and "checkpoint_interval must be a number of seconds" in result.stderr, bad
 
 
 def test_a_checkpoint_interval_still_writes_the_generation_a_stop_or_a_failure_ends_at(tmp_path, monkeypatch):
@@ -335,7 +349,8 @@ def test_a_checkpoint_interval_still_writes_the_generation_a_stop_or_a_failure_e
     failed = invoke("evolve", "auditory-lowpass", "--out", tmp_path / "failed", "--seed", "2",
                     "--checkpoint-interval", "3600", *FAST)  # fmt: skip
     assert failed.exit_code == 3 and saved == [3]
-    assert "generation 4 could not be evaluated" in failed.stderr and "checkpoint of generation 3 is intact" in failed.stderr
+    assert "generation 4 could not be evaluated" in failed.stderr
+    assert "checkpoint of generation 3 is intact" in failed.stderr
 
 
 def _evolve_failing_at_save(tmp_path, monkeypatch, failure: BaseException):

@@ -246,6 +246,7 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
 def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, checkpoint_interval: float | None = None
            ) -> None:
     from ens3.backends import EvaluationFailed
+    from ens3.evolution import DiedOut
     from ens3.progress import Progress
     from ens3.runner import WriteFailed, drive
 
@@ -259,6 +260,10 @@ def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, check
         click.echo(f"stopped at once; the checkpoint of generation {saved} is intact: ens3 resume {directory.path}"
                    if saved else "stopped at once, before the first checkpoint", err=True)  # fmt: skip
         sys.exit(130)
+    except DiedOut as exc:
+        progress.close()
+        raise UserError(f"{exc}. The checkpoint of generation {run.generation} is intact: continue with elitism, "
+                        f"ens3 resume {directory.path} --set keep_best=1") from None
     except EvaluationFailed as exc:
         progress.close()
         kept = (f"The checkpoint of generation {run.generation} is intact: ens3 resume {directory.path}"

@@ -41,6 +41,10 @@ CLOCK_COLUMNS = ("evaluations_per_s", "evaluation_s", "wall_s")
 _INT_COLUMNS = ("best_hidden", "best_synapses", "population", "parents", "penalised")
 
 
+class DiedOut(ens3.Ens3Error):
+    """Selection gave nobody an offspring (possible only with ``keep_best = 0``): the run cannot go on."""
+
+
 @dataclass(frozen=True)
 class Generation:
     """What one generation did (the history row, as a record)."""
@@ -85,6 +89,9 @@ class Evolution:
         raw = outcome.fitness
         evaluation_s = time.perf_counter() - evaluation_start
         selected = select_generation(everyone, raw, p, self.rng)
+        if not selected.parents:  # only without elitism: nothing to continue from, so the generation does not count
+            raise DiedOut(f"the population died out in generation {self.generation + 1}: selection gave no "
+                          f"individual an offspring, which keep_best = {p.keep_best} allows")
         best = selected.best
         if self.best is None or everyone.system_fitness[best] > self.best.system_fitness[0]:
             self.best = everyone.take([best])

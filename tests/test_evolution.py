@@ -227,3 +227,25 @@ def test_sound_direction_targets_follow_the_source_side():
     for c in changes:  # the channel on the new side is active right after the change
         near = 0 if side[c] > 0 else 1
         assert task.buffer.inputs[c + 10 : c + 40, near].max() > 0.9
+
+
+def test_a_population_that_dies_out_stops_the_run_with_a_clear_error_and_the_generation_before_intact(tmp_path):
+    """keep_best = 0 lets selection give nobody an offspring; the run stops there instead of failing later."""
+    from click.testing import CliRunner
+
+    from ens3.checkpoint import load_checkpoint
+    from ens3.cli import main
+
+    out = tmp_path / "run"
+    result = CliRunner().invoke(main, ["evolve", "auditory-lowpass", "--out", str(out), "--population", "2",
+                                       "--set", "keep_best=0", "--set", "evaluation_steps=500", "--generations", "60",
+                                       "--seed", "1", "--quiet"])  # fmt: skip
+    assert result.exit_code == 2, result.output
+    line = "error: the population died out in generation 9: selection gave no individual an offspring, which " \
+           f"keep_best = 0 allows. The checkpoint of generation 8 is intact: continue with elitism, ens3 resume {out} " \
+           "--set keep_best=1\n"
+    assert result.stderr == line
+    saved = load_checkpoint(out / "checkpoint.h5")
+    assert saved.generation == 8 and len(saved.population) >= 1
+    resumed = CliRunner().invoke(main, ["resume", str(out), "--set", "keep_best=1", "--generations", "12", "--quiet"])
+    assert resumed.exit_code == 0 and load_checkpoint(out / "checkpoint.h5").generation == 12

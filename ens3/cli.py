@@ -240,11 +240,10 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
         return
     if not quiet:
         click.echo(f"resuming {checkpoint.task} at generation {run.generation} in {directory.path}", err=True)
-    _drive(run, directory, generations, quiet, checkpoint_interval)
+    _drive(run, directory, generations, quiet, checkpoint_interval or 0.0)
 
 
-def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, checkpoint_interval: float | None = None
-           ) -> None:
+def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, checkpoint_interval: float = 0.0) -> None:
     from ens3.backends import EvaluationFailed
     from ens3.evolution import DiedOut
     from ens3.progress import Progress
@@ -253,7 +252,7 @@ def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, check
     progress = Progress(generations, quiet)
     try:
         with run.backend:
-            stopped = drive(run, directory, generations, progress, checkpoint_interval or 0.0)
+            stopped = drive(run, directory, generations, progress, checkpoint_interval)
     except KeyboardInterrupt:  # perhaps while a checkpoint was being written: the one before it is on disk
         progress.close()
         saved = directory.saved_generation

@@ -124,8 +124,9 @@ class Evolution:
     @property
     def population(self) -> Population:
         """The parents of the next generation, each with its offspring count (what a checkpoint holds)."""
-        if self._parents is None:  # made when asked for: the run loop breeds from the selected generation itself
-            self._parents = self._source = self._source.survivors(self._source.offspring)  # the same next generation
+        if self._parents is None:  # made when asked for: the run loop breeds from the selected generation itself,
+            # and from these once they are made (the same next generation), so that edits to them count
+            self._parents = self._source = self._source.survivors(self._source.offspring)
         return self._parents
 
     def _reproduce(self, source: Population) -> tuple[Population, int]:

@@ -82,11 +82,10 @@ class Population:
         _take(index, *self.arrays(), *taken.arrays())
         return taken
 
-    def survivors(self, counts: np.ndarray, n: int | None = None) -> Population:
-        """The individuals with ``counts[i]`` ≥ 1 (copies, in order), each with ``counts[i]`` offspring
-        (``n``: how many they are, when the caller knows)."""
+    def survivors(self, counts: np.ndarray) -> Population:
+        """The individuals with ``counts[i]`` ≥ 1 (copies, in order), each with ``counts[i]`` offspring."""
         counts = np.asarray(counts, dtype=np.int64)
-        survivors = self.blank(int(np.count_nonzero(counts >= 1)) if n is None else n)
+        survivors = self.blank(int(np.count_nonzero(counts >= 1)))
         _survivors(counts, *self.arrays(), *survivors.arrays())
         return survivors
 

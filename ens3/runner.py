@@ -1,10 +1,10 @@
 """Driving a run in its directory: checkpoints, live parameters, stopping, progress.
 
 The run directory holds ``checkpoint.h5`` (everything a resume needs, written atomically after every
-generation, or every few seconds: :func:`drive`), ``params.toml`` (re-read at every generation boundary:
-edit it to change a running evolution, as EvoSun allowed) and ``best.json`` (the best network so far). Ctrl-C or SIGTERM ends the
-run at the next generation boundary with a checkpoint; a second Ctrl-C stops at once, leaving the
-last checkpoint intact.
+generation, or every few seconds: :func:`drive`), ``params.toml`` (re-read at every generation
+boundary: edit it to change a running evolution, as EvoSun allowed) and ``best.json`` (the best network
+so far). Ctrl-C or SIGTERM ends the run at the next generation boundary with a checkpoint; a second
+Ctrl-C stops at once, leaving the last checkpoint intact.
 """
 
 from __future__ import annotations

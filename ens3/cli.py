@@ -133,11 +133,12 @@ def _a_number(ctx: click.Context, param: click.Parameter, value: float | None) -
     return value
 
 
-_checkpoint_interval_option = click.option(
-    "--checkpoint-interval", type=click.FloatRange(min=0), callback=_a_number, metavar="SECONDS",
-    help="Write the checkpoint at most this often (default 0, or the run configuration's: after every "
-         "generation). The last generation is always written when the run ends or is stopped; a resume from any "
-         "checkpoint gives the same run.")
+def _checkpoint_interval_option(default: str) -> Any:
+    return click.option(
+        "--checkpoint-interval", type=click.FloatRange(min=0), callback=_a_number, metavar="SECONDS",
+        help=f"Write the checkpoint at most this often (default {default}; 0: after every generation). The last "
+             "generation is always written when the run ends or is stopped; a resume from any checkpoint gives the "
+             "same run.")  # fmt: skip
 
 
 @main.command()
@@ -148,7 +149,7 @@ _checkpoint_interval_option = click.option(
 @click.option("--out", help="Run directory (default: runs/TASK, or runs/TASK-2 … if taken).")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
 @_backend_options
-@_checkpoint_interval_option
+@_checkpoint_interval_option("0, or the run configuration's checkpoint_interval")
 @click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings.")
 def evolve(source: str, generations: int | None, seed: int | None, population: int | None, out: str | None,
            sets: tuple[str, ...], backend: str | None, workers: int | None, ray_address: str | None,
@@ -199,7 +200,7 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
 @click.option("--generations", type=click.IntRange(min=1), help="Continue to this many generations in total.")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
 @_backend_options
-@_checkpoint_interval_option
+@_checkpoint_interval_option("0")
 @click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings.")
 def resume(source: str, generations: int | None, sets: tuple[str, ...], backend: str | None, workers: int | None,
            ray_address: str | None, max_retries: int | None, batch_timeout: float | None,

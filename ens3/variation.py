@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from ens3.jit import njit
-from ens3.population import Population, _reproduce, _brood
+from ens3.population import Population, _brood, _reproduce
 from ens3.streams import normal, stream_seed, uniform
 
 

@@ -11,13 +11,13 @@ from pathlib import Path
 
 import click
 
-from ens3.cli_common import UserError, check_writable
+from ens3.cli_common import OneLineCommand, UserError, check_writable
 
 _CONTROLLER_HELP = ("forward, backward, left, right, obstacle-avoidance, sound-tropism, behavior-fusion, or NETWORK: a "
                     "network file, library module or run directory (its best network) run on the raw sensors.")
 
 
-@click.command()
+@click.command(cls=OneLineCommand)
 @click.option("--robot", required=True, help="amos-wd02 or amos-wd06.")
 @click.option("--controller", required=True, help=_CONTROLLER_HELP)
 @click.option("--arena", help="A built-in arena (open, obstacles, corner, deadlock, corridor, chair-legs, "

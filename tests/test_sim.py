@@ -101,12 +101,14 @@ def test_cli_sim_prints_a_table():
     (["--robot", "amos-wd02", "--controller", "fly"], "unknown controller"),
     (["--robot", "amos-wd02", "--controller", "forward", "--arena", "nowhere"], "nowhere"),
     (["--robot", "amos-wd02", "--controller", "forward", "--arena", "/nonexistent/a.json"], "error"),
-    (["--robot", "amos-wd02", "--controller", "forward", "--seconds", "0"], ""),
+    (["--robot", "amos-wd02", "--controller", "forward", "--seconds", "0"], "--seconds"),
+    (["--controller", "forward"], "Missing option '--robot'"),
 ])  # fmt: skip
-def test_cli_sim_bad_input_exits_2(args, message):
+def test_cli_sim_bad_input_exits_2_with_one_line(args, message):
     result = CliRunner().invoke(main, ["sim", *args])
     assert result.exit_code == 2
-    assert message in result.output
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0], lines
 
 
 def test_cli_sim_interrupted_says_so_in_one_line_with_exit_130(monkeypatch):

@@ -85,7 +85,8 @@ def load_config(source: str) -> RunConfig:
     if unknown:
         raise TaskError(f"{path}: unknown key(s) {', '.join(unknown)}; a run configuration has {', '.join(sorted(_KEYS))}")
     if not isinstance(document.get("task"), str):
-        raise TaskError(f'{path}: no task; add a line such as task = "auditory-lowpass"')
+        what = "no task" if "task" not in document else f"task must be a task's name, got {document['task']!r}"
+        raise TaskError(f'{path}: {what}; add a line such as task = "auditory-lowpass" (`ens3 tasks` lists them)')
     task = get_task(document["task"])
     seed = _whole(document.get("seed", DEFAULT_SEED), "seed", path, minimum=0)
     generations = document.get("generations")

@@ -183,6 +183,8 @@ def test_evolve_from_a_config_file_and_default_run_directories(tmp_path, monkeyp
         (["evolve", "auditory-lowpass", "--set", "evaluation_steps=99999"], "has 9600 samples"),
         (["evolve", "{tmp}/missing.toml"], "no such run configuration"),
         (["evolve", "{bad_toml}"], "unknown key(s) colour"),
+        (["evolve", "{no_task}"], 'no task; add a line such as task = "auditory-lowpass"'),
+        (["evolve", "{task_number}"], "task must be a task's name, got 5"),
         (["resume", "{tmp}"], "checkpoint"),
         (["inspect", "{garbage}"], "garbage.h5"),
         (["resume", "{garbage}"], "garbage.h5"),
@@ -190,15 +192,19 @@ def test_evolve_from_a_config_file_and_default_run_directories(tmp_path, monkeyp
         (["plot", "{garbage}"], "garbage.h5"),
         (["evolve", "auditory-lowpass", "--out", "{garbage}/run"], "cannot create the run directory"),
     ],
-    ids=["task", "range", "typo", "no-equals", "too-many-steps", "missing-config", "bad-config", "empty-dir", "garbage", "resume-garbage", "export-garbage",
-         "plot-garbage", "out-under-a-file"],
+    ids=["task", "range", "typo", "no-equals", "too-many-steps", "missing-config", "bad-config", "config-without-task",
+         "config-task-not-a-name", "empty-dir", "garbage", "resume-garbage", "export-garbage", "plot-garbage",
+         "out-under-a-file"],
 )
 def test_user_errors_exit_2_with_one_line(tmp_path, args, message, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "bad.toml").write_text('task = "auditory-lowpass"\ncolour = "red"\n')
+    (tmp_path / "no_task.toml").write_text("seed = 3\n")
+    (tmp_path / "task_number.toml").write_text("task = 5\n")
     garbage = tmp_path / "garbage.h5"
     garbage.write_bytes(b"not a checkpoint at all")
-    names = {"tmp": tmp_path, "bad_toml": tmp_path / "bad.toml", "garbage": garbage}
+    names = {"tmp": tmp_path, "bad_toml": tmp_path / "bad.toml", "garbage": garbage,
+             "no_task": tmp_path / "no_task.toml", "task_number": tmp_path / "task_number.toml"}
     result = invoke(*[a.format(**names) for a in args], "--quiet") if args[0] in ("evolve", "resume") else invoke(
         *[a.format(**names) for a in args])
     assert result.exit_code == 2, (result.exit_code, result.stderr, result.exception)

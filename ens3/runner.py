@@ -168,15 +168,19 @@ def drive(run: Evolution, directory: RunDirectory, generations: int | None, prog
     however the run ends short of a second Ctrl-C (its own stop, the generation limit, a failed evaluation). A run
     is the same whichever generations were written, since a resumed run is identical to an uninterrupted one."""
     last = time.monotonic()
+    clock = _Clock(hint=checkpoint_interval == 0)
     with _stop_on_signals() as stop:
         try:
             while not stop.requested and (generations is None or run.generation < generations):
                 progress.begin_generation(run)
                 run.on_evaluated = progress.evaluated
+                started = time.monotonic()
                 done: Generation = run.step()
-                if time.monotonic() - last >= checkpoint_interval:
+                stepped = saving = time.monotonic()
+                if stepped - last >= checkpoint_interval:
                     directory.save(run)
-                    last = time.monotonic()
+                    last = saving = time.monotonic()
+                clock.add(stepped - started, saving - stepped, progress.say)
                 progress.generation(run, done)
                 directory.reload_params(run, progress.say)
         except (KeyboardInterrupt, WriteFailed):  # the second Ctrl-C stops at once; a failed write is not retried
@@ -186,6 +190,31 @@ def drive(run: Evolution, directory: RunDirectory, generations: int | None, prog
             raise
         _save_the_last(run, directory)
         return stop.requested
+
+
+class _Clock:
+    """Time spent evolving and saving; once, after :data:`HINT_AFTER` generations, a note when saving took longer
+    (the main job's checkpoint costs twice its generation), naming ``--checkpoint-interval``. The first generation,
+    which loads the compiled kernels, is not counted."""
+
+    HINT_AFTER = 20
+
+    def __init__(self, hint: bool) -> None:
+        self.hint = hint
+        self.generations = -1
+        self.stepping = self.saving = 0.0
+
+    def add(self, stepping: float, saving: float, say) -> None:
+        self.generations += 1
+        if not self.generations:
+            return
+        self.stepping += stepping
+        self.saving += saving
+        if self.hint and self.generations >= self.HINT_AFTER and self.saving > self.stepping:
+            share = self.saving / (self.saving + self.stepping)
+            say(f"note: writing the checkpoint after every generation takes {share:.0%} of this run's time; "
+                "--checkpoint-interval 1 writes it at most once a second, and the run stays the same")
+            self.hint = False
 
 
 def _save_the_last(run: Evolution, directory: RunDirectory) -> None:

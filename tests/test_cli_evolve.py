@@ -333,6 +333,45 @@ def test_a_run_configuration_sets_the_checkpoint_interval_and_the_command_line_o
         assert result.exit_code == 2 and "checkpoint_interval must be a number of seconds" in result.stderr, bad
 
 
+def test_the_note_on_checkpoint_time_comes_once_after_twenty_generations_when_saving_takes_longer():
+    from ens3.runner import _Clock
+
+    said: list[str] = []
+    clock = _Clock(hint=True)
+    clock.add(5.0, 0.001, said.append)  # the first generation (kernels loading) does not count
+    for _ in range(19):
+        clock.add(0.001, 0.004, said.append)
+    assert said == []
+    clock.add(0.001, 0.004, said.append)
+    assert len(said) == 1 and "takes 80% of this run's time; --checkpoint-interval 1" in said[0]
+    for _ in range(30):
+        clock.add(0.001, 0.004, said.append)
+    assert len(said) == 1
+    quiet, cheap = _Clock(hint=False), _Clock(hint=True)
+    for _ in range(40):
+        quiet.add(0.001, 0.004, said.append)
+        cheap.add(0.004, 0.001, said.append)
+    assert len(said) == 1
+
+
+def test_ens3_evolve_suggests_the_checkpoint_interval_when_saving_dominates(tmp_path, monkeypatch):
+    import ens3.runner
+
+    real_save = ens3.runner.save_checkpoint
+
+    def slow_save(path, checkpoint):  # a slow disk: saving certainly takes longer than the fast generations
+        time.sleep(0.02)
+        real_save(path, checkpoint)
+
+    monkeypatch.setattr(ens3.runner, "save_checkpoint", slow_save)
+    loud = [a for a in FAST if a != "--quiet"]
+    every = invoke("evolve", "auditory-lowpass", "--out", tmp_path / "a", "--generations", "24", *loud)
+    assert every.exit_code == 0 and every.stderr.count("--checkpoint-interval 1 writes it") == 1
+    rare = invoke("evolve", "auditory-lowpass", "--out", tmp_path / "b", "--generations", "24",
+                  "--checkpoint-interval", "3600", *loud)  # fmt: skip
+    assert rare.exit_code == 0 and "--checkpoint-interval 1" not in rare.stderr
+
+
 def test_a_checkpoint_interval_still_writes_the_generation_a_stop_or_a_failure_ends_at(tmp_path, monkeypatch):
     from ens3.backends import EvaluationFailed
 

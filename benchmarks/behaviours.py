@@ -1,5 +1,5 @@
-"""The book's walking behaviours measured in the simulator (issue 5, "What to measure and report"; docs/robots.md,
-"Measurements").
+"""The book's walking behaviours measured in the simulator (issue 5, "What to measure and report";
+docs/robots-measurements.md).
 
     python benchmarks/behaviours.py                     # everything, both machines, as a table (≈ 5 min)
     python benchmarks/behaviours.py --json              # the same as one JSON object

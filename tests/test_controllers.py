@@ -29,7 +29,7 @@ def test_a_block_of_the_wrong_width_is_refused():
 
 
 def test_the_turn_posture_variant_moves_the_hind_legs_only_while_turning():
-    """tasks/make_controllers.py build(..., turn_posture=...) (tried, not shipped: docs/robots.md): with I1 = I2 the
+    """tasks/make_controllers.py build(..., turn_posture=...) (tried, not shipped: docs/robots-measurements.md): with I1 = I2 the
     motors are those of the plain build (after the detectors' first update from rest); while turning the hind thoracic
     motors sit further back."""
     from tasks.make_controllers import wd02

@@ -21,7 +21,7 @@ def test_the_mode_is_read_from_the_two_outputs():
 
 def test_a_trace_names_the_links_that_start_touching():
     """AMOS-WD06 in `chair-legs`, seed 2: its right front leg hits the chair leg at (0.8, -0.2) (obstacle 2) while
-    turning on the spot beside it, 40 s in (docs/robots.md, "Why the legs touch")."""
+    turning on the spot beside it, 40 s in (docs/robots-measurements.md, "Why the legs touch")."""
     lines = list(trace_contacts.trace("amos-wd06", "chair-legs", seed=2, seconds=40.5))
     assert any("tibia_fr@2" in line for line in lines), lines
     quiet = list(trace_contacts.trace("amos-wd06", "open", seconds=1.0, every=0.5))

@@ -1,4 +1,4 @@
-"""The book's walking behaviours, measured (benchmarks/behaviours.py; docs/robots.md, "Measurements"): Fig. 5.33
+"""The book's walking behaviours, measured (benchmarks/behaviours.py; docs/robots-measurements.md): Fig. 5.33
 (speed against the VRN y input), the gait from foot contacts, turning and walking backward (Fig. 6.16), escaping the
 corner and the deadlock, AMOS-WD06 among chair legs. The numbers are in the docs; these tests assert the qualitative
 behaviour with generous margins."""
@@ -82,7 +82,7 @@ def test_wd02_walking_into_the_corner_turns_back_out():
 
 def test_wd06_walking_into_the_deadlock_turns_around_and_out():
     """Its narrow head rays (±15°) see the dead end's walls late: it walks in, turns and walks out (measured: in after
-    3 s, out 16.6 s later, turning one way; seeds 0–11: out in 14–90 s; docs/robots.md, Measurements)."""
+    3 s, out 16.6 s later, turning one way; seeds 0–11: out in 14–90 s; docs/robots-measurements.md)."""
     e = behaviours.escape("amos-wd06", "deadlock", max_seconds=60.0)
     assert e["trapped"] and e["escape_s"] is not None and e["escape_s"] < 40.0, e
 
@@ -100,14 +100,14 @@ def test_wd02_started_in_the_deadlock_turns_around_and_out():
 def test_wd06_started_in_the_deadlock_gets_out_in_the_end():
     """WD06 turns back and forth in the 70 cm wide dead end: turning toward a side wall, the leg sensor on that side
     sees it and the preprocessing turns the other way. The first four seeds, up to 150 s each (measured: 120, 78 and 72 s,
-    seed 0 still in; seeds 0–23: 23 out in 21–121 s; docs/robots.md, Measurements)."""
+    seed 0 still in; seeds 0–23: 23 out in 21–121 s; docs/robots-measurements.md)."""
     runs = [behaviours.escape("amos-wd06", "deadlock", max_seconds=150.0, seed=seed, inside=True)
             for seed in range(4)]
     assert sum(e["escape_s"] is not None for e in runs) >= 2, runs  # measured 3 (the build before session 9: 4)
 
 
 def test_wd06_started_in_the_narrow_corridor_walks_backward_out():
-    """Beyond the book: the 40 cm corridor is too narrow to turn in (WD02 does not get out: docs/robots.md)."""
+    """Beyond the book: the 40 cm corridor is too narrow to turn in (WD02 does not get out: docs/robots-measurements.md)."""
     e = behaviours.escape("amos-wd06", "corridor", max_seconds=40.0, inside=True)
     assert e["escape_s"] is not None and e["escape_s"] < 40.0, e  # measured: 17–20 s
 
@@ -116,7 +116,7 @@ def test_wd06_started_in_the_narrow_corridor_walks_backward_out():
 def test_wd06_keeps_its_legs_off_the_chair_legs_in_most_runs():
     """Sect. 6.2.1 among chair and desk legs, 60 s, the first five seeds: measured 1, 3, 19, 0 and 1 leg contact
     events (seeds 0–14: none in 8 runs, median 0; the build before session 9: 0, 20, 23, 30, 17). Not every run is
-    clean: turning on the spot beside a post sweeps the legs on its side past it (docs/robots.md)."""
+    clean: turning on the spot beside a post sweeps the legs on its side past it (docs/robots-measurements.md)."""
     events = [behaviours.chair_legs("amos-wd06", seconds=60.0, seed=seed)["leg_contact_events"] for seed in range(5)]
     assert np.median(events) <= 2, events
 
@@ -124,7 +124,7 @@ def test_wd06_keeps_its_legs_off_the_chair_legs_in_most_runs():
 @pytest.mark.slow
 @pytest.mark.xfail(reason="AMOS-WD02, sensor seed 9: rear up on the cylinder at (1.0, 0.9), its head sensors see the "
                           "floor, it keeps pushing and stands on its head, upside down to the end (seeds 0-23: 2 of 24; "
-                          "docs/robots.md, Measurements)", strict=False)
+                          "docs/robots-measurements.md)", strict=False)
 def test_wd02_obstacle_avoidance_does_not_turn_over():
     (run,) = behaviours.contact_over_seeds("amos-wd02", seeds=(9,))
     assert run["falls"] == 0 and not run["fell"], run

@@ -186,3 +186,14 @@ def test_wd02_head_sensors_do_not_see_the_floor_while_walking(behaviour):
         c.reset(0)
         seen = [c.step()[: r.n_ir] > -1.0 for _ in range(450)]
     assert not np.any(seen)
+
+
+def test_ens3_sim_writes_nothing_to_stderr_not_even_pybullets_banner():
+    """PyBullet prints "pybullet build time: …" when imported; ens3 keeps it off stderr (--quiet means quiet)."""
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-m", "ens3.cli", "sim", "--robot", "amos-wd02", "--controller", "forward",
+                           "--seconds", "0.2", "--json"], capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert done.returncode == 0 and done.stderr == "", done.stderr
+    assert json.loads(done.stdout)["robot"] == "amos-wd02"

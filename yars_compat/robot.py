@@ -31,6 +31,23 @@ _SETTLE_SECONDS = 1.0
 _LEG_SEGMENTS = ("coxa", "femur", "tibia", "foot")
 
 
+def _pybullet():
+    """PyBullet, imported without the line it writes to stderr on import ("pybullet build time: …"), which would
+    otherwise follow every ``ens3 sim`` and ``--quiet`` run (and every worker process of a run)."""
+    if "pybullet" in sys.modules:
+        return sys.modules["pybullet"]
+    sys.stderr.flush()
+    saved, devnull = os.dup(2), os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 2)
+        import pybullet
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
+    return pybullet
+
+
 class Robot:
     """``Robot("amos-wd02", arena="obstacles")``: a machine standing in an arena (default: bare flat ground at the
     origin), reset by restoring a saved state. ``seed`` (default 0) seeds the sensor noise; ``ir_noise`` is the IR
@@ -42,8 +59,7 @@ class Robot:
     def __init__(self, model: str | Model = "amos-wd02", rate_hz: float = 75.0, substeps: int = 4,
                  seed: int | None = None, arena: str | Arena | None = None, ir_noise: float = 0.02,
                  auditory: bool | dict = False, gui: bool = False) -> None:
-        import pybullet
-
+        pybullet = _pybullet()
         if not rate_hz > 0 or not math.isfinite(rate_hz):
             raise SimulatorError(f"rate_hz must be a positive number, got {rate_hz}")
         if int(substeps) != substeps or substeps < 1:

@@ -127,6 +127,11 @@ def _make_backend(backend: str | None, workers: int | None, ray_address: str | N
     return make_backend(name, workers, ray_address=ray_address, max_retries=max_retries, batch_timeout=batch_timeout)
 
 
+def _count(n: int, noun: str) -> str:
+    """``1 synapse``, ``2 synapses``."""
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
 def _a_number(ctx: click.Context, param: click.Parameter, value: float | None) -> float | None:
     if value is not None and math.isnan(value):
         raise click.BadParameter("nan is not a number of seconds; give e.g. 1 (or 0 for every generation)")
@@ -282,7 +287,7 @@ def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, check
         best = run.best
         click.echo(f"generation {run.generation}: best system fitness {best.system_fitness[0]:.4f} "
                    f"(raw {best.raw_fitness[0]:.4f}, {int(best.n_hidden[0])} hidden, "
-                   f"{int(best.n_synapses[0])} synapses) in {directory.best}", err=True)  # fmt: skip
+                   f"{_count(int(best.n_synapses[0]), 'synapse')}) in {directory.best}", err=True)  # fmt: skip
     if stopped:
         click.echo(f"stopped at generation {run.generation}; continue with: ens3 resume {directory.path}", err=True)
 
@@ -310,10 +315,11 @@ def inspect(source: str, as_json: bool) -> None:
     if as_json:
         click.echo(json.dumps(summary))
         return
-    click.echo(f"{path}: task {c.task}, seed {c.seed}, generation {c.generation}, {len(c.population)} parents")
+    parents = _count(len(c.population), "parent")
+    click.echo(f"{path}: task {c.task}, seed {c.seed}, generation {c.generation}, {parents}")
     if best:
         click.echo(f"best: system fitness {best['system_fitness']:.6g} (raw {best['raw_fitness']:.6g}), "
-                   f"{best['hidden']} hidden, {best['synapses']} synapses, id {best['id']}, "
+                   f"{best['hidden']} hidden, {_count(best['synapses'], 'synapse')}, id {best['id']}, "
                    f"found in generation {best['generation']}")  # fmt: skip
     history = c.history
     for g in range(max(0, c.generation - 5), c.generation):

@@ -176,11 +176,11 @@ def drive(run: Evolution, directory: RunDirectory, generations: int | None, prog
                 run.on_evaluated = progress.evaluated
                 started = time.monotonic()
                 done: Generation = run.step()
-                stepped = saving = time.monotonic()
+                stepped = saved = time.monotonic()
                 if stepped - last >= checkpoint_interval:
                     directory.save(run)
-                    last = saving = time.monotonic()
-                clock.add(stepped - started, saving - stepped, progress.say)
+                    last = saved = time.monotonic()
+                clock.add(stepped - started, saved - stepped, progress.say)
                 progress.generation(run, done)
                 directory.reload_params(run, progress.say)
         except (KeyboardInterrupt, WriteFailed):  # the second Ctrl-C stops at once; a failed write is not retried

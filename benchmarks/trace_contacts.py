@@ -5,8 +5,8 @@
 Each line: the time, the body's middle (x, y) and heading, what the antenna preprocessing commands (forward, back,
 turn-left, turn-right: from its two outputs), the IR readings in sensor order, and the links that started touching
 (``link@obstacle``: the obstacle's index in the arena file, or ``wall``). ``--every S`` also prints a line every S
-seconds while nothing new touches. This is how the traced explanations in docs/robots-measurements.md ("What gets WD02 stuck",
-"Why the legs touch", the dead end's back and forth) were made.
+seconds while nothing new touches. This is how the traced explanations in docs/robots-measurements.md ("What gets
+WD02 stuck", "Why the legs touch", the dead end's back and forth) were made.
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""Behaviour fusion of AMOS-WD02 with the turning-only posture variant (docs/robots-measurements.md, "Obstacle avoidance").
+"""Behaviour fusion of AMOS-WD02 with the turning-only posture variant (docs/robots-measurements.md, "Obstacle
+avoidance").
 
     python benchmarks/turn_posture_fusion.py [--shift '{"1": -0.5, "3": -0.5}' | --shift none]
                                              [--seeds 0-7] [--starts] [--json]

@@ -4,8 +4,8 @@
                                       [--fold-back] [--only TESTS] [--seeds 0-23] [--jobs 2] [--json]
 
 WD02's obstacle avoidance is chaotic in the details: a change of a few per cent reorders which runs get stuck, so a
-variant is judged on many seeds and on every behaviour at once (docs/robots-measurements.md, "Obstacle avoidance"). The tests
-(each run independent and seeded, spread over ``--jobs`` processes):
+variant is judged on many seeds and on every behaviour at once (docs/robots-measurements.md, "Obstacle avoidance").
+The tests (each run independent and seeded, spread over ``--jobs`` processes):
 
 - ``obstacles``: obstacle avoidance in `obstacles`, 120 s, per sensor seed: seconds in contact, runs that turned
   upside down at least once;

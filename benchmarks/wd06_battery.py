@@ -6,8 +6,8 @@
                                       [--jobs 2] [--json]
 
 WD06's leg contacts among chair legs are chaotic in the details, as WD02's obstacle avoidance is: a variant is
-judged on many seeds and on every behaviour at once (docs/robots-measurements.md, "AMOS-WD06 among chair legs"). The tests (each
-run independent and seeded, spread over ``--jobs`` processes):
+judged on many seeds and on every behaviour at once (docs/robots-measurements.md, "AMOS-WD06 among chair legs").
+The tests (each run independent and seeded, spread over ``--jobs`` processes):
 
 - ``chair``: obstacle avoidance in `chair-legs`, 60 s, per sensor seed: contact events of a leg link with a chair or
   desk leg, and whether the head was pinned on one (body contact in more than 1500 steps);

@@ -34,8 +34,8 @@ def build(name, thoracic_signs, leg_joint_groups, backbone, figure, description,
         for s in vrn.synapses:
             synapses.append(Synapse(ids[s.source], ids[s.target], s.weight))
         vrn_out[side] = ids[vrn.outputs[0].id]
-    # turn_posture {thoracic motor index: shift} (not used by the shipped modules; docs/robots-measurements.md, "Obstacle avoidance",
-    # variants tried): a posture held only while turning on the spot
+    # turn_posture {thoracic motor index: shift} (not used by the shipped modules; docs/robots-measurements.md,
+    # "Obstacle avoidance", variants tried): a posture held only while turning on the spot
     turning, g = [], float(turn_gain)
     if turn_posture:
         # two turn detectors: TL = tanh(g (I1 - I2) - g) is ≈ +1 only while turning left (I1 = +1, I2 = -1), TR the
@@ -97,8 +97,8 @@ def wd06(save: bool = False, thoracic_gain: float = 0.4, basal: float = 0.45, di
     middle-right, hind-left). Thoracic M0-M2 right front/middle/hind, M3-M5 left; basal M6-M11 and distal M12-M17 in
     the same leg order. ``thoracic_gain``, ``basal`` and ``distal`` are the weights' sizes (a negative ``distal``
     flexes the tibia while the leg is up). The shipped 0.4 walks at the book's ≈ 0.07 m/s; the tibia flexed while up
-    keeps the short-striding front and hind feet from dragging (docs/robots-measurements.md); other values make the variants
-    measured in benchmarks/wd06_battery.py."""
+    keeps the short-striding front and hind feet from dragging (docs/robots-measurements.md); other values make the
+    variants measured in benchmarks/wd06_battery.py."""
     tripod = (1, -1, 1, -1, 1, -1)
     g = thoracic_gain
     tibia = "flexes while the leg is up, so the feet do not drag" if distal < 0 else "extends while the leg is up"

@@ -29,9 +29,9 @@ def test_a_block_of_the_wrong_width_is_refused():
 
 
 def test_the_turn_posture_variant_moves_the_hind_legs_only_while_turning():
-    """tasks/make_controllers.py build(..., turn_posture=...) (tried, not shipped: docs/robots-measurements.md): with I1 = I2 the
-    motors are those of the plain build (after the detectors' first update from rest); while turning the hind thoracic
-    motors sit further back."""
+    """tasks/make_controllers.py build(..., turn_posture=...) (tried, not shipped: docs/robots-measurements.md): with
+    I1 = I2 the motors are those of the plain build (after the detectors' first update from rest); while turning the
+    hind thoracic motors sit further back."""
     from tasks.make_controllers import wd02
 
     plain, posture = Executor(wd02()), Executor(wd02(turn_posture={1: -0.5, 3: -0.5}))

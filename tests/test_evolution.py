@@ -241,9 +241,9 @@ def test_a_population_that_dies_out_stops_the_run_with_a_clear_error_and_the_gen
                                        "--set", "keep_best=0", "--set", "evaluation_steps=500", "--generations", "60",
                                        "--seed", "1", "--quiet"])  # fmt: skip
     assert result.exit_code == 2, result.output
-    line = "error: the population died out in generation 9: selection gave no individual an offspring, which " \
-           f"keep_best = 0 allows. The checkpoint of generation 8 is intact: continue with elitism, ens3 resume {out} " \
-           "--set keep_best=1\n"
+    line = ("error: the population died out in generation 9: selection gave no individual an offspring, which "
+            f"keep_best = 0 allows. The checkpoint of generation 8 is intact: continue with elitism, ens3 resume {out} "
+            "--set keep_best=1\n")
     assert result.stderr == line
     saved = load_checkpoint(out / "checkpoint.h5")
     assert saved.generation == 8 and len(saved.population) >= 1

@@ -99,15 +99,16 @@ def test_wd02_started_in_the_deadlock_turns_around_and_out():
 @pytest.mark.slow
 def test_wd06_started_in_the_deadlock_gets_out_in_the_end():
     """WD06 turns back and forth in the 70 cm wide dead end: turning toward a side wall, the leg sensor on that side
-    sees it and the preprocessing turns the other way. The first four seeds, up to 150 s each (measured: 120, 78 and 72 s,
-    seed 0 still in; seeds 0–23: 23 out in 21–121 s; docs/robots-measurements.md)."""
+    sees it and the preprocessing turns the other way. The first four seeds, up to 150 s each (measured: 120, 78 and
+    72 s, seed 0 still in; seeds 0–23: 23 out in 21–121 s; docs/robots-measurements.md)."""
     runs = [behaviours.escape("amos-wd06", "deadlock", max_seconds=150.0, seed=seed, inside=True)
             for seed in range(4)]
     assert sum(e["escape_s"] is not None for e in runs) >= 2, runs  # measured 3 (the build before session 9: 4)
 
 
 def test_wd06_started_in_the_narrow_corridor_walks_backward_out():
-    """Beyond the book: the 40 cm corridor is too narrow to turn in (WD02 does not get out: docs/robots-measurements.md)."""
+    """Beyond the book: the 40 cm corridor is too narrow to turn in (WD02 does not get out:
+    docs/robots-measurements.md)."""
     e = behaviours.escape("amos-wd06", "corridor", max_seconds=40.0, inside=True)
     assert e["escape_s"] is not None and e["escape_s"] < 40.0, e  # measured: 17–20 s
 

@@ -1,4 +1,4 @@
-"""benchmarks/wd02_battery.py: the variants it runs and the runs it makes (its results are in docs/robots-measurements.md)."""
+"""benchmarks/wd02_battery.py: the variants it runs and the runs it makes (its results: docs/robots-measurements.md)."""
 
 from __future__ import annotations
 

@@ -353,8 +353,8 @@ def simulate(robot: str, controller, arena=None, seconds: float = 10.0, seed: in
 
     Collisions count contact events (a step with a contact between the robot and an obstacle or wall after a step
     without), leg collisions those of the leg links alone; falls count the times the machine turned upside down.
-    The heading is unwrapped (turning twice around gives 720°). With sound sources in the arena, the distance from the nearest source to the nearest point of the
-    robot's body is recorded each step."""
+    The heading is unwrapped (turning twice around gives 720°). With sound sources in the arena, the distance from
+    the nearest source to the nearest point of the robot's body is recorded each step."""
     from yars_compat.arenas import load_arena
     from yars_compat.robot import Robot
     from yars_compat.video import VideoRecorder, check_video_path

@@ -50,7 +50,8 @@ _WD06_HEAD_FRONT, _WD06_HALF_WIDTH = 0.01 + 0.13, 0.06
 # (docs/robots-measurements.md, "AMOS-WD06 among chair legs").
 WD02_HEAD_ANGLE_DEG, WD06_HEAD_ANGLE_DEG = 25.0, 15.0
 # AMOS-WD02's head sensors look 6° up: walking backward the machine pitches nose-down by up to ≈ 9°, and level
-# sensors then see the floor within their 80 cm as an obstacle, which keeps it walking backward (docs/robots-measurements.md).
+# sensors then see the floor within their 80 cm as an obstacle, which keeps it walking backward
+# (docs/robots-measurements.md).
 WD02_HEAD_TILT_DEG = 6.0
 # WD06's leg sensors sit on the coxa's outer end, on its front face, looking 45° outward from forward when the thoracic
 # joint is in the middle of its range (they turn with the thoracic joint): the middle legs' sensors look past the front

@@ -97,7 +97,7 @@ def _load(network: str) -> Any:
 
 def _rate(module: Any, rate_hz: float | None, required: bool = True) -> float | None:
     if rate_hz is None:
-        rate_hz = module.meta.get("rate_hz") if isinstance(module.meta.get("rate_hz"), (int, float)) else None
+        rate_hz = module.meta.get("rate_hz")  # a positive number if there (the module was validated)
     if rate_hz is None:
         if required:
             raise UserError(f"network {module.name or 'network'!r} has no update rate; give --rate HZ")

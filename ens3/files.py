@@ -1,4 +1,5 @@
-"""Writing files so that a reader, a crash or ``kill -9`` finds the old file or the new one, never a part.
+"""Writing files so that a reader, a crash or ``kill -9`` finds the old file or the new one, never a part; and
+reading the JSON documents users write (networks, arenas), so that no file refuses with a traceback.
 
 Every file ens3 writes (checkpoints, ``params.toml``, networks, exports, drawings, plots, videos) is written to a
 temporary file beside its target, ``.NAME.PID.RANDOM.tmp``, fsynced and renamed over the target
@@ -9,6 +10,7 @@ does, in the run directory).
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import secrets
@@ -54,6 +56,26 @@ def replacing(path: str | os.PathLike[str], keep_suffix: bool = False) -> Iterat
         if isinstance(exc, OSError) and exc.errno is not None:
             raise OSError(exc.errno, exc.strerror, str(path)) from exc
         raise
+
+
+def read_json(path: str | os.PathLike[str], what: str, error: type[Exception]) -> Any:
+    """The JSON document in the file ``path``; a file that is missing, unreadable, not UTF-8 or not JSON (nested
+    too deeply, a number of thousands of digits) raises ``error`` naming the file and the ``what`` it should be."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise error(f"{path}: no such {what}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise error(f"{path}: cannot read the {what} ({exc})") from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise error(f"{path}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from None
+    except RecursionError:
+        raise error(f"{path}: not valid JSON (nested too deeply)") from None
+    except ValueError as exc:  # an integer of more than 4300 digits
+        raise error(f"{path}: not valid JSON ({exc})") from None
 
 
 def write_text(path: str | os.PathLike[str], text: str) -> None:

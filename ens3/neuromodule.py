@@ -13,11 +13,10 @@ import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 from typing import Any, Literal
 
 from ens3.errors import NetworkError
-from ens3.files import write_text
+from ens3.files import read_json, write_text
 
 FORMAT = "ens3.neuromodule/1"
 TRANSFERS = ("tanh",)
@@ -161,20 +160,7 @@ class NeuroModule:
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> NeuroModule:
         """Read an ``ens3.neuromodule/1`` JSON file."""
-        path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise NetworkError(f"{path}: no such network file") from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise NetworkError(f"{path}: cannot read the network file ({exc})") from None
-        try:
-            document = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise NetworkError(
-                f"{path}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})"
-            ) from None
-        return cls.from_dict(document, source=str(path))
+        return cls.from_dict(read_json(path, "network file", NetworkError), source=str(path))
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the module as ``ens3.neuromodule/1`` JSON, atomically (:mod:`ens3.files`)."""
@@ -266,7 +252,10 @@ def _int(value: Any, where: str) -> int:
 def _number(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise NetworkError(f"{where} must be a number, got {value!r}")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:  # an integer beyond any double
+        raise NetworkError(f"{where} must be a finite number, got an integer of {len(str(value))} digits") from None
 
 
 def _bool(value: Any, where: str) -> bool:
@@ -316,6 +305,10 @@ def _validate(module: NeuroModule) -> None:
         if (s.source, s.target) in seen:
             raise NetworkError(f"{where}: duplicate synapse; there is already one from {s.source} to {s.target}")
         seen.add((s.source, s.target))
+    rate = module.meta.get("rate_hz")
+    if rate is not None and not (_finite(rate) and rate > 0):
+        raise NetworkError(f"meta: rate_hz (how often the network is updated, Hz) must be a positive number, "
+                           f"got {rate!r}")
 
 
 def _finite(value: Any) -> bool:

@@ -103,6 +103,9 @@ INVALID = [
     ("unknown transfer", lambda d: d.update(transfer="sigmoid"), r"unknown transfer function 'sigmoid'"),
     ("neurons not a list", lambda d: d.update(neurons={}), r"\"neurons\" must be a list"),
     ("no neurons", lambda d: (d.update(neurons=[]), d.update(synapses=[])), r"the network has no neurons"),
+    ("huge integer weight", lambda d: d["synapses"][0].update(weight=10**400), r"must be a finite number, got an int"),
+    ("rate not a number", lambda d: d.update(meta={"rate_hz": "fast"}), r"meta: rate_hz .* must be a positive number"),
+    ("rate zero", lambda d: d.update(meta={"rate_hz": 0}), r"meta: rate_hz .* must be a positive number, got 0"),
 ]
 
 
@@ -120,6 +123,12 @@ def test_not_json_and_missing_file(tmp_path):
     path = tmp_path / "net.json"
     path.write_text("{\"format\": ")
     with pytest.raises(NetworkError, match=r"net.json: not valid JSON \(line 1"):
+        NeuroModule.load(path)
+    path.write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(NetworkError, match=r"net.json: not valid JSON \(nested too deeply"):
+        NeuroModule.load(path)
+    path.write_bytes(b"{\"format\": \xe9}")
+    with pytest.raises(NetworkError, match=r"net.json: cannot read the network file \(.utf-8"):
         NeuroModule.load(path)
     with pytest.raises(NetworkError, match="nope.json: no such network file"):
         NeuroModule.load(tmp_path / "nope.json")

@@ -11,6 +11,7 @@ import pytest
 from click.testing import CliRunner
 
 from ens3.cli import main
+from yars_compat.arenas import parse_arena
 from yars_compat.controllers import simulate
 
 ROBOTS = ["amos-wd02", "amos-wd06"]
@@ -102,6 +103,8 @@ def test_cli_sim_prints_a_table():
     (["--robot", "amos-wd02", "--controller", "forward", "--arena", "nowhere"], "nowhere"),
     (["--robot", "amos-wd02", "--controller", "forward", "--arena", "/nonexistent/a.json"], "error"),
     (["--robot", "amos-wd02", "--controller", "forward", "--seconds", "0"], "--seconds"),
+    (["--robot", "amos-wd02", "--controller", "forward", "--seconds", "0.005"], "at least one control step (0.01333 s"),
+    (["--robot", "amos-wd02", "--controller", "forward", "--seconds", "1e12"], "at most 86400 (a day)"),
     (["--controller", "forward"], "Missing option '--robot'"),
 ])  # fmt: skip
 def test_cli_sim_bad_input_exits_2_with_one_line(args, message):
@@ -134,6 +137,15 @@ def test_cli_sim_reports_the_source_distance_and_the_stop(tmp_path):
     no_source = json.loads(CliRunner().invoke(main, ["sim", "--robot", "amos-wd02", "--controller", "forward",
                                                      "--seconds", "0.5", "--json"]).output)
     assert "min_source_distance_m" not in no_source and "stopped" not in no_source
+
+
+def test_a_source_under_the_body_is_0_m_away():
+    """PyBullet reports a penetration as a negative distance; the distance to the body is 0 there."""
+    arena = parse_arena({"format": "ens3.arena/1", "size": [2.0, 2.0], "walls": False, "obstacles": [],
+                         "sound_sources": [{"position": [-0.05, 0.0], "frequency_hz": 200, "amplitude": 1,
+                                            "on": [[0, 10]]}], "start": {"position": [0.0, 0.0], "yaw_deg": 0}})
+    distance = simulate("amos-wd02", "forward", arena=arena, seconds=0.2).source_distance
+    assert distance.min() == 0.0, distance
 
 
 def test_cli_sim_runs_any_network_on_the_raw_sensors(tmp_path):

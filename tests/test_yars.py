@@ -7,6 +7,7 @@ import math
 import sys
 import subprocess
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -242,8 +243,9 @@ def test_bad_motor_values_and_a_closed_robot_are_refused():
         r.step(np.full(11, np.nan))
     r.close()
     r.close()
-    with pytest.raises(SimulatorError, match="closed"):
-        r.reset()
+    for method in (r.reset, r.sensors, r.joint_angles, r.upside_down, r.foot_contacts, r.base_pose):
+        with pytest.raises(SimulatorError, match="closed"):
+            method()
     with pytest.raises(SimulatorError, match="no robot model named 'amos-wd99'"):
         Robot("amos-wd99")
     with pytest.raises(SimulatorError, match="rate_hz must be a positive number"):
@@ -351,8 +353,9 @@ REFUSALS = [
      r"obstacles\[1\]: lies \(partly\) outside the 3 × 3 m arena"),
     (lambda d: d["obstacles"][0].update(yaw_deg=90.0), r"obstacles\[0\]: lies \(partly\) outside"),
     (lambda d: d["start"].update(position=[1.6, 0.0]), r"start.position: \[1.6, 0.0\] is outside the arena"),
-    (lambda d: d["start"].update(position=[0.7, 0.0]), r"start.position: \[0.7, 0.0\] overlaps obstacles\[0\]"),
-    (lambda d: d["start"].update(position=[0.5, 0.0]), r"overlaps obstacles\[0\] \(0.100 m from it; the start must be at least 0.15 m"),
+    (lambda d: d["start"].update(position=[0.7, 0.0]), r"start.position: \[0.7, 0.0\] is inside obstacles\[0\]"),
+    (lambda d: d["start"].update(position=[0.5, 0.0]), r"is 0.100 m from obstacles\[0\]; the start must be at least 0.15 m"),
+    (lambda d: d["obstacles"][0].update(size=[0.1, 10**400, 0.3]), r"size\[1\]: must be a finite number, got a huge"),
     (lambda d: d["sound_sources"].append({"position": [0.0, 2.0], "frequency_hz": 200, "amplitude": 1, "on": []}),
      r"sound_sources\[0\].position: \[0.0, 2.0\] is outside the arena"),
     (lambda d: d["sound_sources"].append({"position": [0.0, 1.0], "frequency_hz": 0, "amplitude": 1, "on": []}),
@@ -376,17 +379,31 @@ def test_arena_files_that_are_not_arenas_are_refused(tmp_path):
     assert parse_arena(arena_dict(obstacles=[wall_ahead(0.6)])).obstacles[0].size == (0.1, 2.0, 0.3)
     with pytest.raises(ArenaError, match="no built-in arena named 'moon'; available: chair-legs, corner"):
         load_arena("moon")
-    with pytest.raises(ArenaError, match="cannot read arena file"):
+    with pytest.raises(ArenaError, match="missing.json: no such arena file"):
         load_arena(str(tmp_path / "missing.json"))
     garbage = tmp_path / "garbage.json"
-    garbage.write_text("{not json")
-    with pytest.raises(ArenaError, match="not valid JSON"):
+    for text, message in (("{not json", "not valid JSON"), ("[" * 100_000 + "]" * 100_000, "not valid JSON"),
+                          ("[" + "9" * 5000 + "]", "not valid JSON")):
+        garbage.write_text(text)
+        with pytest.raises(ArenaError, match=message):
+            load_arena(str(garbage))
+    garbage.write_bytes(b'{"format": "ens3.arena/1" \xe9}')
+    with pytest.raises(ArenaError, match="garbage.json: cannot read the arena file .*utf-8"):
         load_arena(str(garbage))
     garbage.write_text("[1, 2]")
     with pytest.raises(ArenaError, match="an arena must be a JSON object, got list"):
         load_arena(str(garbage))
     with pytest.raises(ArenaError):
         Robot("amos-wd02", arena="moon")
+
+
+def test_an_arena_file_is_read_whatever_its_name(tmp_path, monkeypatch):
+    """A file that exists is an arena file even without a .json suffix or a folder; a built-in name still wins."""
+    monkeypatch.chdir(tmp_path)
+    Path("my-arena.txt").write_text(json.dumps(arena_dict(obstacles=[wall_ahead(0.6)])))
+    Path("open").write_text("not an arena")
+    assert load_arena("my-arena.txt").obstacles[0].size == (0.1, 2.0, 0.3)
+    assert load_arena("open").obstacles == ()
 
 
 # -- IR antenna sensors (SPEC §6) -----------------------------------------------------------------------------------

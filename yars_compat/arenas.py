@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ens3.errors import Ens3Error
+from ens3.files import read_json
 
 FORMAT = "ens3.arena/1"
 BUILTIN_DIR = Path(__file__).with_name("arenas")
@@ -149,16 +150,20 @@ class _Check:
     def number(self, where: str, value, positive: bool = False, non_negative: bool = False) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             self.fail(where, f"must be a number, got {json.dumps(value) if _jsonable(value) else type(value).__name__}")
-        if not math.isfinite(value):
-            self.fail(where, f"must be a finite number, got {value}")
-        if positive and not value > 0:
+        try:
+            number = float(value)
+        except OverflowError:  # an integer beyond any double
+            number = math.inf
+        if not math.isfinite(number):
+            self.fail(where, f"must be a finite number, got {value if isinstance(value, float) else 'a huge integer'}")
+        if positive and not number > 0:
             self.fail(where, f"must be positive, got {value}")
-        if non_negative and value < 0:
+        if non_negative and number < 0:
             self.fail(where, f"must not be negative, got {value}")
-        return float(value)
+        return number
 
     def vector(self, where: str, value, n: int, **kw) -> tuple[float, ...]:
-        if not isinstance(value, list) or len(value) != n:
+        if not isinstance(value, (list, tuple)) or len(value) != n:
             self.fail(where, f"must be a list of {n} numbers, got {json.dumps(value) if _jsonable(value) else value!r}")
         return tuple(self.number(f"{where}[{i}]", v, **kw) for i, v in enumerate(value))
 
@@ -239,8 +244,9 @@ def parse_arena(data, source: str = "arena", name: str | None = None) -> Arena:
     for i, obstacle in enumerate(obstacles):
         gap = obstacle.distance_to(start.position)
         if gap < START_CLEARANCE_M:
-            ck.fail("start.position", f"{list(start.position)} overlaps obstacles[{i}] ({gap:.3f} m from it; the start "
-                                      f"must be at least {START_CLEARANCE_M} m from every obstacle)")
+            where_is = "is inside" if gap == 0 else f"is {gap:.3f} m from"
+            ck.fail("start.position", f"{list(start.position)} {where_is} obstacles[{i}]; the start must be at least "
+                                      f"{START_CLEARANCE_M} m from every obstacle")
     return Arena(size, data["walls"], tuple(obstacles), tuple(sources), start, name or source)
 
 
@@ -255,19 +261,11 @@ def load_arena(name_or_path: str | Path | Arena) -> Arena:
         return name_or_path
     text = str(name_or_path)
     builtin = BUILTIN_DIR / f"{text}.json"
-    if "/" not in text and not text.endswith(".json"):
-        if not builtin.is_file():
-            raise ArenaError(f"no built-in arena named {text!r}; available: {', '.join(arena_names())} "
-                             f"(or give the path of an arena .json file)")
+    if "/" not in text and builtin.is_file():  # a built-in name wins over a file of that name here
         path, name = builtin, text
-    else:
+    elif "/" in text or text.lower().endswith(".json") or Path(text).is_file():
         path, name = Path(text), Path(text).stem
-    try:
-        raw = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ArenaError(f"cannot read arena file {path}: {exc.strerror or exc}") from None
-    try:
-        data = json.loads(raw, parse_constant=lambda c: float(c))
-    except json.JSONDecodeError as exc:
-        raise ArenaError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
-    return parse_arena(data, str(path), name)
+    else:
+        raise ArenaError(f"no built-in arena named {text!r}; available: {', '.join(arena_names())} "
+                         f"(or give the path of an arena .json file)")
+    return parse_arena(read_json(path, "arena file", ArenaError), str(path), name)

@@ -41,6 +41,8 @@ _HEARS = ("sound-tropism", "behavior-fusion")
 #: a filtered auditory channel counts as hearing the tone when its output went above this in the control period
 #: (the evolved network's output swings up to ≈ +1 while a low-frequency tone is present, stays ≈ −1 otherwise)
 DETECTION_THRESHOLD = 0.5
+#: the longest episode :func:`simulate` runs, in simulated seconds (a day: ≈ 40 bytes of record per control step)
+MAX_SECONDS = 86_400.0
 
 
 def steps_per_update(module, robot_rate_hz: float, default_hz: float) -> int:
@@ -365,26 +367,27 @@ def simulate(robot: str, controller, arena=None, seconds: float = 10.0, seed: in
     if named and controller not in CONTROLLERS:
         raise SimulatorError(f"unknown controller {controller!r}; choose one of {', '.join(CONTROLLERS)} or give a "
                              "network")
-    if not (seconds > 0 and math.isfinite(seconds)):
-        raise SimulatorError(f"seconds must be a positive number, got {seconds}")
     if video is not None:
         check_video_path(video)
     arena_obj = None if arena is None else load_arena(arena)
     hears = named and controller in _HEARS
     with Robot(robot, rate_hz=rate_hz, seed=seed, arena=arena_obj, auditory=hears, gui=gui) as r:
+        steps = round(seconds * r.rate_hz) if 0 < seconds <= MAX_SECONDS else 0  # whole control steps
+        if steps < 1:
+            raise SimulatorError(f"seconds must be at least one control step ({1 / r.rate_hz:.4g} s at "
+                                 f"{r.rate_hz:g} Hz) and at most {MAX_SECONDS:g} (a day), got {seconds}")
         ctrl = ComposedController(r, controller) if named else NetworkController(r, controller)
         ctrl.reset(seed)
         p, c = r._p, r._client
         sources = arena_obj.sound_sources if arena_obj is not None else ()
         ear = p.createCollisionShape(p.GEOM_CYLINDER, radius=0.001, height=2.0, physicsClientId=c) if sources else None
 
-        def source_distance() -> float:
-            return min(min(point[8] for point in p.getClosestPoints(
+        def source_distance() -> float:  # 0, not PyBullet's negative penetration, with the source under the body
+            return max(0.0, min(min(point[8] for point in p.getClosestPoints(
                 bodyA=r.body, bodyB=-1, distance=100.0, collisionShapeB=ear,
-                collisionShapePositionB=[s.position[0], s.position[1], 1.0], physicsClientId=c)) for s in sources)
+                collisionShapePositionB=[s.position[0], s.position[1], 1.0], physicsClientId=c)) for s in sources))
 
         recorder = VideoRecorder(r, video) if video is not None else None
-        steps = int(round(seconds * r.rate_hz))
         distance = np.full(steps + 1, np.nan) if sources else None
         if sources:
             distance[0] = source_distance()

@@ -267,11 +267,13 @@ class Robot:
 
     def joint_angles(self) -> np.ndarray:
         """The active joints' angles (rad) in motor order."""
+        self._require_open()
         states = self._p.getJointStates(self.body, self._joint_list, physicsClientId=self._client)
         return np.array([s[0] for s in states])
 
     def upside_down(self) -> bool:
         """Whether the trunk's up axis points below the horizon."""
+        self._require_open()
         _, orientation = self._p.getBasePositionAndOrientation(self.body, physicsClientId=self._client)
         matrix = self._p.getMatrixFromQuaternion(orientation)
         return matrix[8] < 0.0
@@ -329,6 +331,7 @@ class Robot:
 
     def foot_contacts(self) -> np.ndarray:
         """Whether each foot touches the ground, in the model's foot order."""
+        self._require_open()
         p, c = self._p, self._client
         return np.array([bool(p.getContactPoints(self.body, self.ground, link, -1, physicsClientId=c))
                          for link in self.foot_links])

@@ -250,6 +250,8 @@ def test_bad_motor_values_and_a_closed_robot_are_refused():
         Robot("amos-wd99")
     with pytest.raises(SimulatorError, match="rate_hz must be a positive number"):
         Robot("amos-wd02", rate_hz=0.0)
+    with pytest.raises(SimulatorError, match="seed must be a non-negative integer, got -1"):
+        Robot("amos-wd02", seed=-1)
     with pytest.raises(SimulatorError, match="substeps must be a positive integer"):
         Robot("amos-wd02", substeps=0)
 
@@ -339,7 +341,10 @@ REFUSALS = [
     (lambda d: d["obstacles"][0].update(mass=3), r"obstacles\[0\]: unknown key\(s\) 'mass'"),
     (lambda d: d["obstacles"][0].pop("yaw_deg"), r"obstacles\[0\]: missing key\(s\) 'yaw_deg'"),
     (lambda d: d["obstacles"][0].update(type="sphere"), r"obstacles\[0\].type: unknown obstacle type 'sphere'"),
-    (lambda d: d.update(walls="yes"), r"walls: must be true or false"),
+    (lambda d: d.update(walls="yes"), r"walls: must be true or false, got \"yes\"$"),
+    (lambda d: d.update(size=[0, 5, 6]), r"size: must be a list of 2 numbers, got \[0, 5, 6\]$"),
+    (lambda d: d["start"].update(yaw_deg=None), r"start.yaw_deg: must be a number, got null$"),
+    (lambda d: d.update(start=[]), r"start: must be an object, got a list$"),
     (lambda d: d.update(size=[3.0]), r"size: must be a list of 2 numbers"),
     (lambda d: d.update(size=[3.0, "3"]), r"size\[1\]: must be a number"),
     (lambda d: d.update(size=[3.0, True]), r"size\[1\]: must be a number"),
@@ -391,7 +396,7 @@ def test_arena_files_that_are_not_arenas_are_refused(tmp_path):
     with pytest.raises(ArenaError, match="garbage.json: cannot read the arena file .*utf-8"):
         load_arena(str(garbage))
     garbage.write_text("[1, 2]")
-    with pytest.raises(ArenaError, match="an arena must be a JSON object, got list"):
+    with pytest.raises(ArenaError, match="an arena must be a JSON object, got a list"):
         load_arena(str(garbage))
     with pytest.raises(ArenaError):
         Robot("amos-wd02", arena="moon")
@@ -404,6 +409,7 @@ def test_an_arena_file_is_read_whatever_its_name(tmp_path, monkeypatch):
     Path("open").write_text("not an arena")
     assert load_arena("my-arena.txt").obstacles[0].size == (0.1, 2.0, 0.3)
     assert load_arena("open").obstacles == ()
+    assert load_arena(arena_dict(obstacles=[wall_ahead(0.6)])).obstacles[0].size == (0.1, 2.0, 0.3)
 
 
 # -- IR antenna sensors (SPEC §6) -----------------------------------------------------------------------------------

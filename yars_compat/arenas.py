@@ -138,7 +138,7 @@ class _Check:
 
     def keys(self, where: str, value, required: set[str]) -> dict:
         if not isinstance(value, dict):
-            self.fail(where, f"must be an object, got {type(value).__name__}")
+            self.fail(where, f"must be an object, got {_kind(value)}")
         missing = sorted(required - set(value))
         if missing:
             self.fail(where, f"missing key(s) {', '.join(map(repr, missing))}")
@@ -149,7 +149,7 @@ class _Check:
 
     def number(self, where: str, value, positive: bool = False, non_negative: bool = False) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(where, f"must be a number, got {json.dumps(value) if _jsonable(value) else type(value).__name__}")
+            self.fail(where, f"must be a number, got {_shown(value)}")
         try:
             number = float(value)
         except OverflowError:  # an integer beyond any double
@@ -164,28 +164,35 @@ class _Check:
 
     def vector(self, where: str, value, n: int, **kw) -> tuple[float, ...]:
         if not isinstance(value, (list, tuple)) or len(value) != n:
-            self.fail(where, f"must be a list of {n} numbers, got {json.dumps(value) if _jsonable(value) else value!r}")
+            self.fail(where, f"must be a list of {n} numbers, got {_shown(value)}")
         return tuple(self.number(f"{where}[{i}]", v, **kw) for i, v in enumerate(value))
 
     def list(self, where: str, value) -> list:
         if not isinstance(value, list):
-            self.fail(where, f"must be a list, got {type(value).__name__}")
+            self.fail(where, f"must be a list, got {_kind(value)}")
         return value
 
 
-def _jsonable(value) -> bool:
+def _shown(value) -> str:
+    """``value`` as it reads in JSON (``null``, ``[0, 5]``, ``"3x3"``), or its repr if it is no JSON value."""
     try:
-        json.dumps(value, allow_nan=True)
-        return True
+        return json.dumps(value)
     except (TypeError, ValueError):
-        return False
+        return repr(value)
+
+
+def _kind(value) -> str:
+    """The JSON name of ``value``'s type (``a list``, ``null`` …), for "must be an object, got …"."""
+    names = {dict: "an object", list: "a list", tuple: "a list", str: "a string", bool: "true or false",
+             type(None): "null", int: "a number", float: "a number"}
+    return names.get(type(value), type(value).__name__)
 
 
 def parse_arena(data, source: str = "arena", name: str | None = None) -> Arena:
     """Validate a decoded ``ens3.arena/1`` document; ``source`` names it in error messages."""
     ck = _Check(source)
     if not isinstance(data, dict):
-        ck.fail("", f"an arena must be a JSON object, got {type(data).__name__}")
+        ck.fail("", f"an arena must be a JSON object, got {_kind(data)}")
     if "format" not in data:
         ck.fail("", f"missing key 'format' (expected {FORMAT!r})")
     if data["format"] != FORMAT:
@@ -193,7 +200,7 @@ def parse_arena(data, source: str = "arena", name: str | None = None) -> Arena:
     ck.keys("", data, {"format", "size", "walls", "obstacles", "sound_sources", "start"})
     size = ck.vector("size", data["size"], 2, positive=True)
     if not isinstance(data["walls"], bool):
-        ck.fail("walls", f"must be true or false, got {json.dumps(data['walls']) if _jsonable(data['walls']) else data['walls']!r}")
+        ck.fail("walls", f"must be true or false, got {_shown(data['walls'])}")
     half = (size[0] / 2, size[1] / 2)
 
     def inside(point) -> bool:
@@ -203,7 +210,7 @@ def parse_arena(data, source: str = "arena", name: str | None = None) -> Arena:
     for i, item in enumerate(ck.list("obstacles", data["obstacles"])):
         where = f"obstacles[{i}]"
         if not isinstance(item, dict):
-            ck.fail(where, f"must be an object, got {type(item).__name__}")
+            ck.fail(where, f"must be an object, got {_kind(item)}")
         kind = item.get("type")
         if kind == "box":
             ck.keys(where, item, {"type", "center", "size", "yaw_deg"})
@@ -255,10 +262,13 @@ def arena_names() -> list[str]:
     return sorted(p.stem for p in BUILTIN_DIR.glob("*.json"))
 
 
-def load_arena(name_or_path: str | Path | Arena) -> Arena:
-    """A built-in arena by name (``open``, ``obstacles`` …) or an ``ens3.arena/1`` JSON file."""
+def load_arena(name_or_path: str | Path | Arena | dict) -> Arena:
+    """A built-in arena by name (``open``, ``obstacles`` …), an ``ens3.arena/1`` JSON file, or such a document
+    already decoded."""
     if isinstance(name_or_path, Arena):
         return name_or_path
+    if isinstance(name_or_path, dict):
+        return parse_arena(name_or_path)
     text = str(name_or_path)
     builtin = BUILTIN_DIR / f"{text}.json"
     if "/" not in text and builtin.is_file():  # a built-in name wins over a file of that name here

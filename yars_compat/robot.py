@@ -16,6 +16,7 @@ obstacles as static bodies and puts the robot at the arena's start pose. The phy
 from __future__ import annotations
 
 import math
+import numbers
 import os
 import sys
 
@@ -72,7 +73,9 @@ class Robot:
         if not (isinstance(ir_noise, (int, float)) and math.isfinite(ir_noise) and ir_noise >= 0):
             raise SimulatorError(f"ir_noise must be a non-negative number, got {ir_noise}")
         self.ir_noise = float(ir_noise)
-        self._seed = 0 if seed is None else seed
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0):
+            raise SimulatorError(f"seed must be a non-negative integer, got {seed!r}")
+        self._seed = 0 if seed is None else int(seed)
         self.rng = np.random.default_rng(self._seed)
         self.arena = None if arena is None else load_arena(arena)
         if auditory is True:

@@ -133,11 +133,19 @@ def find_checkpoint(dir_or_file: str | os.PathLike[str]) -> Path:
 def save_checkpoint(path: str | os.PathLike[str], checkpoint: Checkpoint) -> None:
     """Write ``checkpoint`` to ``path`` atomically (:func:`ens3.files.replacing`: a temporary file beside it,
     fsync, rename over ``path``, fsync the folder). On any error the temporary file is removed and an
-    existing ``path`` is left as it was. Invalid contents (a bug of the caller) raise ValueError."""
+    existing ``path`` is left as it was. Invalid contents (a bug of the caller) raise ValueError.
+
+    HDF5 builds the file in memory and Python writes it out: HDF5 writing to a full disk itself fails in its
+    object destructors, where h5py can only print tracebacks, and has been seen to crash the process."""
     _check(checkpoint)
     now = datetime.now().astimezone().isoformat(timespec="seconds")
-    with replacing(path) as tmp, h5py.File(tmp, "x", track_order=True, locking=False) as f:
+    with h5py.File(f"ens3-checkpoint-{id(checkpoint)}", "w", driver="core", backing_store=False, track_order=True,
+                   locking=False) as f:  # fmt: skip
         _write(f, checkpoint, created=checkpoint.created or now, updated=now)
+        f.flush()
+        image = f.id.get_file_image()
+    with replacing(path) as tmp, open(tmp, "xb") as out:
+        out.write(image)
 
 
 def _check(c: Checkpoint) -> None:

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import errno
+import io
 import os
 import signal
 import subprocess
@@ -354,15 +357,33 @@ def test_invalid_contents_are_refused_before_writing(saved):
 def test_temporary_file_name(saved, monkeypatch):
     path, _ = saved
     names: list[str] = []
-    real = ck._write_history
+    real = ck.replacing
 
-    def spy(group, history):
-        names.append(Path(group.file.filename).name)
-        real(group, history)
+    @contextlib.contextmanager
+    def spy(target):
+        with real(target) as tmp:
+            names.append(tmp.name)
+            yield tmp
 
-    monkeypatch.setattr(ck, "_write_history", spy)
+    monkeypatch.setattr(ck, "replacing", spy)
     save_checkpoint(path, make_checkpoint())
     assert names[0].startswith(".checkpoint.h5.") and names[0].endswith(".tmp")
+
+
+def test_a_full_disk_fails_in_python_and_leaves_the_checkpoint(saved, monkeypatch):
+    """HDF5 builds the file in memory; only Python's write meets the disk, and a full one is a plain OSError."""
+    path, _ = saved
+    before = path.read_bytes()
+
+    class Full(io.FileIO):
+        def write(self, data):
+            raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(ck, "open", lambda name, mode: Full(name, mode), raising=False)
+    with pytest.raises(OSError, match="No space left on device") as info:
+        save_checkpoint(path, make_checkpoint(generation=9))
+    assert info.value.filename == str(path)
+    assert path.read_bytes() == before and not list(path.parent.glob(".*.tmp"))
 
 
 LOOP = textwrap.dedent(

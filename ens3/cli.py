@@ -15,7 +15,7 @@ from typing import Any
 import click
 import numpy as np
 
-from ens3.cli_common import ErrorGroup, UserError, check_writable
+from ens3.cli_common import ErrorGroup, UserError, check_figure, check_writable
 
 
 @click.group(cls=ErrorGroup, context_settings={"help_option_names": ["-h", "--help"]})
@@ -47,8 +47,8 @@ def run(network: str, inputs_path: Path, out_path: Path | None, plot_path: Path 
     from tasks import resolve_network
 
     module = resolve_network(network)
-    for target in (out_path, plot_path):
-        check_writable(target)
+    check_writable(out_path)
+    check_figure(plot_path)
     buffer = datareader.load(inputs_path, rate_hz=rate_hz)
     if buffer.n_inputs != module.n_inputs:
         raise UserError(
@@ -408,7 +408,7 @@ def plot(source: str, output: Path | None) -> None:
     path = find_checkpoint(source)
     c = load_checkpoint(path)
     output = output or path.parent / "history.png"
-    check_writable(output)
+    check_figure(output)
     plot_history(c.history, output, title=f"{c.task} (seed {c.seed})")
     click.echo(str(output))
 

@@ -16,7 +16,7 @@ from typing import Any
 import click
 import numpy as np
 
-from ens3.cli_common import ErrorGroup, UserError
+from ens3.cli_common import ErrorGroup, UserError, check_figure
 
 
 class _Group(ErrorGroup):
@@ -105,11 +105,6 @@ def _rate(module: Any, rate_hz: float | None, required: bool = True) -> float | 
     if not (math.isfinite(rate_hz) and rate_hz > 0):
         raise UserError(f"--rate {rate_hz:g}: the update rate must be a positive number of Hz")
     return float(rate_hz)
-
-
-def _check_plot(path: Path | None) -> None:
-    if path is not None and not path.resolve().parent.is_dir():
-        raise UserError(f"--plot {path}: the folder {path.parent} does not exist; create it first")
 
 
 def _positive(name: str, value: float) -> None:
@@ -241,7 +236,7 @@ def freq_response_cmd(network: str, as_json: bool, plot_path: Path | None, neuro
     from hinton import analysis
 
     module = _load(network)
-    _check_plot(plot_path)
+    check_figure(plot_path)
     rate = _rate(module, rate_hz)
     _positive("--amplitude", amplitude)
     _positive("--periods", periods)
@@ -298,7 +293,7 @@ def hysteresis_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: 
     from hinton import analysis
 
     module = _load(network)
-    _check_plot(plot_path)
+    check_figure(plot_path)
     if sweep_input and sweep_bias:
         raise UserError("sweep either --input or --bias, not both")
     if sweep_input is None and sweep_bias is None:
@@ -369,7 +364,7 @@ def sweep_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str |
     from hinton import analysis
 
     module = _load(network)
-    _check_plot(plot_path)
+    check_figure(plot_path)
     params = _parameters(module, weights, biases)
     values = _values(start, stop, steps)
     _positive("--amplitude", amplitude)
@@ -450,7 +445,7 @@ def bifurcation_cmd(network: str, as_json: bool, plot_path: Path | None, neuron:
     from hinton import analysis
 
     module = _load(network)
-    _check_plot(plot_path)
+    check_figure(plot_path)
     params = _parameters(module, weights, biases)
     values = _values(start, stop, steps)
     result = analysis.bifurcation(module, params, values, transient=transient, keep=keep, input_value=input_value,
@@ -498,7 +493,7 @@ def phase_cmd(network: str, as_json: bool, plot_path: Path | None, x_neuron: str
     from hinton import analysis
 
     module = _load(network)
-    _check_plot(plot_path)
+    check_figure(plot_path)
     if steps < 4 or transient < 0:
         raise UserError(f"--steps {steps} / --transient {transient}: need steps >= 4 and transient >= 0")
     rate = _rate(module, rate_hz, required=bool(tones))
@@ -545,7 +540,7 @@ def spectrum_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: st
     from hinton import analysis
 
     module = _load(network)
-    _check_plot(plot_path)
+    check_figure(plot_path)
     rate = _rate(module, rate_hz, required=inputs_path is None)
     skip = _samples(transient, rate, 256, "--transient")
     n = _samples(duration, rate, 4096, "--duration")
@@ -593,7 +588,7 @@ def traces_cmd(network: str, as_json: bool, plot_path: Path | None, tones: tuple
     from hinton import analysis
 
     module = _load(network)
-    _check_plot(plot_path)
+    check_figure(plot_path)
     rate = _rate(module, rate_hz, required=bool(tones or chirp))
     samples = _samples(duration, rate, int(round(0.4 * rate)) if tones or chirp else 1000, "--duration")
     if samples < 1:

@@ -78,3 +78,15 @@ def check_writable(path: Path | None) -> None:
     """Refuse an output path whose folder does not exist, before any work is done."""
     if path is not None and not path.resolve().parent.is_dir():
         raise UserError(f"{path}: the folder {path.parent} does not exist; create it first")
+
+
+#: the image formats matplotlib writes (with Pillow, a dependency of it), by file suffix
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf", ".jpg", ".jpeg", ".webp", ".tif", ".tiff", ".eps", ".ps")
+
+
+def check_figure(path: Path | None) -> None:
+    """:func:`check_writable`, and refuse a figure file whose suffix names no image format matplotlib writes."""
+    check_writable(path)
+    if path is not None and path.suffix.lower() not in FIGURE_SUFFIXES:
+        raise UserError(f"{path}: a figure is written as {', '.join(s[1:] for s in FIGURE_SUFFIXES)}, by the file's "
+                        "suffix; give a name ending in one of them (e.g. .png)")

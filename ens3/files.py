@@ -91,7 +91,8 @@ def save_figure(fig: Any, path: str | os.PathLike[str], **savefig: Any) -> None:
 
     try:
         with replacing(path, keep_suffix=True) as tmp:
-            fig.savefig(tmp, **savefig)
+            # the format named here: without a suffix matplotlib would go by the temporary file's ".tmp"
+            fig.savefig(tmp, **{"format": Path(path).suffix[1:].lower() or plt.rcParams["savefig.format"], **savefig})
     finally:
         plt.close(fig)
 

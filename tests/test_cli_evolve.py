@@ -222,6 +222,9 @@ def test_tasks_and_plot(run_dir, tmp_path):
     png = tmp_path / "history.png"
     result = invoke("plot", run_dir, "-o", png)
     assert result.exit_code == 0 and png.read_bytes()[:4] == b"\x89PNG"
+    for name in ("history.txt", "history"):
+        result = invoke("plot", run_dir, "-o", tmp_path / name)
+        assert result.exit_code == 2 and "a figure is written as png" in result.output
 
 
 def _start(out: Path) -> subprocess.Popen:

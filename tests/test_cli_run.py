@@ -98,9 +98,11 @@ def _bad_inputs(tmp_path: Path) -> dict[str, Path]:
         (["run", "simple-auditory", "--inputs", "{two}"], "has 2 column(s) but network 'simple-auditory' has 1 input neuron(s)"),
         (["run", "simple-auditory", "--inputs", "{odd}"], ".mp3"),
         (["run", "simple-auditory", "--inputs", "{good}", "--out", "{tmp}/no/such/dir/x.npy"], "does not exist"),
+        (["run", "simple-auditory", "--inputs", "{good}", "--out", "{tmp}/x.npy", "--plot", "{tmp}/x.txt"],
+         "x.txt: a figure is written as png, svg, pdf"),
     ],
     ids=["missing-network", "unknown-module", "invalid-network", "missing-inputs", "unreadable-inputs", "nan-inputs",
-         "wrong-columns", "unknown-suffix", "missing-out-dir"],
+         "wrong-columns", "unknown-suffix", "missing-out-dir", "plot-not-an-image"],
 )
 def test_user_errors_exit_2_with_one_clear_line(tmp_path, args, message):
     invalid = tmp_path / "invalid.json"
@@ -110,7 +112,7 @@ def test_user_errors_exit_2_with_one_clear_line(tmp_path, args, message):
     names = {"good": EXAMPLE, "invalid": invalid, "tmp": tmp_path, **_bad_inputs(tmp_path)}
     result = invoke(*[a.format(**names) for a in args])
     assert_user_error(result, message)
-    assert not (tmp_path / "no").exists()
+    assert not (tmp_path / "no").exists() and not (tmp_path / "x.npy").exists()  # refused before any work
 
 
 def test_the_console_script_exits_2_for_a_user_error(tmp_path):

@@ -52,12 +52,13 @@ def test_a_figure_is_replaced_whole(tmp_path):
 
     from ens3.files import save_figure
 
-    for name in ("f.png", "f.svg"):  # the format from the suffix, as savefig
+    for name in ("f.png", "f.svg", "f"):  # the format from the suffix, as savefig; without one, PNG
         fig = plt.figure()
         save_figure(fig, tmp_path / name, dpi=20)
         assert not plt.fignum_exists(fig.number)  # closed
     assert (tmp_path / "f.png").read_bytes()[:4] == b"\x89PNG" and b"<svg" in (tmp_path / "f.svg").read_bytes()
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["f.png", "f.svg"]
+    assert (tmp_path / "f").read_bytes()[:4] == b"\x89PNG"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f", "f.png", "f.svg"]
     fig = plt.figure()
     with pytest.raises(FileNotFoundError):
         save_figure(fig, tmp_path / "nowhere" / "f.png")

@@ -74,6 +74,8 @@ class Checkpoint:
     updated: str = ""
     #: the update rate the networks were evaluated at (a Data Reader task's sample rate), None when not known
     network_rate_hz: float | None = None
+    #: the generations in total the run was last started or resumed to reach (``--generations``), None for no limit
+    target_generations: int | None = None
 
     def network(self, individual: str = "best") -> NeuroModule:
         """One individual as a neuro-module: ``best`` (ever seen), ``rank:K`` (K-th of the current parents by
@@ -166,6 +168,8 @@ def _check(c: Checkpoint) -> None:
         raise ValueError(f"best must hold exactly one individual, got {len(c.best)}")
     if c.network_rate_hz is not None and not (math.isfinite(c.network_rate_hz) and c.network_rate_hz > 0):
         raise ValueError(f"network_rate_hz must be a positive number of Hz or None, got {c.network_rate_hz!r}")
+    if c.target_generations is not None and not c.target_generations >= 1:
+        raise ValueError(f"target_generations must be a positive number or None, got {c.target_generations!r}")
 
 
 def _write(f: h5py.File, c: Checkpoint, *, created: str, updated: str) -> None:
@@ -179,6 +183,8 @@ def _write(f: h5py.File, c: Checkpoint, *, created: str, updated: str) -> None:
     }  # fmt: skip
     if c.network_rate_hz is not None:
         root["network_rate_hz"] = np.float64(c.network_rate_hz)
+    if c.target_generations is not None:
+        root["target_generations"] = np.int64(c.target_generations)
     for name, value in root.items():
         _put_attr(f, name, value)
     _write_population(f.create_group("population", track_order=True), c.population)
@@ -374,6 +380,7 @@ def _read(f: h5py.File) -> Checkpoint:
         created=_str_attr(f, "created"),
         updated=_str_attr(f, "updated"),
         network_rate_hz=_rate_attr(f),
+        target_generations=_target_attr(f),
     )
 
 
@@ -440,6 +447,16 @@ def _rate_attr(f: h5py.File) -> float | None:
     if not (math.isfinite(rate) and rate > 0):
         raise _Damaged(f"attribute 'network_rate_hz' is {rate!r}, not a positive number of Hz")
     return rate
+
+
+def _target_attr(f: h5py.File) -> int | None:
+    """The optional root attribute ``target_generations`` (absent: no limit, or written before it existed)."""
+    if "target_generations" not in f.attrs:
+        return None
+    target = _int_attr(f, "target_generations")
+    if target < 1:
+        raise _Damaged(f"attribute 'target_generations' is {target}, not a positive number of generations")
+    return target
 
 
 def _seed(f: h5py.File) -> int:

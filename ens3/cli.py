@@ -187,6 +187,7 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
     evaluator = _make_backend(backend, workers, ray_address, max_retries, batch_timeout, config)
     run = Evolution(config.task, params, config.seed if seed is None else seed, task_config=config.text,
                     backend=evaluator)
+    run.target_generations = generations
     directory = RunDirectory(new_run_directory(out, config.task.name))
     try:
         directory.path.mkdir(parents=True, exist_ok=True)
@@ -202,7 +203,9 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
 
 @main.command()
 @click.argument("source")
-@click.option("--generations", type=click.IntRange(min=1), help="Continue to this many generations in total.")
+@click.option("--generations", type=click.IntRange(min=1),
+              help="Continue to this many generations in total (default: the total the run was started or last "
+                   "resumed with; without one, until stopped).")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
 @_backend_options
 @_checkpoint_interval_option("0")
@@ -225,12 +228,17 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
     checkpoint = load_checkpoint(path)
     evaluator = _make_backend(backend, workers, ray_address, max_retries, batch_timeout)
     run = Evolution.from_checkpoint(checkpoint, get_task(checkpoint.task), evaluator)
-    directory = RunDirectory(path.parent, saved_generation=run.generation)
-    if path.name != directory.checkpoint.name:
-        directory.checkpoint = path
+    directory = RunDirectory.of(path, saved_generation=run.generation)
+    if generations is None:  # on to the total the run was started (or last resumed) with, if any
+        generations = run.target_generations
+    if generations is not None and generations <= run.generation:  # before anything is changed or written
+        click.echo(f"{path}: already at generation {run.generation}; give a larger --generations", err=True)
+        return
+    run.target_generations = generations
     for stale in remove_stale_temporaries(directory.path):
         if not quiet:
             click.echo(f"removed {stale.name}, which a run killed while writing left", err=True)
+
     def progress_say(message: str) -> None:
         if not quiet or message.startswith("warning"):
             click.echo(message, err=True)
@@ -241,11 +249,8 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
             progress_say(f"--set: {key} {old!r} -> {new!r} from generation {run.generation + 1}")
     if sets or not directory.params.exists():  # otherwise the user's file stays as they left it
         directory.write_params(run)  # a failure is one line naming the file (ErrorGroup)
-    if generations is not None and generations <= run.generation:
-        click.echo(f"{path}: already at generation {run.generation}; give a larger --generations", err=True)
-        return
     if not quiet:
-        click.echo(f"resuming {checkpoint.task} at generation {run.generation} in {directory.path}", err=True)
+        click.echo(f"resuming {checkpoint.task} at generation {run.generation} in {directory.source}", err=True)
     _drive(run, directory, generations, quiet, checkpoint_interval or 0.0)
 
 
@@ -262,23 +267,23 @@ def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, check
     except KeyboardInterrupt:  # perhaps while a checkpoint was being written: the one before it is on disk
         progress.close()
         saved = directory.saved_generation
-        click.echo(f"stopped at once; the checkpoint of generation {saved} is intact: ens3 resume {directory.path}"
+        click.echo(f"stopped at once; the checkpoint of generation {saved} is intact: ens3 resume {directory.source}"
                    if saved else "stopped at once, before the first checkpoint", err=True)  # fmt: skip
         sys.exit(130)
     except DiedOut as exc:
         progress.close()
         raise UserError(f"{exc}. The checkpoint of generation {run.generation} is intact: continue with elitism, "
-                        f"ens3 resume {directory.path} --set keep_best=1") from None
+                        f"ens3 resume {directory.source} --set keep_best=1") from None
     except EvaluationFailed as exc:
         progress.close()
-        kept = (f"The checkpoint of generation {run.generation} is intact: ens3 resume {directory.path}"
+        kept = (f"The checkpoint of generation {run.generation} is intact: ens3 resume {directory.source}"
                 if run.generation else "No generation was completed.")  # fmt: skip
         click.echo(f"error: generation {run.generation + 1} could not be evaluated: {exc}. {kept}", err=True)
         sys.exit(3)
     except WriteFailed as exc:
         progress.close()
         saved = directory.saved_generation
-        kept = (f"The checkpoint of generation {saved} is intact: once the disk has room, ens3 resume {directory.path}"
+        kept = (f"The checkpoint of generation {saved} is intact: once the disk has room, ens3 resume {directory.source}"
                 if saved else "No checkpoint was written.")
         click.echo(f"error: {exc}. {kept}", err=True)
         sys.exit(3)
@@ -289,7 +294,7 @@ def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, check
                    f"(raw {best.raw_fitness[0]:.4f}, {int(best.n_hidden[0])} hidden, "
                    f"{_count(int(best.n_synapses[0]), 'synapse')}) in {directory.best}", err=True)  # fmt: skip
     if stopped:
-        click.echo(f"stopped at generation {run.generation}; continue with: ens3 resume {directory.path}", err=True)
+        click.echo(f"stopped at generation {run.generation}; continue with: ens3 resume {directory.source}", err=True)
 
 
 @main.command()

@@ -76,6 +76,9 @@ class Evolution:
         self.param_log: list[tuple[int, str, str, str]] = []
         self.created = datetime.now().astimezone().isoformat(timespec="seconds")
         self._key = run_key(self.seed)
+        #: the generations in total the run is meant to reach (``ens3 evolve --generations``), None for no limit:
+        #: kept in the checkpoint, so that ``ens3 resume`` without ``--generations`` stops where the run would have
+        self.target_generations: int | None = None
 
     # --- one generation ----------------------------------------------------------------------
 
@@ -207,7 +210,7 @@ class Evolution:
             next_id=self.next_id, rng_state=self.rng.bit_generator.state, params=self.params.to_dict(),
             population=self.population, history=history, best=self.best, best_generation=self.best_generation,
             param_log=list(self.param_log), ens3_version=ens3.__version__, created=self.created,
-            network_rate_hz=getattr(self.task, "network_rate_hz", None),
+            network_rate_hz=getattr(self.task, "network_rate_hz", None), target_generations=self.target_generations,
         )  # fmt: skip
 
     def save(self, path: str | os.PathLike[str]) -> None:
@@ -242,4 +245,5 @@ class Evolution:
         run.param_log = list(checkpoint.param_log)
         run.created = checkpoint.created
         run._key = run_key(run.seed)
+        run.target_generations = checkpoint.target_generations
         return run

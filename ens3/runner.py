@@ -34,10 +34,10 @@ class WriteFailed(RuntimeError):
 
 
 class RunDirectory:
-    """The files of one run."""
+    """The files of one run; ``source`` is what ``ens3 resume`` takes to continue it."""
 
     def __init__(self, path: str | Path, saved_generation: int = 0) -> None:
-        self.path = Path(path)
+        self.path = self.source = Path(path)
         self.checkpoint = self.path / CHECKPOINT
         self.params = self.path / PARAMS
         self.best = self.path / BEST
@@ -45,6 +45,19 @@ class RunDirectory:
         self.saved_generation = saved_generation
         self._params_seen: tuple[int, int] | None = None
         self._best_saved = -1  # the generation whose best network best.json holds
+
+    @classmethod
+    def of(cls, checkpoint: Path, saved_generation: int) -> RunDirectory:
+        """The files of the run whose checkpoint is ``checkpoint``. A run directory's ``checkpoint.h5`` has its
+        ``params.toml`` and ``best.json`` beside it; any other checkpoint file (``Evolution.save("x.h5")``, a
+        copy) has its own, ``x.params.toml`` and ``x.best.json``, so that it never takes or overwrites another
+        run's files in the same folder."""
+        directory = cls(checkpoint.parent, saved_generation)
+        if checkpoint.name != CHECKPOINT:
+            directory.source = directory.checkpoint = checkpoint
+            directory.params = checkpoint.with_name(f"{checkpoint.stem}.{PARAMS}")
+            directory.best = checkpoint.with_name(f"{checkpoint.stem}.{BEST}")
+        return directory
 
     def save(self, run: Evolution) -> None:
         """The checkpoint, and ``best.json`` when the best network changed (or the file is gone): most
@@ -74,7 +87,7 @@ class RunDirectory:
             say(f"warning: {exc}; keeping the current parameters")
             return
         for key, old, value in changed:
-            say(f"{PARAMS}: {key} {old!r} -> {value!r} from generation {run.generation + 1}")
+            say(f"{self.params.name}: {key} {old!r} -> {value!r} from generation {run.generation + 1}")
 
     def _stamp(self) -> tuple[int, int] | None:
         try:

@@ -147,6 +147,40 @@ def test_resume_continues_to_the_total_and_equals_an_uninterrupted_run(run_dir, 
     np.testing.assert_array_equal(a.history["population"], b.history["population"])
 
 
+def test_resume_without_generations_goes_on_to_the_runs_own_total(run_dir, tmp_path):
+    copy = _copy_run(run_dir, tmp_path / "copy")
+    before = (copy / "params.toml").read_text()
+    result = invoke("resume", copy, "--set", "p_weight=0.5")  # evolved with --generations 4: nothing to do
+    assert result.exit_code == 0 and "already at generation 4" in result.stderr
+    assert (copy / "params.toml").read_text() == before  # nothing changed for a resume that did not run
+    run = Evolution.resume(copy)
+    assert run.target_generations == 4
+    run.target_generations = 6  # as if `--generations 6` had been stopped at generation 4
+    run.save(copy / "checkpoint.h5")
+    assert invoke("resume", copy, "--quiet").exit_code == 0
+    c = load_checkpoint(copy / "checkpoint.h5")
+    assert (c.generation, c.target_generations) == (6, 6)
+    assert invoke("resume", copy, "--generations", "7", "--quiet").exit_code == 0
+    assert load_checkpoint(copy / "checkpoint.h5").target_generations == 7
+
+
+def test_a_checkpoint_file_resumes_with_files_of_its_own(run_dir, tmp_path):
+    """Beside a checkpoint not named checkpoint.h5 (`run.save("a.h5")`, a copy), the folder's params.toml and
+    best.json belong to something else: they are neither read nor overwritten."""
+    folder = tmp_path / "two"
+    folder.mkdir()
+    (folder / "a.h5").write_bytes((run_dir / "checkpoint.h5").read_bytes())
+    (folder / "params.toml").write_text("population = 99\n")
+    (folder / "best.json").write_text("my notes")
+    result = invoke("resume", folder / "a.h5", "--generations", "5", "--quiet")
+    assert result.exit_code == 0, result.stderr
+    c = load_checkpoint(folder / "a.h5")
+    assert (c.generation, c.params["population"], c.param_log) == (5, 12, [])
+    assert (folder / "params.toml").read_text() == "population = 99\n" and (folder / "best.json").read_text() == "my notes"
+    assert "population = 12" in (folder / "a.params.toml").read_text()
+    assert NeuroModule.load(folder / "a.best.json").meta["system_fitness"] == pytest.approx(float(c.best.system_fitness[0]))
+
+
 def test_resume_applies_set_and_params_toml_edits_and_logs_them(run_dir, tmp_path):
     copy = _copy_run(run_dir, tmp_path / "edit")
     params = copy / "params.toml"

@@ -135,11 +135,20 @@ def exclusive(path: Path) -> Iterator[None]:
 
 
 def new_run_directory(out: str | None, task: str) -> Path:
-    """``out`` if given (it must not hold a run already), else the first free ``runs/TASK[-k]``."""
+    """``out`` if given (a new or existing directory without a run's files: none is overwritten), else the first
+    free ``runs/TASK[-k]``."""
     if out is not None:
         path = Path(out)
+        if not out.strip():
+            raise Ens3Error("--out is empty; give the run directory's name")
+        if path.exists() and not path.is_dir():
+            raise Ens3Error(f"--out {path} is a file, not a directory; give another --out")
         if (path / CHECKPOINT).exists():
             raise Ens3Error(f"{path} already holds a run; continue it with `ens3 resume {path}` or give another --out")
+        taken = [name for name in (PARAMS, BEST) if (path / name).exists()]
+        if taken:
+            raise Ens3Error(f"{path} holds {' and '.join(taken)}, which the run would overwrite; move them away or "
+                            "give another --out")
         return path
     path, k = Path("runs") / task, 1
     while path.exists():

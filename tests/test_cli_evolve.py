@@ -207,6 +207,19 @@ def test_evolve_from_a_config_file_and_default_run_directories(tmp_path, monkeyp
     assert result.exit_code == 2 and "already holds a run" in result.stderr
 
 
+def test_evolve_never_overwrites_what_out_holds(tmp_path):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "best.json").write_text("notes")
+    (tmp_path / "afile").write_text("x")
+    for out, message in ((mine, "holds best.json, which the run would overwrite"), ("", "--out is empty"),
+                         (tmp_path / "afile", "is a file, not a directory")):
+        result = invoke("evolve", "auditory-lowpass", "--generations", "1", "--out", out, *FAST)
+        assert result.exit_code == 2 and message in result.stderr, result.stderr
+    assert [p.name for p in mine.iterdir()] == ["best.json"] and (mine / "best.json").read_text() == "notes"
+    assert not (tmp_path / "checkpoint.h5").exists() and not Path("checkpoint.h5").exists()
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [

@@ -176,11 +176,13 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
     """
     from ens3.config import load_config
     from ens3.evolution import Evolution
-    from ens3.params import parse_set
+    from ens3.params import Params, parse_set
     from ens3.runner import RunDirectory, exclusive, new_run_directory
 
     config = load_config(source)
-    params = config.params.replace(population=population) if population else config.params
+    params = config.params
+    if population:
+        params = Params.from_dict({"population": population}, source=f"--population {population}", base=params)
     params = parse_set(sets, params)
     generations = generations or config.generations
     checkpoint_interval = config.checkpoint_interval if checkpoint_interval is None else checkpoint_interval

@@ -86,9 +86,11 @@ class Params:
     population: int = _p(
         50,
         "Target population size. The actual size fluctuates around it, since every individual's "
-        "offspring count is drawn from a Poisson distribution.",
+        "offspring count is drawn from a Poisson distribution. At most 10000: the population is kept in memory "
+        "with room for max_hidden neurons in every network.",
         "N",
         min=1,
+        max=10_000,
     )
     selection_pressure: float = _p(
         0.55,
@@ -151,9 +153,11 @@ class Params:
     )
     max_hidden: int = _p(
         5,
-        "The largest number of hidden neurons a network may have (neuron insertion stops there).",
+        "The largest number of hidden neurons a network may have (neuron insertion stops there). At most 100: "
+        "ENS³ evolves small networks, and every individual keeps room for this many.",
         "max_hidden",
         min=0,
+        max=100,
     )
     # --- weight and bias variation (V) ---
     p_weight: float = _p(

@@ -228,6 +228,9 @@ def test_evolve_never_overwrites_what_out_holds(tmp_path):
         (["evolve", "auditory-lowpass", "--set", "polulation=3"], "did you mean 'population'"),
         (["evolve", "auditory-lowpass", "--set", "novalue"], "novalue"),
         (["evolve", "auditory-lowpass", "--set", "evaluation_steps=99999"], "has 9600 samples"),
+        (["evolve", "auditory-lowpass", "--set", "max_hidden=1000000"], "max_hidden must be an integer in [0, 100]"),
+        (["evolve", "auditory-lowpass", "--population", "99999999999999999999999"],
+         "--population 99999999999999999999999: population must be an integer in [1, 10000]"),
         (["evolve", "{tmp}/missing.toml"], "no such run configuration"),
         (["evolve", "{bad_toml}"], "unknown key(s) colour"),
         (["evolve", "{no_task}"], 'no task; add a line such as task = "auditory-lowpass"'),
@@ -239,7 +242,7 @@ def test_evolve_never_overwrites_what_out_holds(tmp_path):
         (["plot", "{garbage}"], "garbage.h5"),
         (["evolve", "auditory-lowpass", "--out", "{garbage}/run"], "cannot create the run directory"),
     ],
-    ids=["task", "range", "typo", "no-equals", "too-many-steps", "missing-config", "bad-config", "config-without-task",
+    ids=["task", "range", "typo", "no-equals", "too-many-steps", "max-hidden-huge", "population-huge", "missing-config", "bad-config", "config-without-task",
          "config-task-not-a-name", "empty-dir", "garbage", "resume-garbage", "export-garbage", "plot-garbage",
          "out-under-a-file"],
 )

@@ -96,7 +96,7 @@ def test_construction_validates_and_normalises():
     p = Params(limit_weight=3, population=60.0)
     assert p.limit_weight == 3.0 and type(p.limit_weight) is float
     assert p.population == 60 and type(p.population) is int
-    with pytest.raises(ParameterError, match=r"population must be an integer ≥ 1, got 0"):
+    with pytest.raises(ParameterError, match=r"population must be an integer in \[1, 10000\], got 0"):
         Params(population=0)
 
 
@@ -120,15 +120,15 @@ def test_from_dict_fills_from_base_and_replace_validates():
         ({"sigma_weigth": 1}, r"did you mean 'sigma_weight'\?"),
         ({"zzz": 1}, r"unknown parameter 'zzz' \(known: population, selection_pressure"),
         ({"params": {"population": 3}}, r"unknown table \[params\]"),
-        ({"population": True}, r"population must be an integer ≥ 1, got true \(a boolean\)"),
-        ({"max_hidden": 2.5}, r"max_hidden must be an integer ≥ 0, got 2\.5"),
+        ({"population": True}, r"population must be an integer in \[1, 10000\], got true \(a boolean\)"),
+        ({"max_hidden": 2.5}, r"max_hidden must be an integer in \[0, 100\], got 2\.5"),
         ({"evaluation_steps": "100"}, r"evaluation_steps must be an integer ≥ 0, got the string"),
         ({"p_weight": "0.5"}, r"p_weight must be a number in \[0, 1\], got the string '0\.5'"),
         ({"sigma_bias": False}, r"sigma_bias must be a number ≥ 0, got false"),
         ({"p_weight": [0.5]}, r"p_weight must be a number in \[0, 1\], got an array"),
         ({"p_insert_neuron": 1.5}, r"p_insert_neuron must be a number in \[0, 1\], got 1\.5"),
         ({"connectivity": -0.1}, r"connectivity must be a number in \[0, 1\], got -0\.1"),
-        ({"population": 0}, r"population must be an integer ≥ 1, got 0 \(an integer\)"),
+        ({"population": 0}, r"population must be an integer in \[1, 10000\], got 0 \(an integer\)"),
         ({"keep_best": -1}, r"keep_best must be an integer ≥ 0, got -1"),
         ({"limit_weight": 0}, r"limit_weight must be a number > 0, got 0"),
         ({"limit_bias": -1.0}, r"limit_bias must be a number > 0, got -1\.0"),
@@ -286,9 +286,9 @@ def test_parse_set_values():
         ("=3", r"--set =3: expected key=value"),
         ("popultion=3", r"--set popultion=3: unknown parameter 'popultion' \(did you mean "
                         r"'population'\?\)"),
-        ("population=0", r"--set population=0: population must be an integer ≥ 1, got 0"),
-        ("population=true", r"--set population=true: population must be an integer ≥ 1, got true"),
-        ("max_hidden=2.5", r"max_hidden must be an integer ≥ 0, got 2\.5"),
+        ("population=0", r"--set population=0: population must be an integer in \[1, 10000\], got 0"),
+        ("population=true", r"--set population=true: population must be an integer in \[1, 10000\], got true"),
+        ("max_hidden=2.5", r"max_hidden must be an integer in \[0, 100\], got 2\.5"),
         ("p_weight=abc", r"--set p_weight=abc: p_weight must be a number in \[0, 1\], got the "
                          r"string 'abc'"),
         ('p_weight="0.5"', r"p_weight must be a number in \[0, 1\], got the string '0\.5'"),

@@ -23,15 +23,29 @@ from typing import Any
 import h5py
 import numpy as np
 
-from ens3.errors import CheckpointError, Ens3Error
+from ens3.errors import CheckpointError, Ens3Error, ParameterError
 from ens3.files import replacing
 from ens3.neuromodule import NeuroModule
+from ens3.params import NAMES, Params
 from ens3.population import ARRAYS, Population, _empty
 
 SCHEMA = "ens3.checkpoint"
 VERSION = 1
 #: the file a run directory keeps its checkpoint in
 CHECKPOINT_NAME = "checkpoint.h5"
+
+#: the history's columns, one value per completed generation (the run loop's measures: docs/engine.md)
+HISTORY_COLUMNS = (
+    "best_system", "mean_system", "median_system", "best_raw", "mean_raw", "median_raw",
+    "best_hidden", "best_synapses", "population", "parents", "penalised", "evaluations_per_s", "evaluation_s",
+    "wall_s",
+)  # fmt: skip
+#: the columns that measure the clock: the only ones a resumed run may differ in
+CLOCK_COLUMNS = ("evaluations_per_s", "evaluation_s", "wall_s")
+#: the int64 columns (the others are float64)
+INT_COLUMNS = ("best_hidden", "best_synapses", "population", "parents", "penalised")
+#: columns added after version 1 shipped: a checkpoint without them loads with the column all 0
+_ADDED_COLUMNS = ("penalised",)
 
 Param = str | int | float | bool
 
@@ -510,6 +524,8 @@ def _read_history(g: h5py.Group, generation: int) -> dict[str, np.ndarray]:
     stored = set(g.keys())
     if extra := sorted(stored - set(names)):
         raise _Damaged(f"'history' has dataset(s) {', '.join(extra)} missing from its 'columns' attribute")
+    if missing := [c for c in HISTORY_COLUMNS if c not in names and c not in _ADDED_COLUMNS]:
+        raise _Damaged(f"'history' has no column {', '.join(missing)}")
     history: dict[str, np.ndarray] = {}
     for name in names:
         ds = _dataset(g, name, 1)
@@ -518,6 +534,8 @@ def _read_history(g: h5py.Group, generation: int) -> dict[str, np.ndarray]:
         if ds.shape[0] != generation:
             raise _Damaged(f"'history/{name}' has {ds.shape[0]} rows but the checkpoint is at generation {generation}")
         history[name] = np.ascontiguousarray(ds[()], dtype=np.float64 if ds.dtype.kind == "f" else np.int64)
+    for name in _ADDED_COLUMNS:
+        history.setdefault(name, np.zeros(generation, dtype=np.int64))
     return history
 
 
@@ -534,6 +552,12 @@ def _read_params(g: h5py.Group) -> dict[str, Param]:
             params[key] = text
         else:
             raise _Damaged(f"parameter '{key}' is {value!r}, not a str, int, float or bool")
+    if missing := [name for name in NAMES if name not in params]:
+        raise _Damaged(f"'params' has no attribute {', '.join(missing)}")
+    try:
+        Params.from_dict(params, source="its parameters")
+    except ParameterError as exc:
+        raise _Damaged(str(exc)) from None
     return params
 
 

@@ -6,6 +6,7 @@ Results go to stdout, progress and errors to stderr. A user-caused error (any
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import sys
@@ -191,16 +192,31 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
                     backend=evaluator)
     run.target_generations = generations
     directory = RunDirectory(new_run_directory(out, config.task.name))
+    created = not directory.path.exists()
     try:
-        directory.path.mkdir(parents=True, exist_ok=True)
-        click.get_current_context().with_resource(exclusive(directory.path))
-        directory.write_params(run)
-    except OSError as exc:
-        raise UserError(f"cannot create the run directory {directory.path}: {exc.strerror or exc}") from None
-    if not quiet:
-        click.echo(f"evolving {config.task.name} (seed {run.seed}, {evaluator.describe()}) in {directory.path}",
-                   err=True)
-    _drive(run, directory, generations, quiet, checkpoint_interval)
+        try:
+            directory.path.mkdir(parents=True, exist_ok=True)
+            click.get_current_context().with_resource(exclusive(directory.path))
+            directory.write_params(run)
+        except OSError as exc:
+            raise UserError(f"cannot create the run directory {directory.path}: {exc.strerror or exc}") from None
+        if not quiet:
+            click.echo(f"evolving {config.task.name} (seed {run.seed}, {evaluator.describe()}) in {directory.path}",
+                       err=True)
+        _drive(run, directory, generations, quiet, checkpoint_interval)
+    finally:
+        if not directory.saved_generation:  # stopped before its first checkpoint: nothing to resume, so that the
+            _remove_unstarted(directory, created)  # same command can be given again
+
+
+def _remove_unstarted(directory: Any, created: bool) -> None:
+    """Remove what ``ens3 evolve`` wrote into a run directory that never got a checkpoint (and the directory, if
+    it made it and it is empty now)."""
+    with contextlib.suppress(OSError):  # e.g. the directory could not be made: the error that says so stands
+        directory.params.unlink(missing_ok=True)
+        directory.best.unlink(missing_ok=True)
+        if created:
+            directory.path.rmdir()
 
 
 @main.command()

@@ -19,7 +19,7 @@ import numpy as np
 
 import ens3
 from ens3.backends import Backend, SerialBackend
-from ens3.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
+from ens3.checkpoint import CLOCK_COLUMNS, HISTORY_COLUMNS, INT_COLUMNS, Checkpoint, load_checkpoint, save_checkpoint
 from ens3.evaluation import Done, Outcome, episode_seeds, is_simulator_task, penalty_of
 from ens3.neuromodule import NeuroModule
 from ens3.params import Params, changes
@@ -30,15 +30,6 @@ from ens3.variation import breed
 from tasks.buffer_task import BufferTask
 from tasks.registry import get_task
 
-#: one value per completed generation; evaluated = parents ∪ offspring of that generation
-HISTORY_COLUMNS = (
-    "best_system", "mean_system", "median_system", "best_raw", "mean_raw", "median_raw",
-    "best_hidden", "best_synapses", "population", "parents", "penalised", "evaluations_per_s", "evaluation_s",
-    "wall_s",
-)  # fmt: skip
-#: columns that measure the clock: the only ones a resumed run may differ in
-CLOCK_COLUMNS = ("evaluations_per_s", "evaluation_s", "wall_s")
-_INT_COLUMNS = ("best_hidden", "best_synapses", "population", "parents", "penalised")
 
 
 class DiedOut(ens3.Ens3Error):
@@ -202,7 +193,7 @@ class Evolution:
     def checkpoint(self) -> Checkpoint:
         """Everything a resume needs, as of the last completed generation."""
         history = {
-            column: np.asarray(values, dtype=np.int64 if column in _INT_COLUMNS else np.float64)
+            column: np.asarray(values, dtype=np.int64 if column in INT_COLUMNS else np.float64)
             for column, values in self.history.items()
         }
         return Checkpoint(
@@ -238,8 +229,7 @@ class Evolution:
         run.generation = checkpoint.generation
         run._source = run._parents = checkpoint.population
         run.next_id = checkpoint.next_id
-        zeros = np.zeros(checkpoint.generation, dtype=np.int64)  # columns added since (penalised) read as 0
-        run.history = {column: list(checkpoint.history.get(column, zeros).tolist()) for column in HISTORY_COLUMNS}
+        run.history = {column: checkpoint.history[column].tolist() for column in HISTORY_COLUMNS}
         run.best = checkpoint.best
         run.best_generation = checkpoint.best_generation
         run.param_log = list(checkpoint.param_log)

@@ -18,8 +18,10 @@ import numpy as np
 import pytest
 
 import ens3.checkpoint as ck
-from ens3.checkpoint import Checkpoint, find_checkpoint, load_checkpoint, restore_rng, save_checkpoint
+from ens3.checkpoint import (HISTORY_COLUMNS, INT_COLUMNS, Checkpoint, find_checkpoint, load_checkpoint, restore_rng,
+                             save_checkpoint)
 from ens3.errors import CheckpointError
+from ens3.params import Params
 from ens3.population import ARRAYS, Population
 from tasks import load_module
 
@@ -51,12 +53,8 @@ def make_checkpoint(generation: int = 9, rng: np.random.Generator | None = None)
         rng = np.random.default_rng(7)
         rng.normal(size=13)  # advanced a bit
     pop = make_population()
-    history = {
-        "best_fitness": np.linspace(0.0, 1.0, generation),
-        "population": np.arange(40, 40 + generation, dtype=np.int64),
-        "mean_hidden": np.full(generation, 1.5),
-        "evaluations": np.arange(generation, dtype=np.int64) * 50,
-    }
+    history = {column: np.arange(40, 40 + generation, dtype=np.int64) if column in INT_COLUMNS
+               else np.linspace(0.0, 1.0, generation) + k for k, column in enumerate(HISTORY_COLUMNS)}
     return Checkpoint(
         task="advanced-auditory",
         task_config='[task]\nname = "advanced-auditory"\n# σ_w 1.0\n',
@@ -64,13 +62,12 @@ def make_checkpoint(generation: int = 9, rng: np.random.Generator | None = None)
         generation=generation,
         next_id=1234,
         rng_state=rng.bit_generator.state,
-        params={"population": 50, "gamma": 0.55, "decay": False, "rank_mode": True, "selection": "poisson",
-                "limit_w": 20.0, "keep_best": 1},  # fmt: skip
+        params=Params(selection_pressure=0.6, selection="rank", keep_best=2).to_dict(),
         population=pop,
         history=history,
         best=pop.take([3]),
         best_generation=4,
-        param_log=[(2, "gamma", "0.55", "0.6"), (5, "selection", '"poisson"', '"rank"')],
+        param_log=[(2, "selection_pressure", "0.55", "0.6"), (5, "selection", '"poisson"', '"rank"')],
         network_rate_hz=48000.0,
     )
 
@@ -112,7 +109,7 @@ def test_round_trip_is_exact(saved):
     assert r.params == c.params and list(r.params) == list(c.params)
     assert {k: type(v) for k, v in r.params.items()} == {k: type(v) for k, v in c.params.items()}
     assert type(r.params["decay"]) is bool and type(r.params["population"]) is int
-    assert type(r.params["limit_w"]) is float and type(r.params["selection"]) is str
+    assert type(r.params["limit_weight"]) is float and type(r.params["selection"]) is str
     assert r.param_log == c.param_log
     assert all(type(g) is int for g, *_ in r.param_log)
     assert r.rng_state == c.rng_state
@@ -149,7 +146,7 @@ def test_other_bit_generators_survive(tmp_path):
 def test_edge_cases_round_trip(tmp_path):
     c = make_checkpoint(generation=0)
     c.history = {name: column[:0] for name, column in c.history.items()}
-    c.best, c.best_generation, c.param_log, c.params, c.task_config = None, -1, [], {}, ""
+    c.best, c.best_generation, c.param_log, c.task_config = None, -1, [], ""
     c.network_rate_hz = None  # a simulator task's, or a checkpoint written before the attribute existed
     c.population = c.population.take([])
     c.seed = 2**100 + 5  # numpy accepts seeds of any size
@@ -157,7 +154,7 @@ def test_edge_cases_round_trip(tmp_path):
     path = tmp_path / "checkpoint.h5"
     save_checkpoint(path, c)
     r = load_checkpoint(path)
-    assert r.best is None and r.best_generation == -1 and r.param_log == [] and r.params == {}
+    assert r.best is None and r.best_generation == -1 and r.param_log == [] and r.params == c.params
     assert r.network_rate_hz is None
     with h5py.File(path) as f:
         assert "network_rate_hz" not in f.attrs
@@ -180,10 +177,10 @@ def test_readable_with_h5py_alone(saved):
         np.testing.assert_array_equal(f["population/raw_fitness"][()], c.population.raw_fitness)
         assert list(f["population/labels"].asstr()[()]) == c.population.labels
         assert list(f["history"].attrs["columns"]) == list(c.history)
-        np.testing.assert_array_equal(f["history/best_fitness"][()], c.history["best_fitness"])
+        np.testing.assert_array_equal(f["history/best_system"][()], c.history["best_system"])
         assert f["history/population"].dtype == np.int64
-        assert f["params"].attrs["gamma"] == 0.55 and bool(f["params"].attrs["decay"]) is False
-        assert list(f["param_log/key"].asstr()[()]) == ["gamma", "selection"]
+        assert f["params"].attrs["selection_pressure"] == 0.6 and bool(f["params"].attrs["decay"]) is False
+        assert list(f["param_log/key"].asstr()[()]) == ["selection_pressure", "selection"]
         assert '"bit_generator": "PCG64"' in f["rng"].attrs["state"]
         seen: list[h5py.Dataset] = []
         f.visititems(lambda name, obj: seen.append(obj) if isinstance(obj, h5py.Dataset) else None)
@@ -193,7 +190,7 @@ def test_readable_with_h5py_alone(saved):
             info = h5py.check_string_dtype(obj.attrs.get_id(name).dtype)
             assert info is not None and (info.encoding, info.length) == ("utf-8", None), name
         assert f["population/labels"].dtype == h5py.string_dtype("utf-8")
-        assert f.attrs.get_id("generation").dtype == np.int64 and f["params"].attrs.get_id("gamma").dtype == np.float64
+        assert f.attrs.get_id("generation").dtype == np.int64 and f["params"].attrs.get_id("selection_pressure").dtype == np.float64
         assert f["params"].attrs.get_id("decay").dtype == np.bool_ and f["population/connected"].dtype == np.bool_
         assert f["population/weights"].chunks is None and f["population/weights"].compression is None
 
@@ -286,7 +283,11 @@ def test_refuses_other_versions(saved, version, age):
         (lambda f: f.__delitem__("rng"), r"no group 'rng'"),
         (lambda f: f.attrs.__delitem__("next_id"), r"no attribute 'next_id' on the root"),
         (lambda f: f["population"].attrs.__delitem__("n_inputs"), r"no attribute 'n_inputs' on 'population'"),
-        (lambda f: _replace(f, "history/mean_hidden", np.zeros(3)), r"'history/mean_hidden' has 3 rows but .* generation 9"),
+        (lambda f: _replace(f, "history/mean_raw", np.zeros(3)), r"'history/mean_raw' has 3 rows but .* generation 9"),
+        (lambda f: (f.__delitem__("history/best_system"), f["history"].attrs.__setitem__(
+            "columns", [c for c in HISTORY_COLUMNS if c != "best_system"])), r"'history' has no column best_system"),
+        (lambda f: f["params"].attrs.__delitem__("population"), r"'params' has no attribute population"),
+        (lambda f: f["params"].attrs.__setitem__("population", -5), r"its parameters: population must be an integer"),
         (lambda f: _replace(f, "population/ages", np.zeros(5, np.int64)), r"'population/ids' has 12 individuals but 'population/ages' has 5"),
         (lambda f: _replace(f, "population/bias", np.zeros((12, 4))), r"'population/bias' has shape \(12, 4\)"),
         (lambda f: _replace(f, "population/alive", np.zeros((12, 7))), r"'population/alive' holds float64, expected bool"),

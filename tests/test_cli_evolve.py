@@ -451,20 +451,30 @@ def test_a_checkpoint_interval_still_writes_the_generation_a_stop_or_a_failure_e
     assert "checkpoint of generation 3 is intact" in failed.stderr
 
 
-def _evolve_failing_at_save(tmp_path, monkeypatch, failure: BaseException):
-    """``ens3 evolve`` whose save of generation 3 raises ``failure`` (as a full disk or a Ctrl-C there would)."""
+def _evolve_failing_at_save(tmp_path, monkeypatch, failure: BaseException, generation: int = 3):
+    """``ens3 evolve`` whose save of ``generation`` raises ``failure`` (as a full disk or a Ctrl-C there would)."""
     import ens3.runner
 
     real_save = ens3.runner.save_checkpoint
 
     def save(path, checkpoint):
-        if checkpoint.generation == 3:
+        if checkpoint.generation == generation:
             raise failure
         real_save(path, checkpoint)
 
     monkeypatch.setattr(ens3.runner, "save_checkpoint", save)
     out = tmp_path / "run"
     return out, invoke("evolve", "auditory-lowpass", "--out", out, *FAST)
+
+
+def test_a_run_stopped_before_its_first_checkpoint_leaves_nothing_behind(tmp_path, monkeypatch):
+    """Nothing to resume: the run directory it made goes again, so that the same command can be given again."""
+    out, result = _evolve_failing_at_save(tmp_path, monkeypatch, OSError(28, "No space left on device"), generation=1)
+    assert result.exit_code == 3 and "No checkpoint was written" in result.stderr
+    assert not out.exists()
+    monkeypatch.undo()
+    result = invoke("evolve", "auditory-lowpass", "--generations", "1", "--out", out, *FAST)
+    assert result.exit_code == 0 and load_checkpoint(out).generation == 1
 
 
 def test_stopping_at_once_while_saving_names_the_checkpoint_on_disk(tmp_path, monkeypatch):

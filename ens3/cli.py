@@ -17,6 +17,7 @@ import click
 import numpy as np
 
 from ens3.cli_common import ErrorGroup, UserError, check_figure, check_writable
+from ens3.errors import Ens3Error
 
 
 @click.group(cls=ErrorGroup, context_settings={"help_option_names": ["-h", "--help"]})
@@ -245,7 +246,11 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
     click.get_current_context().with_resource(exclusive(path.parent))
     checkpoint = load_checkpoint(path)
     evaluator = _make_backend(backend, workers, ray_address, max_retries, batch_timeout)
-    run = Evolution.from_checkpoint(checkpoint, get_task(checkpoint.task), evaluator)
+    try:
+        task = get_task(checkpoint.task)
+    except Ens3Error as exc:  # a checkpoint of a task this ens3 does not have
+        raise UserError(f"{path}: {exc}") from None
+    run = Evolution.from_checkpoint(checkpoint, task, evaluator)
     directory = RunDirectory.of(path, saved_generation=run.generation)
     if generations is None:  # on to the total the run was started (or last resumed) with, if any
         generations = run.target_generations

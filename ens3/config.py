@@ -73,7 +73,7 @@ def load_config(source: str) -> RunConfig:
         return RunConfig(task, task_params(task), DEFAULT_SEED, None, f'task = "{task.name}"\n')
     path = Path(source)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark (some Windows editors) is not TOML
         document = tomllib.loads(text)
     except FileNotFoundError:
         raise TaskError(f"{path}: no such run configuration") from None
@@ -87,7 +87,10 @@ def load_config(source: str) -> RunConfig:
     if not isinstance(document.get("task"), str):
         what = "no task" if "task" not in document else f"task must be a task's name, got {document['task']!r}"
         raise TaskError(f'{path}: {what}; add a line such as task = "auditory-lowpass" (`ens3 tasks` lists them)')
-    task = get_task(document["task"])
+    try:
+        task = get_task(document["task"])
+    except TaskError as exc:
+        raise TaskError(f"{path}: {exc}") from None
     seed = _whole(document.get("seed", DEFAULT_SEED), "seed", path, minimum=0)
     generations = document.get("generations")
     if generations is not None:

@@ -437,7 +437,7 @@ def load_params(path: str | os.PathLike[str], *, base: Params | None = None) -> 
     except OSError as exc:
         raise ParameterError(f"{path}: cannot read parameter file: {exc.strerror or exc}") from None
     try:
-        table = tomllib.loads(data.decode("utf-8"))
+        table = tomllib.loads(data.decode("utf-8-sig"))  # a byte-order mark (some Windows editors) is not TOML
     except UnicodeDecodeError as exc:
         raise ParameterError(f"{path}: not UTF-8 text (byte {exc.start})") from None
     except tomllib.TOMLDecodeError as exc:
@@ -463,7 +463,7 @@ def render_params(params: Params) -> str:
     for f in FIELDS:
         default = tomli_w.dumps({"v": f.default}).strip()[len("v = ") :]
         spec = f" SPEC/ISEE: {f.symbol}." if f.symbol != f.name else ""
-        lines.append(_comment(f"{f.doc}{spec} Allowed: {f.range}. Default: {default}."))
+        lines.append(_comment(f"{f.doc}{spec} Allowed: {f.range}. ENS³ default: {default}."))
         lines.append(tomli_w.dumps({f.name: getattr(params, f.name)}).rstrip("\n"))
         lines.append("")
     return "\n".join(lines)

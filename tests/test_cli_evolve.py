@@ -207,6 +207,28 @@ def test_evolve_from_a_config_file_and_default_run_directories(tmp_path, monkeyp
     assert result.exit_code == 2 and "already holds a run" in result.stderr
 
 
+def test_resuming_a_checkpoint_of_an_unknown_task_names_the_file(run_dir, tmp_path):
+    import h5py
+
+    copy = _copy_run(run_dir, tmp_path / "copy")
+    with h5py.File(copy / "checkpoint.h5", "a") as f:
+        f.attrs["task"] = "nope"
+    result = invoke("resume", copy, "--generations", "5")
+    assert result.exit_code == 2 and f"error: {copy / 'checkpoint.h5'}: no task named 'nope'" in result.stderr
+
+
+def test_a_run_configuration_may_start_with_a_byte_order_mark(tmp_path):
+    config = tmp_path / "bom.toml"
+    config.write_bytes('\ufefftask = "auditory-lowpass"\n'.encode())
+    params = tmp_path / "params.toml"
+    params.write_bytes("\ufeffpopulation = 7\n".encode())
+    from ens3.params import load_params
+
+    assert load_params(params).population == 7
+    result = invoke("evolve", config, "--generations", "1", "--out", tmp_path / "run", *FAST)
+    assert result.exit_code == 0, result.stderr
+
+
 def test_evolve_never_overwrites_what_out_holds(tmp_path):
     mine = tmp_path / "mine"
     mine.mkdir()
@@ -235,6 +257,7 @@ def test_evolve_never_overwrites_what_out_holds(tmp_path):
         (["evolve", "{bad_toml}"], "unknown key(s) colour"),
         (["evolve", "{no_task}"], 'no task; add a line such as task = "auditory-lowpass"'),
         (["evolve", "{task_number}"], "task must be a task's name, got 5"),
+        (["evolve", "{unknown_task}"], "unknown_task.toml: no task named 'nope'"),
         (["resume", "{tmp}"], "checkpoint"),
         (["inspect", "{garbage}"], "garbage.h5"),
         (["resume", "{garbage}"], "garbage.h5"),
@@ -242,19 +265,21 @@ def test_evolve_never_overwrites_what_out_holds(tmp_path):
         (["plot", "{garbage}"], "garbage.h5"),
         (["evolve", "auditory-lowpass", "--out", "{garbage}/run"], "cannot create the run directory"),
     ],
-    ids=["task", "range", "typo", "no-equals", "too-many-steps", "max-hidden-huge", "population-huge", "missing-config", "bad-config", "config-without-task",
-         "config-task-not-a-name", "empty-dir", "garbage", "resume-garbage", "export-garbage", "plot-garbage",
-         "out-under-a-file"],
+    ids=["task", "range", "typo", "no-equals", "too-many-steps", "max-hidden-huge", "population-huge", "missing-config",
+         "bad-config", "config-without-task", "config-task-not-a-name", "config-unknown-task", "empty-dir", "garbage",
+         "resume-garbage", "export-garbage", "plot-garbage", "out-under-a-file"],
 )
 def test_user_errors_exit_2_with_one_line(tmp_path, args, message, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "bad.toml").write_text('task = "auditory-lowpass"\ncolour = "red"\n')
     (tmp_path / "no_task.toml").write_text("seed = 3\n")
     (tmp_path / "task_number.toml").write_text("task = 5\n")
+    (tmp_path / "unknown_task.toml").write_text('task = "nope"\n')
     garbage = tmp_path / "garbage.h5"
     garbage.write_bytes(b"not a checkpoint at all")
     names = {"tmp": tmp_path, "bad_toml": tmp_path / "bad.toml", "garbage": garbage,
-             "no_task": tmp_path / "no_task.toml", "task_number": tmp_path / "task_number.toml"}
+             "no_task": tmp_path / "no_task.toml", "task_number": tmp_path / "task_number.toml",
+             "unknown_task": tmp_path / "unknown_task.toml"}
     result = invoke(*[a.format(**names) for a in args], "--quiet") if args[0] in ("evolve", "resume") else invoke(
         *[a.format(**names) for a in args])
     assert result.exit_code == 2, (result.exit_code, result.stderr, result.exception)

@@ -179,7 +179,7 @@ def test_written_file_is_commented_flat_toml(tmp_path):
         i = next(j for j, line in enumerate(lines) if line.startswith(f"{f.name} = "))
         assert lines[i - 1].startswith("# "), f.name
         comment = " ".join(line[2:] for line in _comment_block(lines, i))
-        assert comment.endswith(f"Default: {_toml(f.default)}."), f.name
+        assert comment.endswith(f"ENS³ default: {_toml(f.default)}."), f.name
         assert f"Allowed: {f.range}." in comment
         assert f.doc.split()[0] in comment
     table = tomllib.loads(text)

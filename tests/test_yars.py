@@ -596,6 +596,9 @@ def test_the_microphones_sit_on_the_fore_left_and_rear_right_legs_42_cm_apart():
         Robot("amos-wd02").auditory_block
     with pytest.raises(SimulatorError, match="full_level_m"):
         Robot("amos-wd02", auditory={"full_level_m": -1.0})
+    too_high = parse_arena(arena_dict(sources=[{**source(0.4), "frequency_hz": 1500}], walls=False))
+    with pytest.raises(SimulatorError, match=r"sound_sources\[0\] sounds at 1500 Hz, at or above half the microphones"):
+        Robot("amos-wd02", arena=too_high, auditory=True)
 
 
 def test_a_source_40_cm_ahead_is_louder_and_earlier_at_the_near_microphone():
@@ -710,6 +713,9 @@ def test_the_environment_rewards_forward_progress_and_truncates_after_the_episod
             env.reset(options={"arena": "open"})
     finally:
         env.close()
+    for bad in (True, math.inf, 2.5, 0):
+        with pytest.raises(ValueError, match="episode_steps must be a positive integer"):
+            gymnasium.make("ens3/AmosWD02-v0", episode_steps=bad)
 
 
 def test_the_environment_terminates_upside_down():

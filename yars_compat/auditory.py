@@ -77,6 +77,11 @@ class StereoAuditory:
                 raise ValueError(f"{key} must be a non-negative number, got {value!r}")
         if len(mounts) != 2:
             raise ValueError("the stereo auditory sensor needs two microphone mounts")
+        for k, source in enumerate(sources):  # a tone above half the sample rate would be heard as another one
+            if source.frequency_hz >= sample_rate_hz / 2:
+                raise ValueError(f"sound_sources[{k}] sounds at {source.frequency_hz:g} Hz, at or above half the "
+                                 f"microphones' sample rate ({sample_rate_hz:g} Hz): give a lower frequency_hz or "
+                                 "a higher sample_rate_hz")
         self._p, self._client, self._body = p, client, body
         self.mounts = mounts
         self.names = [m.name for m in mounts]

@@ -31,7 +31,8 @@ class AmosEnv(gym.Env):
                  render_mode: str | None = None) -> None:
         if render_mode is not None:
             raise ValueError(f"render_mode {render_mode!r} is not supported (only None)")
-        if int(episode_steps) != episode_steps or episode_steps < 1:
+        if isinstance(episode_steps, bool) or not isinstance(episode_steps, (int, float)) or not (
+                1 <= episode_steps < 2**63 and int(episode_steps) == episode_steps):
             raise ValueError(f"episode_steps must be a positive integer, got {episode_steps!r}")
         self.render_mode = None
         self.episode_steps = int(episode_steps)

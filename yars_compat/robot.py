@@ -153,7 +153,7 @@ class Robot:
                 self.auditory = StereoAuditory(p, c, self.body, links, mounts, sources, self.joint_indices,
                                                self._speeds, self._rate_hz, **self._auditory_options)
             except (TypeError, ValueError) as exc:
-                raise SimulatorError(f"bad auditory options: {exc}") from None
+                raise SimulatorError(f"the auditory sensor: {exc}") from None
         self._n_ir = len(self.ir.names)
         frame_links = set(self.ir._unique_links)
         if self.auditory is not None and self.auditory.sources:  # without a source the positions do not matter

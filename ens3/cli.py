@@ -336,7 +336,7 @@ def inspect(source: str, as_json: bool) -> None:
                 "id": int(c.best.ids[0]), "generation": c.best_generation}  # fmt: skip
     summary = {
         "checkpoint": str(path), "task": c.task, "generation": c.generation, "population_size": len(c.population),
-        "seed": c.seed, "params": c.params, "best": best,
+        "seed": c.seed, "params": c.params, "best": best, "target_generations": c.target_generations,
         "history": {column: values.tolist() for column, values in c.history.items()},
         "param_log": [{"generation": g, "key": k, "old": o, "new": n} for g, k, o, n in c.param_log],
     }  # fmt: skip

@@ -109,7 +109,7 @@ def test_inspect_json_has_the_contract_fields(run_dir):
     summary = json.loads(result.stdout)
     assert summary["generation"] == 4 and summary["seed"] == 9
     assert summary["population_size"] == len(load_checkpoint(run_dir / "checkpoint.h5").population)
-    assert summary["params"]["population"] == 12
+    assert summary["params"]["population"] == 12 and summary["target_generations"] == 4
     assert set(summary["best"]) >= {"raw_fitness", "system_fitness", "hidden", "synapses"}
     assert len(summary["history"]["best_system"]) == 4
     assert summary["best"]["system_fitness"] == max(summary["history"]["best_system"])

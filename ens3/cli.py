@@ -9,6 +9,7 @@ from __future__ import annotations
 import contextlib
 import json
 import math
+import signal
 import sys
 from pathlib import Path
 from typing import Any
@@ -181,6 +182,8 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
     from ens3.params import Params, parse_set
     from ens3.runner import RunDirectory, exclusive, new_run_directory
 
+    _interrupt_on_sigterm()
+
     config = load_config(source)
     params = config.params
     if population:
@@ -208,6 +211,17 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
     finally:
         if not directory.saved_generation:  # stopped before its first checkpoint: nothing to resume, so that the
             _remove_unstarted(directory, created)  # same command can be given again
+
+
+def _interrupt_on_sigterm() -> None:
+    """Make SIGTERM before the run loop takes over (while the task and kernels load) what Ctrl-C is then: one line,
+    and nothing left half-made; the run loop then stops at a generation boundary for either."""
+
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    click.get_current_context().call_on_close(lambda: signal.signal(signal.SIGTERM, previous))
 
 
 def _remove_unstarted(directory: Any, created: bool) -> None:
@@ -242,6 +256,7 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
     from ens3.runner import RunDirectory, exclusive
     from tasks import get_task
 
+    _interrupt_on_sigterm()
     path = find_checkpoint(source)
     click.get_current_context().with_resource(exclusive(path.parent))
     checkpoint = load_checkpoint(path)

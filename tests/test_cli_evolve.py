@@ -492,6 +492,32 @@ def _evolve_failing_at_save(tmp_path, monkeypatch, failure: BaseException, gener
     return out, invoke("evolve", "auditory-lowpass", "--out", out, *FAST)
 
 
+SLOW_START = """
+import sys, time
+import ens3.config
+from ens3.cli import main
+
+def load_config(source):
+    print("loading", flush=True)
+    time.sleep(60)
+
+ens3.config.load_config = load_config
+main(["evolve", "auditory-lowpass", "--out", sys.argv[1]])
+"""
+
+
+def test_sigterm_while_the_run_starts_is_one_line_and_leaves_nothing(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-c", SLOW_START, str(out)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    assert proc.stdout.readline() == "loading\n"
+    proc.send_signal(signal.SIGTERM)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and stderr.strip().endswith("interrupted; files are written only when complete, "
+                                                              "so none was left half-written"), stderr
+    assert not out.exists()
+
+
 def test_a_run_stopped_before_its_first_checkpoint_leaves_nothing_behind(tmp_path, monkeypatch):
     """Nothing to resume: the run directory it made goes again, so that the same command can be given again."""
     out, result = _evolve_failing_at_save(tmp_path, monkeypatch, OSError(28, "No space left on device"), generation=1)

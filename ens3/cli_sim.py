@@ -49,7 +49,8 @@ def sim(robot: str, controller: str, arena: str | None, seconds: float, seed: in
         check_video_path(video_path)
     if plot_path is not None and plot_path.suffix.lower() != ".png":
         raise UserError(f"{plot_path}: the trajectory plot is a PNG; give a file ending in .png")
-    network = controller if controller in CONTROLLERS else _network(controller, CONTROLLERS)
+    # a network goes by what the user called it (its file, module or run), in errors and the summary alike
+    network = controller if controller in CONTROLLERS else _network(controller, CONTROLLERS).with_(name=controller)
     result = simulate(robot, network, arena=arena, seconds=seconds, seed=seed, gui=gui, video=video_path)
     summary = result.summary()
     if plot_path is not None:

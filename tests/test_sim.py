@@ -11,6 +11,7 @@ import pytest
 from click.testing import CliRunner
 
 from ens3.cli import main
+from tasks import load_module
 from yars_compat.arenas import parse_arena
 from yars_compat.controllers import simulate
 
@@ -66,7 +67,6 @@ def test_wd02_avoids_the_corner_without_touching():
 def test_leg_collisions_are_the_contacts_of_the_legs_alone():
     """WD06 walking blind past a thin post beside its right front leg touches it with that leg only (3 contact
     events); into a box dead ahead, with its head only (2 events, no leg)."""
-    from yars_compat.arenas import parse_arena
 
     def walk_past(obstacle):
         arena = parse_arena({"format": "ens3.arena/1", "size": [3.0, 3.0], "walls": True, "obstacles": [obstacle],
@@ -158,6 +158,11 @@ def test_cli_sim_runs_any_network_on_the_raw_sensors(tmp_path):
     too_many = CliRunner().invoke(main, ["sim", "--robot", "amos-wd02", "--controller", "modular-controller-wd06",
                                          "--seconds", "1"])
     assert too_many.exit_code == 2 and "18 outputs" in too_many.output and "11 motors" in too_many.output
+    path = tmp_path / "mine.json"
+    load_module("modular-controller-wd02").save(path)
+    result = CliRunner().invoke(main, ["sim", "--robot", "amos-wd02", "--controller", str(path), "--seconds", "0.2",
+                                       "--json"])
+    assert result.exit_code == 0 and json.loads(result.output)["controller"] == str(path), result.output
 
 
 def test_cli_sim_renders_a_video_headless(tmp_path):

@@ -429,14 +429,18 @@ def export(source: str, individual: str, fmt: str | None, output: Path, prefix: 
 
 
 @main.command()
-def tasks() -> None:
+@click.option("--json", "as_json", is_flag=True, help="One JSON object: task name -> its one-line summary.")
+def tasks(as_json: bool) -> None:
     """List the evolution tasks (`ens3 evolve NAME`)."""
     from tasks.registry import task_names, task_summary
 
-    names = task_names()
-    width = max(map(len, names))
-    for name in names:
-        click.echo(f"{name:<{width}}  {task_summary(name)}")
+    summaries = {name: task_summary(name) for name in task_names()}
+    if as_json:
+        click.echo(json.dumps(summaries))
+        return
+    width = max(map(len, summaries))
+    for name, summary in summaries.items():
+        click.echo(f"{name:<{width}}  {summary}")
 
 
 @main.command()

@@ -294,6 +294,7 @@ def test_tasks_and_plot(run_dir, tmp_path):
     assert result.exit_code == 0 and result.stdout.startswith("auditory-lowpass")
     listed = {line.split()[0]: line.split(maxsplit=1)[1] for line in result.stdout.splitlines()}
     assert listed == {name: get_task(name).summary for name in task_names()}  # what a built task says it is
+    assert json.loads(invoke("tasks", "--json").stdout) == listed
     png = tmp_path / "history.png"
     result = invoke("plot", run_dir, "-o", png)
     assert result.exit_code == 0 and png.read_bytes()[:4] == b"\x89PNG"

@@ -11,7 +11,8 @@ Formats
 - ``.wav``: PCM 8-bit unsigned, 16/24/32-bit signed, or float32/64; PCM is mapped from full scale onto [-1, 1]
   (8-bit ``(x - 128) / 128``, 16-bit ``x / 2**15``, 24-bit ``x / 2**23``, 32-bit ``x / 2**31``); float data is
   taken as it is. The rate comes from the file.
-- ``.h5``/``.hdf5``: dataset ``inputs`` (or the one named by ``dataset=``, or the file's only dataset), optional
+- ``.h5``/``.hdf5``: dataset ``inputs`` (or the one named by ``dataset=``, or the file's only dataset besides
+  ``targets`` and those under ``labels/``), optional
   dataset ``targets``, optional group ``labels`` of per-sample datasets, attributes ``rate_hz`` and ``description``
   on the dataset or on the file root (the dataset's win).
 
@@ -21,6 +22,8 @@ Formats
 from __future__ import annotations
 
 import os
+import struct
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -178,12 +181,21 @@ def _is_number(cell: str) -> bool:
 
 
 def _read_wav(path: Path) -> tuple[int, np.ndarray]:
-    """The rate and the samples of a WAV file, PCM mapped from full scale onto [-1, 1]."""
+    """The rate and the samples of a WAV file, PCM mapped from full scale onto [-1, 1].
+
+    A file that ends before its header says (scipy only warns, and returns what it got) is refused: a cut-off
+    recording is not the signal it claims to be.
+    """
     from scipy.io import wavfile
 
     try:
-        rate, data = wavfile.read(path)
-    except (ValueError, OSError, EOFError, IndexError, KeyError) as exc:
+        with warnings.catch_warnings():
+            for message in ("Reached EOF prematurely", "Incomplete chunk ID"):
+                warnings.filterwarnings("error", message=message, category=wavfile.WavFileWarning)
+            rate, data = wavfile.read(path)
+    except wavfile.WavFileWarning as exc:
+        raise SignalError(f"{path}: the WAV file is truncated ({exc}); copy or export it again") from None
+    except (ValueError, OSError, EOFError, IndexError, KeyError, struct.error) as exc:
         raise SignalError(f"{path}: not a readable WAV file ({exc}); use PCM 8/16/24/32-bit or float WAV") from None
     if data.dtype == np.uint8:
         return rate, (data.astype(np.float64) - 128.0) / 128.0
@@ -203,6 +215,8 @@ def _read_h5(
     try:
         with h5py.File(path, "r") as file:
             found = _h5_datasets(file)
+            # besides 'inputs', the candidates for the inputs: neither the targets nor a per-sample label
+            candidates = [name for name in found if name != "targets" and not name.startswith("labels/")]
             if dataset is not None:
                 dataset = dataset.strip("/")
                 if dataset not in found:
@@ -210,11 +224,12 @@ def _read_h5(
                 name = dataset
             elif "inputs" in found:
                 name = "inputs"
-            elif len(found) == 1:
-                name = found[0]
+            elif len(candidates) == 1:
+                name = candidates[0]
             else:
-                raise SignalError(f"{path}: has no dataset 'inputs' and {len(found)} datasets to choose from "
-                                  f"({_listing(found)}); name the one to read with dataset=")
+                raise SignalError(f"{path}: has no dataset 'inputs' and {len(candidates)} datasets to choose from "
+                                  f"({_listing(candidates)}; 'targets' and 'labels/…' do not count); store the "
+                                  f"inputs as 'inputs' (or, in Python, name them: datareader.load(path, dataset=NAME))")
             node = file[name]
             inputs = node[()]
             targets = file["targets"][()] if name != "targets" and "targets" in found else None

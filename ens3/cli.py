@@ -35,7 +35,9 @@ def main() -> None:
               help="Write every neuron's signal, float64 (T, n_neurons) in the network's neuron order, as .npy.")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False, path_type=Path),
               help="Draw every neuron's signal, stacked, as a PNG.")
-@click.option("--rate", "rate_hz", type=float, help="Sample rate in Hz for files that carry none (.npy, .csv).")
+@click.option("--rate", "rate_hz", type=float,
+              help="Sample rate in Hz: needed for the rate a .npy or .csv file does not carry; given, it also "
+                   "overrides a .wav's or .h5's own rate.")
 def run(network: str, inputs_path: Path, out_path: Path | None, plot_path: Path | None, rate_hz: float | None) -> None:
     """Execute NETWORK (a file or a library module name) over an input buffer.
 
@@ -50,6 +52,10 @@ def run(network: str, inputs_path: Path, out_path: Path | None, plot_path: Path 
     from tasks import resolve_network
 
     module = resolve_network(network)
+    if module.n_inputs == 0:
+        name = module.name or network
+        raise UserError(f"network {name!r} has no input neurons, so there is no input file to run it over; run it "
+                        f"autonomously with `ens3 analyze traces {network}` (1000 steps, or --duration SECONDS)")
     check_writable(out_path)
     check_figure(plot_path)
     buffer = datareader.load(inputs_path, rate_hz=rate_hz)
@@ -70,7 +76,8 @@ def run(network: str, inputs_path: Path, out_path: Path | None, plot_path: Path 
 
 
 @main.command()
-@click.option("--json", "as_json", is_flag=True, help="One JSON object: name -> description.")
+@click.option("--json", "as_json", is_flag=True,
+              help="One JSON object: name -> {figure, inputs, outputs, hidden, synapses, description}.")
 def modules(as_json: bool) -> None:
     """List the book's neuro-modules shipped with ens3 (usable wherever a network file is)."""
     from tasks import load_module, module_names

@@ -54,16 +54,24 @@ def _neuron_option(f: Any) -> Any:
 
 
 def _range_options(default_from: float | None, default_to: float | None, default_steps: int, what: str) -> Any:
+    def bound(default: float | None) -> dict[str, Any]:
+        # no default at all when required: click >= 8.2 takes an explicit default=None as a value given
+        return {"required": True} if default is None else {"default": default, "show_default": True}
+
     def decorate(f: Any) -> Any:
         f = click.option("--steps", type=int, default=default_steps, show_default=True,
                          help=f"Number of {what} values, both ends included.")(f)  # fmt: skip
-        f = click.option("--to", "stop", type=float, default=default_to, show_default=default_to is not None,
-                         required=default_to is None, help=f"Last {what} value.")(f)  # fmt: skip
-        return click.option("--from", "start", type=float, default=default_from,
-                            show_default=default_from is not None, required=default_from is None,
-                            help=f"First {what} value.")(f)  # fmt: skip
+        f = click.option("--to", "stop", type=float, help=f"Last {what} value.", **bound(default_to))(f)
+        return click.option("--from", "start", type=float, help=f"First {what} value.", **bound(default_from))(f)
 
     return decorate
+
+
+def _finite(ctx: click.Context, param: click.Parameter, value: float | None) -> float | None:
+    """Refuse nan and ±inf, which click's float type takes, for an option that must be an ordinary number."""
+    if value is not None and not math.isfinite(value):
+        raise click.BadParameter(f"{value:g} is not a finite number")
+    return value
 
 
 def _parameter_options(f: Any) -> Any:
@@ -75,11 +83,12 @@ def _parameter_options(f: Any) -> Any:
 
 
 def _signal_options(f: Any) -> Any:
-    f = click.option("--input-value", type=float, default=0.0, show_default=True,
+    f = click.option("--input-value", type=float, default=0.0, show_default=True, callback=_finite,
                      help="Constant value of the input neurons that are not driven.")(f)  # fmt: skip
     f = click.option("--input", "driven", multiple=True, metavar="LABEL|ID",
                      help="Input neuron(s) the signal drives (default: all).")(f)  # fmt: skip
-    f = click.option("--amplitude", type=float, default=1.0, show_default=True, help="Amplitude of synthetic sines.")(f)
+    f = click.option("--amplitude", type=float, default=1.0, show_default=True, callback=_finite,
+                     help="Amplitude of synthetic sines and chirps.")(f)  # fmt: skip
     f = click.option("--rate", "rate_hz", type=float,
                      help="Update rate in Hz (default: the file's, else the network's own, e.g. 48000 for the "
                           "auditory modules).")(f)  # fmt: skip
@@ -96,15 +105,17 @@ def _load(network: str) -> Any:
 
 
 def _rate(module: Any, rate_hz: float | None, required: bool = True) -> float | None:
-    if rate_hz is None:
-        rate_hz = module.meta.get("rate_hz")  # a positive number if there (the module was validated)
-    if rate_hz is None:
+    """The update rate: ``--rate`` if given, else the network's ``meta.rate_hz`` (None if neither and not required)."""
+    if rate_hz is not None:
+        if not (math.isfinite(rate_hz) and rate_hz > 0):
+            raise UserError(f"--rate {rate_hz:g}: the update rate must be a positive number of Hz")
+        return float(rate_hz)
+    rate = module.meta.get("rate_hz")  # a positive number if there: NeuroModule validates it
+    if rate is None:
         if required:
             raise UserError(f"network {module.name or 'network'!r} has no update rate; give --rate HZ")
         return None
-    if not (math.isfinite(rate_hz) and rate_hz > 0):
-        raise UserError(f"--rate {rate_hz:g}: the update rate must be a positive number of Hz")
-    return float(rate_hz)
+    return float(rate)
 
 
 def _positive(name: str, value: float) -> None:
@@ -124,40 +135,62 @@ def _parameters(module: Any, weights: Sequence[str], biases: Sequence[str]) -> l
 def _values(start: float, stop: float, steps: int) -> np.ndarray:
     if not (math.isfinite(start) and math.isfinite(stop)) or stop <= start:
         raise UserError(f"--from {start:g} --to {stop:g}: --to must be above --from")
+    if not math.isfinite(stop - start):
+        raise UserError(f"--from {start:g} --to {stop:g}: the range is wider than a float holds; narrow it")
     if steps < 2:
         raise UserError(f"--steps {steps}: need at least 2 values")
     return np.linspace(start, stop, steps)
 
 
 def _samples(seconds: float | None, rate: float | None, default: int, name: str) -> int:
+    from hinton.analysis import check_length
+
     if seconds is None:
         return default
     if not (math.isfinite(seconds) and seconds >= 0):
         raise UserError(f"{name} {seconds:g}: must be a non-negative number of seconds")
     if rate is None:
         raise UserError(f"{name} is in seconds; give --rate HZ as well")
+    check_length(seconds * rate, f"{name} {seconds:g} s at {rate:g} Hz")
     return int(round(seconds * rate))
 
 
-def _signal(module: Any, *, tones: Sequence[float], inputs_path: Path | None, rate: float | None, samples: int,
-            amplitude: float, driven: Sequence[str], input_value: float) -> tuple[np.ndarray, float | None, str]:
-    """Inputs (T, n_inputs) from a file, tones (in equal segments, phase-continuous) or constants."""
+def _not_with_file(inputs_path: Path | None, option: str, value: Any, why: str) -> None:
+    """Refuse an option that only shapes a synthetic signal when the signal comes from a file."""
+    if inputs_path is not None and value is not None:
+        raise UserError(f"{option} {value:g} does not apply to --inputs {inputs_path.name}: {why}; drop one of them")
+
+
+def _file_signal(module: Any, path: Path, *, tones: Sequence[float], rate_hz: float | None, driven: Sequence[str],
+                 input_value: float) -> tuple[np.ndarray, float | None, str]:  # fmt: skip
+    """Inputs (T, n_inputs) from a signal file, and their rate: ``--rate`` if given, else the file's, else the
+    network's (as ``ens3 run`` and docs/analysis.md have it)."""
     import datareader
     from hinton.analysis import drive, driven_inputs
 
+    if tones:
+        raise UserError("give either --inputs FILE or --tone HZ, not both")
+    name = module.name or "network"
+    if module.n_inputs == 0:
+        raise UserError(f"network {name!r} has no input neurons for {path.name} to drive; drop --inputs to run it "
+                        f"autonomously")  # fmt: skip
     positions = driven_inputs(module, driven)
-    if inputs_path is not None:
-        if tones:
-            raise UserError("give either --inputs FILE or --tone HZ, not both")
-        buffer = datareader.load(inputs_path, rate_hz=rate)
-        x = buffer.inputs
-        if positions is not None or x.shape[1] != module.n_inputs:
-            if x.shape[1] != 1:
-                raise UserError(f"{inputs_path} has {x.shape[1]} columns but network "
-                                 f"{module.name or 'network'!r} has {module.n_inputs} input neuron(s); give one "
-                                 f"column per input neuron, or one column and --input")  # fmt: skip
-            x = drive(module, x[:, 0], positions, input_value)
-        return x, buffer.rate_hz if buffer.rate_hz else rate, inputs_path.name
+    buffer = datareader.load(path, rate_hz=None if rate_hz is None else _rate(module, rate_hz))
+    x = buffer.inputs
+    if positions is not None or x.shape[1] != module.n_inputs:
+        if x.shape[1] != 1:
+            raise UserError(f"{path} has {x.shape[1]} columns but network {name!r} has {module.n_inputs} input "
+                            f"neuron(s); give one column per input neuron, or one column and --input")  # fmt: skip
+        x = drive(module, x[:, 0], positions, input_value)
+    return x, buffer.rate_hz or _rate(module, None, required=False), path.name
+
+
+def _signal(module: Any, *, tones: Sequence[float], rate: float | None, samples: int, amplitude: float,
+            driven: Sequence[str], input_value: float) -> tuple[np.ndarray, str]:
+    """Synthetic inputs (T, n_inputs): tones (in equal segments, phase-continuous) or constants."""
+    from hinton.analysis import drive, driven_inputs
+
+    positions = driven_inputs(module, driven)
     if tones:
         if module.n_inputs == 0:
             raise UserError(f"network {module.name or 'network'!r} has no input neurons to play --tone into")
@@ -170,9 +203,9 @@ def _signal(module: Any, *, tones: Sequence[float], inputs_path: Path | None, ra
         segment = np.minimum(np.arange(samples) * len(tones) // samples, len(tones) - 1)
         freq = np.asarray(tones, dtype=np.float64)[segment]
         s = amplitude * np.sin(2 * np.pi * np.cumsum(freq) / rate)
-        return drive(module, s, positions, input_value), rate, " then ".join(f"{f:g} Hz" for f in tones) + " sine"
+        return drive(module, s, positions, input_value), " then ".join(f"{f:g} Hz" for f in tones) + " sine"
     text = f"constant inputs {input_value:g}" if module.n_inputs else "no inputs"
-    return np.full((samples, module.n_inputs), float(input_value)), rate, text
+    return np.full((samples, module.n_inputs), float(input_value)), text
 
 
 def _emit(result: Any, as_json: bool, plot_path: Path | None, kind: str, table: Any) -> None:
@@ -212,13 +245,15 @@ def _rows(n: int, keep: Sequence[int] = (), limit: int = 24) -> list[int]:
 @_range_options(100.0, 1000.0, 91, "frequency [Hz]")
 @click.option("--log", "log_spaced", is_flag=True, help="Space the frequencies logarithmically.")
 @click.option("--rate", "rate_hz", type=float, help="Update rate in Hz (default: the network's own).")
-@click.option("--threshold", type=float, default=0.5, show_default=True,
-              help="The cutoff is the highest frequency whose measure still reaches this value.")
+@click.option("--threshold", type=float, default=0.5, show_default=True, callback=_finite,
+              help="A frequency passes when its measure reaches this value; the cutoff is the last one passing "
+                   "before the first, going up, that does not.")
 @click.option("--measure", type=click.Choice(["ptp", "max", "amplitude"]), default="ptp", show_default=True,
               help="What must reach the threshold: peak-to-peak swing, maximum, or half the swing.")
 @click.option("--amplitude", type=float, default=1.0, show_default=True, help="Amplitude of the input sines.")
 @click.option("--input", "driven", multiple=True, metavar="LABEL|ID", help="Input neuron(s) driven (default: all).")
-@click.option("--input-value", type=float, default=0.0, show_default=True, help="Value of the other inputs.")
+@click.option("--input-value", type=float, default=0.0, show_default=True, callback=_finite,
+              help="Value of the other inputs.")
 @click.option("--settle", type=float, default=20.0, show_default=True,
               help="Transient, in periods of the lowest frequency, before the steady state.")
 @click.option("--periods", type=float, default=10.0, show_default=True,
@@ -255,7 +290,7 @@ def freq_response_cmd(network: str, as_json: bool, plot_path: Path | None, neuro
         head = [f"{s['network']}: frequency response of {s['neuron']} to sines of amplitude {s['amplitude']:g} "
                 f"at {s['rate_hz']:g} Hz (steady state: {s['window_s']:.3g} s after {s['settle_s']:.3g} s)"]
         if cut is None:
-            head.append(f"cutoff: none — no frequency reaches {s['measure']} >= {s['threshold']:g}")
+            head.append(f"cutoff: none — the lowest frequency does not reach {s['measure']} >= {s['threshold']:g}")
         else:
             edge = " (the end of the range: the cutoff lies higher)" if s["cutoff_at_edge"] else ""
             head.append(f"cutoff_hz: {cut:.1f}  ({s['measure']} >= {s['threshold']:g}){edge}")
@@ -278,7 +313,8 @@ def freq_response_cmd(network: str, as_json: bool, plot_path: Path | None, neuro
 @click.option("--bias", "sweep_bias", metavar="NEURON", help="Sweep this neuron's bias instead of an input.")
 @_range_options(-1.0, 1.0, 4000, "swept")
 @click.option("--hold", type=int, default=50, show_default=True, help="Network updates per swept value.")
-@click.option("--input-value", type=float, default=0.0, show_default=True, help="Value of the inputs not swept.")
+@click.option("--input-value", type=float, default=0.0, show_default=True, callback=_finite,
+              help="Value of the inputs not swept.")
 @click.option("--vary", metavar="PARAM=V1,V2,…",
               help="One loop per value of a weight (SRC:TGT) or bias (NEURON), e.g. O1:O1=2,4,6 (Fig. 3.8).")
 def hysteresis_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str | None, sweep_input: str | None,
@@ -311,6 +347,8 @@ def hysteresis_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: 
             raise UserError(f"--vary {vary!r}: the values must be numbers separated by commas") from None
         if not values:
             raise UserError(f"--vary {vary!r}: give at least one value")
+        if not all(math.isfinite(v) for v in values):
+            raise UserError(f"--vary {vary!r}: the values must be finite numbers")
         weight = ":" in spec or "->" in spec
         param = analysis.parse_weight(module, spec) if weight else analysis.parse_bias(module, spec)
         family = ([param], values)
@@ -371,6 +409,9 @@ def sweep_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str |
     neuron_pos = None if neuron is None else analysis.find_neuron(module, neuron)
     positions = analysis.driven_inputs(module, driven)
     signals = []
+    if duration is not None and (tones or inputs_path is not None):
+        raise UserError(f"--duration {duration:g} sets the length of a run without inputs only; a --tone lasts 30 "
+                        f"periods and --inputs its file; drop --duration")  # fmt: skip
     if tones:
         if module.n_inputs == 0:
             raise UserError(f"network {module.name or 'network'!r} has no input neurons to play --tone into")
@@ -384,11 +425,12 @@ def sweep_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str |
                 sig.transient = min(_samples(transient, rate, 0, "--transient"), len(sig.inputs) - 2)
             signals.append(sig)
     elif inputs_path is not None:
-        x, rate, text = _signal(module, tones=(), inputs_path=inputs_path, rate=rate_hz, samples=0,
-                                amplitude=amplitude, driven=driven, input_value=input_value)  # fmt: skip
+        x, rate, text = _file_signal(module, inputs_path, tones=(), rate_hz=rate_hz, driven=driven,
+                                     input_value=input_value)  # fmt: skip
         skip = _samples(transient, rate, 0, "--transient")
         if skip >= len(x) - 1:
-            raise UserError(f"--transient {transient:g} s leaves nothing of {inputs_path.name} ({len(x)} samples)")
+            cut = f" of which --transient {transient:g} s discards {skip}" if skip else ""
+            raise UserError(f"{inputs_path.name} has {len(x)} sample(s){cut}; a steady state needs at least 2")
         signals.append(analysis.Signal(text, x, rate, skip))
     elif module.n_inputs == 0:
         rate = _rate(module, rate_hz, required=False)
@@ -432,7 +474,8 @@ def sweep_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str |
 @_range_options(None, None, 201, "parameter")
 @click.option("--transient", type=int, default=2000, show_default=True, help="Steps discarded before the attractor.")
 @click.option("--keep", type=int, default=500, show_default=True, help="Steps kept as the attractor.")
-@click.option("--input-value", type=float, default=0.0, show_default=True, help="Constant value of every input.")
+@click.option("--input-value", type=float, default=0.0, show_default=True, callback=_finite,
+              help="Constant value of every input.")
 def bifurcation_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str | None,
                     weights: tuple[str, ...], biases: tuple[str, ...], start: float, stop: float, steps: int,
                     transient: int, keep: int, input_value: float) -> None:  # fmt: skip
@@ -478,7 +521,7 @@ def bifurcation_cmd(network: str, as_json: bool, plot_path: Path | None, neuron:
 @click.option("--x", "x_neuron", metavar="LABEL|ID",
               help="Neuron on the horizontal axis (default: the first computing one).")
 @click.option("--y", "y_neuron", metavar="LABEL|ID", help="Neuron on the vertical axis (default: the next one).")
-@click.option("--steps", type=int, default=6000, show_default=True, help="Steps run, the transient included.")
+@click.option("--steps", type=int, help="Steps run, the transient included (default 6000; with --inputs: the file's).")
 @click.option("--transient", type=int, default=1000, show_default=True, help="Steps discarded first.")
 @_signal_options
 def phase_cmd(network: str, as_json: bool, plot_path: Path | None, x_neuron: str | None, y_neuron: str | None,
@@ -494,11 +537,18 @@ def phase_cmd(network: str, as_json: bool, plot_path: Path | None, x_neuron: str
 
     module = _load(network)
     check_figure(plot_path)
-    if steps < 4 or transient < 0:
-        raise UserError(f"--steps {steps} / --transient {transient}: need steps >= 4 and transient >= 0")
-    rate = _rate(module, rate_hz, required=bool(tones))
-    x, rate, _ = _signal(module, tones=tones, inputs_path=inputs_path, rate=rate, samples=steps, amplitude=amplitude,
-                         driven=driven, input_value=input_value)  # fmt: skip
+    _not_with_file(inputs_path, "--steps", steps, "the file's length is the run")
+    if inputs_path is not None:
+        x, rate, _ = _file_signal(module, inputs_path, tones=tones, rate_hz=rate_hz, driven=driven,
+                                  input_value=input_value)  # fmt: skip
+    else:
+        steps = 6000 if steps is None else steps
+        if steps < 4 or transient < 0:
+            raise UserError(f"--steps {steps} / --transient {transient}: need steps >= 4 and transient >= 0")
+        analysis.check_length(steps, f"--steps {steps}")
+        rate = _rate(module, rate_hz, required=bool(tones))
+        x, _ = _signal(module, tones=tones, rate=rate, samples=steps, amplitude=amplitude, driven=driven,
+                       input_value=input_value)  # fmt: skip
     result = analysis.phase_portrait(
         module, x, transient=transient, rate_hz=rate,
         x=None if x_neuron is None else analysis.find_neuron(module, x_neuron),
@@ -541,15 +591,22 @@ def spectrum_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: st
 
     module = _load(network)
     check_figure(plot_path)
-    rate = _rate(module, rate_hz, required=inputs_path is None)
-    skip = _samples(transient, rate, 256, "--transient")
-    n = _samples(duration, rate, 4096, "--duration")
-    if n < 16:
-        raise UserError(f"--duration {duration:g} s gives {n} samples; the spectrum needs at least 16")
-    x, rate, _ = _signal(module, tones=tones, inputs_path=inputs_path, rate=rate, samples=skip + n,
-                         amplitude=amplitude, driven=driven, input_value=input_value)  # fmt: skip
-    if rate is None:
-        raise UserError(f"{inputs_path} carries no sample rate; give --rate HZ")
+    _not_with_file(inputs_path, "--duration", duration, "the whole file after --transient is analysed")
+    if inputs_path is not None:
+        x, rate, _ = _file_signal(module, inputs_path, tones=tones, rate_hz=rate_hz, driven=driven,
+                                  input_value=input_value)  # fmt: skip
+        if rate is None:
+            raise UserError(f"{inputs_path} carries no sample rate, nor has the network one; give --rate HZ")
+        skip = _samples(transient, rate, 256, "--transient")
+    else:
+        rate = _rate(module, rate_hz)
+        skip = _samples(transient, rate, 256, "--transient")
+        n = _samples(duration, rate, 4096, "--duration")
+        if n < 16:
+            raise UserError(f"--duration {duration:g} s gives {n} samples; the spectrum needs at least 16")
+        analysis.check_length(skip + n, f"--transient and --duration ({skip} + {n} samples)")
+        x, _ = _signal(module, tones=tones, rate=rate, samples=skip + n, amplitude=amplitude, driven=driven,
+                       input_value=input_value)  # fmt: skip
     result = analysis.spectrum(module, x, rate_hz=rate, transient=min(skip, max(0, len(x) - 16)),
                                neuron=None if neuron is None else analysis.find_neuron(module, neuron))  # fmt: skip
 
@@ -589,23 +646,30 @@ def traces_cmd(network: str, as_json: bool, plot_path: Path | None, tones: tuple
 
     module = _load(network)
     check_figure(plot_path)
-    rate = _rate(module, rate_hz, required=bool(tones or chirp))
-    samples = _samples(duration, rate, int(round(0.4 * rate)) if tones or chirp else 1000, "--duration")
-    if samples < 1:
-        raise UserError("--duration gives no samples; make it longer")
-    if chirp:
-        if tones or inputs_path:
-            raise UserError("give one signal: --chirp, --tone or --inputs")
-        try:
-            f0, f1 = (float(v) for v in chirp.split(":"))
-        except ValueError:
-            raise UserError(f"--chirp {chirp!r}: write F0:F1 in Hz, e.g. 100:1000") from None
-        buffer = datareader.synth.sweep(f0, f1, duration_s=samples / rate, rate_hz=rate, amplitude=min(amplitude, 1.0))
-        x = analysis.drive(module, buffer.inputs[:, 0], analysis.driven_inputs(module, driven), input_value)
-        text = f"{f0:g}-{f1:g} Hz chirp"
+    if chirp and (tones or inputs_path):
+        raise UserError("give one signal: --chirp, --tone or --inputs")
+    _not_with_file(inputs_path, "--duration", duration, "the file's length is the run")
+    if inputs_path is not None:
+        x, rate, text = _file_signal(module, inputs_path, tones=tones, rate_hz=rate_hz, driven=driven,
+                                     input_value=input_value)  # fmt: skip
     else:
-        x, rate, text = _signal(module, tones=tones, inputs_path=inputs_path, rate=rate, samples=samples,
-                                amplitude=amplitude, driven=driven, input_value=input_value)  # fmt: skip
+        rate = _rate(module, rate_hz, required=bool(tones or chirp))
+        samples = _samples(duration, rate, int(round(0.4 * rate)) if tones or chirp else 1000, "--duration")
+        if samples < 1:
+            raise UserError("--duration gives no samples; make it longer")
+        if chirp:
+            try:
+                f0, f1 = (float(v) for v in chirp.split(":"))
+            except ValueError:
+                raise UserError(f"--chirp {chirp!r}: write F0:F1 in Hz, e.g. 100:1000") from None
+            # a unit chirp scaled afterwards: --amplitude means the same as for --tone (synth keeps to [-1, 1])
+            buffer = datareader.synth.sweep(f0, f1, duration_s=samples / rate, rate_hz=rate)
+            x = analysis.drive(module, amplitude * buffer.inputs[:, 0], analysis.driven_inputs(module, driven),
+                               input_value)  # fmt: skip
+            text = f"{f0:g}-{f1:g} Hz chirp"
+        else:
+            x, text = _signal(module, tones=tones, rate=rate, samples=samples, amplitude=amplitude, driven=driven,
+                              input_value=input_value)  # fmt: skip
     result = analysis.traces(module, x, rate_hz=rate, description=text)
 
     def table(s: dict[str, Any]) -> list[str]:

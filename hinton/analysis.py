@@ -42,6 +42,10 @@ from ens3.neuromodule import Neuron, NeuroModule, Synapse
 
 MEASURES = ("ptp", "max", "amplitude")
 _MEMORY_FLOATS = 8_000_000  # about 64 MB of recorded signal per batch
+#: the longest run an analysis makes, in samples (80 MB per signal; 3.5 min at 48 kHz, 4.5 days at 25.6 Hz)
+MAX_SAMPLES = 10_000_000
+#: a bifurcation run starts from rest plus this kick to the activations (times 1, -1/2, 1/4 … neuron by neuron)
+PERTURBATION = 1e-3
 
 
 class AnalysisError(Ens3Error):
@@ -76,6 +80,16 @@ def find_neuron(module: NeuroModule, spec: str | int) -> int:
             if n.id == int(text):
                 return k
     raise AnalysisError(f"network {_name(module)!r} has no neuron {text!r}; its neurons: {_listing(module)}")
+
+
+def check_length(samples: float, what: str) -> None:
+    """Refuse a run of ``samples`` steps (a float: it may be huge, inf or nan) longer than :data:`MAX_SAMPLES`.
+
+    ``what`` names the options that asked for it, e.g. ``"--duration 1e+09 s at 25.6 Hz"``.
+    """
+    if not samples <= MAX_SAMPLES:
+        raise AnalysisError(f"{what}: a run of {samples:.3g} samples, more than the {MAX_SAMPLES:,} an analysis "
+                            f"runs at most (docs/analysis.md); ask for a shorter one")  # fmt: skip
 
 
 def _computing(module: NeuroModule, spec: str | int, what: str) -> int:
@@ -268,7 +282,9 @@ def driven_inputs(module: NeuroModule, specs: Sequence[str]) -> list[int] | None
     for spec in specs:
         p = find_neuron(module, spec)
         if module.neurons[p].role != "input":
-            raise AnalysisError(f"--input {spec}: {module.labels()[p]} is a {module.neurons[p].role} neuron; "
+            role = module.neurons[p].role
+            raise AnalysisError(f"--input {spec}: {module.labels()[p]} is {'an' if role[0] in 'aeiou' else 'a'} "
+                                f"{role} neuron; "
                                 f"name an input neuron ({_listing(module)})")  # fmt: skip
         positions.append(p)
     return positions
@@ -362,17 +378,23 @@ def freq_response(
 
     Every frequency runs from rest for ``settle_periods + periods`` periods of the lowest
     frequency; the last ``periods`` of those are the steady state, where the output's max, min
-    and mean are taken. ``cutoff_hz`` is the highest frequency whose ``measure`` (``ptp``: max − min;
-    ``max``; ``amplitude``: (max − min)/2) still reaches ``threshold``; between that grid point and
-    the next one the cutoff is refined ``refine`` times by 16 more frequencies.
+    and mean are taken. A frequency passes when its ``measure`` (``ptp``: max − min; ``max``;
+    ``amplitude``: (max − min)/2) reaches ``threshold``. ``cutoff_hz`` is the last frequency that
+    passes before the first one, going up, that does not (a low-pass edge: a network that passes
+    again higher up, such as a bistable output locked high, does not move it); between that grid
+    point and the next one the cutoff is refined ``refine`` times by 16 more frequencies.
     """
     if module.n_inputs == 0:
         raise AnalysisError(f"network {_name(module)!r} has no input neurons; a frequency response needs one")
     if measure not in MEASURES:
         raise AnalysisError(f"--measure {measure!r}: use one of {', '.join(MEASURES)}")
+    if not math.isfinite(threshold):
+        raise AnalysisError(f"--threshold {threshold!r}: the threshold must be a finite number")
     freqs = np.asarray(frequencies, dtype=np.float64)
     neuron = default_neuron(module) if neuron is None else neuron
     f_min = float(freqs.min())
+    check_length((settle_periods + periods) * rate_hz / f_min,
+                 f"--settle {settle_periods:g} + --periods {periods:g} periods of {f_min:g} Hz at {rate_hz:g} Hz")
     T = int(math.ceil((settle_periods + periods) * rate_hz / f_min))
     W = max(2, int(math.ceil(periods * rate_hz / f_min)))
     t = np.arange(T) / rate_hz
@@ -392,10 +414,10 @@ def freq_response(
     def score(h: np.ndarray, l: np.ndarray) -> np.ndarray:
         return {"ptp": h - l, "max": h, "amplitude": (h - l) / 2}[measure]
 
-    passing = np.flatnonzero(score(hi, lo) >= threshold)
+    passing = _passing_run(score(hi, lo) >= threshold)
     cutoff, at_edge = None, False
-    if passing.size:
-        last = int(passing[-1])
+    if passing:
+        last = passing - 1
         cutoff = float(freqs[last])
         at_edge = last == len(freqs) - 1
         if not at_edge and refine > 0:
@@ -405,10 +427,10 @@ def freq_response(
                 fs = np.linspace(a, b, 18)[1:-1]
                 h, l, m = run(fs)
                 extra.append((fs, h, l, m, np.zeros(len(fs), dtype=bool)))
-                ok = np.flatnonzero(score(h, l) >= threshold)
-                if ok.size:
-                    a = fs[ok[-1]]
-                    b = fs[ok[-1] + 1] if ok[-1] + 1 < len(fs) else b
+                ok = _passing_run(score(h, l) >= threshold)
+                if ok:
+                    a = fs[ok - 1]
+                    b = fs[ok] if ok < len(fs) else b
                 else:
                     b = fs[0]
             cutoff = float(a)
@@ -421,6 +443,12 @@ def freq_response(
         cutoff_at_edge=at_edge, amplitude=float(amplitude), settle_s=(T - W) / rate_hz, window_s=W / rate_hz,
         grid=grid,
     )  # fmt: skip
+
+
+def _passing_run(passes: np.ndarray) -> int:
+    """How many frequencies pass, from the lowest up, before the first that does not."""
+    fails = np.flatnonzero(~passes)
+    return int(fails[0]) if fails.size else len(passes)
 
 
 # --- hysteresis -----------------------------------------------------------------------------------
@@ -475,8 +503,11 @@ class Loop:
         return self.switch_up - self.switch_down
 
     def summary(self) -> dict[str, Any]:
-        return {"label": self.label, "switch_up": _float(self.switch_up), "switch_down": _float(self.switch_down),
-                "width": _float(self.width), "separation": _float(self.separation),
+        """The loop's numbers; without hysteresis there are no switching points and no width (all None)."""
+        loop = self.is_loop
+        return {"label": self.label, "switch_up": _float(self.switch_up) if loop else None,
+                "switch_down": _float(self.switch_down) if loop else None,
+                "width": _float(self.width) if loop else None, "separation": _float(self.separation),
                 "output_low": _float(self.low), "output_high": _float(self.high), "hysteresis": self.is_loop,
                 "open": self.is_open}  # fmt: skip
 
@@ -535,6 +566,7 @@ def hysteresis(
         raise AnalysisError(f"sweep range {start:g} to {stop:g}: --to must be above --from")
     if steps < 2 or hold < 1 or settle < 0:
         raise AnalysisError(f"--steps {steps} / --hold {hold}: need at least 2 steps and 1 update per value")
+    check_length(settle + 2.0 * steps * hold, f"--steps {steps} values up and down, --hold {hold} updates each")
     if (sweep_input is None) == (sweep_bias is None):
         raise AnalysisError("hysteresis sweeps either an input (--input) or a bias (--bias), exactly one")
     labels = module.labels()
@@ -568,7 +600,8 @@ def hysteresis(
         names = [f"{parameter_label(parameters)} = {v:g}" for v in fvalues]
     else:
         copies, names = [work], [_name(module)]
-    out = simulate(copies, x, [neuron])[:, sample, 0]
+    out = np.concatenate([simulate(copies[part], x, [neuron])[:, sample, 0]
+                          for part in _batches(len(copies), len(x), 1)])  # fmt: skip
     loops = []
     for name, o in zip(names, out):
         up, down = o[:steps], o[steps:]
@@ -605,6 +638,8 @@ def tone_signal(module: NeuroModule, frequency_hz: float, *, rate_hz: float, amp
     if not (math.isfinite(frequency_hz) and 0 < frequency_hz < rate_hz / 2):
         raise AnalysisError(f"tone of {frequency_hz:g} Hz at {rate_hz:g} Hz: a tone must lie between 0 and the "
                             f"Nyquist frequency {rate_hz / 2:g} Hz")  # fmt: skip
+    check_length((settle_periods + periods) * rate_hz / frequency_hz,
+                 f"--tone {frequency_hz:g} ({settle_periods + periods:g} periods at {rate_hz:g} Hz)")
     T = int(math.ceil((settle_periods + periods) * rate_hz / frequency_hz))
     W = max(2, int(math.ceil(periods * rate_hz / frequency_hz)))
     s = amplitude * np.sin(2 * np.pi * frequency_hz * np.arange(T) / rate_hz)
@@ -734,8 +769,8 @@ def _distinct(values: np.ndarray, tol: float) -> np.ndarray:
 
 
 def _classify(period: int, lyapunov: float, settled: bool, chaos: float = 0.01) -> str:
-    if period == 1:
-        return "fixed point"
+    if period == 1:  # an orbit held exactly on a repelling fixed point (e.g. at rest by symmetry) is no attractor
+        return "fixed point" if lyapunov <= chaos else "unstable fixed point"
     if not settled:
         return "not settled"
     if period > 1:
@@ -801,7 +836,9 @@ def bifurcation(
 ) -> Bifurcation:
     """The attractor of ``neuron`` for each parameter value (constant inputs ``input_value``).
 
-    Each copy runs ``transient + keep`` steps from rest; the last ``keep`` are its attractor. The
+    Each copy runs ``transient + keep`` steps from rest displaced by a small fixed kick (see
+    :func:`_kicked`: rest itself is a fixed point of every network without biases or inputs, and
+    one started exactly there never leaves it, however unstable it is); the last ``keep`` are its attractor. The
     period is the smallest k ≤ ``max_period`` with the whole state repeating within ``tol``; an
     aperiodic orbit is chaotic if its largest Lyapunov exponent exceeds 0.01, quasi-periodic
     otherwise, and "not settled" while its range still shrinks (slow convergence near a bifurcation).
@@ -810,13 +847,17 @@ def bifurcation(
         raise AnalysisError("a bifurcation diagram needs a parameter: --weight SRC:TGT or --bias NEURON")
     if transient < 0 or keep < 4:
         raise AnalysisError(f"--transient {transient} / --keep {keep}: need transient >= 0 and keep >= 4")
+    check_length(float(transient) + keep, f"--transient {transient} + --keep {keep} steps")
     values = np.asarray(values, dtype=np.float64)
     neuron = default_neuron(module) if neuron is None else neuron
     if module.neurons[neuron].role == "input":
         raise AnalysisError(f"--neuron {module.labels()[neuron]} is an input neuron; its values are the inputs, "
                             f"not an attractor; name a hidden or output neuron")  # fmt: skip
-    copies = [with_parameters(module, parameters, v) for v in values]
-    x = np.full((transient + keep, module.n_inputs), float(input_value))
+    work = _kicked(module)
+    copies = [with_parameters(work, parameters, v) for v in values]
+    x = np.full((transient + keep, work.n_inputs), float(input_value))
+    x[:, -1] = 0.0
+    x[0, -1] = 1.0  # the kick, at the first step only
     n_comp = sum(n.role != "input" for n in module.neurons)
     parts = [_attractors(copies[part], x, transient, tol, max_period)
              for part in _batches(len(copies), len(x), n_comp)]  # fmt: skip
@@ -827,6 +868,16 @@ def bifurcation(
     classes = [_classify(int(p), float(lam), bool(s)) for p, lam, s in zip(period, lyap, settled)]
     return Bifurcation(_name(module), module.labels()[neuron], parameter_label(parameters), values, visited,
                        orbit, period, lyap, classes)  # fmt: skip
+
+
+def _kicked(module: NeuroModule) -> NeuroModule:
+    """``module`` with one more input neuron, the last, feeding its k-th computing neuron with weight
+    ``PERTURBATION · (−1/2)^k``: a 1 on it at the first step displaces the start from rest by that
+    much, in a fixed direction that no symmetry of a small network is likely to hide (docs/analysis.md)."""
+    kick = max(n.id for n in module.neurons) + 1
+    computing = [n for n in module.neurons if n.role != "input"]
+    synapses = tuple(Synapse(kick, n.id, PERTURBATION * (-0.5) ** k) for k, n in enumerate(computing))
+    return module.with_(neurons=module.neurons + (Neuron(kick, "input"),), synapses=module.synapses + synapses)
 
 
 @dataclass

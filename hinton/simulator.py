@@ -84,10 +84,25 @@ def run(
     sensors = np.empty((steps, network.n_inputs))
     outs = network.outs
     no_motors = np.empty(0)
-    x = np.asarray(simulator.reset(seed), dtype=np.float64)
+    x = _sensors(simulator.reset(seed), simulator.n_sensors, "reset")
     for t in range(steps):
         sensors[t] = x
         neurons[t] = executor.step(x)
         if t + 1 < steps:
-            x = np.asarray(simulator.step(neurons[t, outs] if simulator.n_motors else no_motors), dtype=np.float64)
+            x = _sensors(simulator.step(neurons[t, outs] if simulator.n_motors else no_motors), simulator.n_sensors,
+                         "step")  # fmt: skip
     return Trace(neurons=neurons, sensors=sensors, motors=neurons[:, outs], rate_hz=simulator.rate_hz)
+
+
+def _sensors(values: object, n_sensors: int, call: str) -> np.ndarray:
+    """What the simulator's ``reset``/``step`` returned as its ``n_sensors`` values, or a SimulatorError saying what
+    came back instead (numpy would broadcast a wrong count, or turn None into NaN)."""
+    try:
+        x = None if values is None else np.asarray(values, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        x = None
+    if x is None or x.shape[0] != n_sensors:
+        got = f"{x.shape[0]} value(s)" if x is not None else repr(values)[:60]
+        raise SimulatorError(f"the simulator's {call}() returned {got} but the simulator has n_sensors = {n_sensors}; "
+                             f"it must return {n_sensors} sensor value(s)")  # fmt: skip
+    return x

@@ -93,6 +93,13 @@ def test_advanced_auditory_cutoff_at_threshold_half():
     assert r.min.max() < -0.99 and r.max[-1] < -0.99  # high frequencies end near -0.998
 
 
+def test_cutoff_is_the_first_edge_going_up_not_a_bistable_lock_higher_up():
+    module = load_module("simple-auditory")
+    r = A.freq_response(module, A.frequency_grid(100, 5000, 50, 48000), rate_hz=48000)
+    assert (r.ptp[r.frequencies > 2000] >= 0.5).any()  # near 2.3 kHz the output locks high and passes again
+    assert r.cutoff_hz == pytest.approx(321, abs=2) and not r.cutoff_at_edge
+
+
 def test_cutoff_is_refined_between_grid_points_and_edges_are_reported():
     module = load_module("simple-auditory")
     coarse = A.freq_response(module, A.frequency_grid(100, 1000, 10, 48000), rate_hz=48000)
@@ -131,6 +138,8 @@ def test_loop_width_grows_with_the_self_weight_as_fig_3_8():
 def test_no_loop_without_crossing_the_bistable_region_or_below_w_one():
     inside = A.hysteresis(self_neuron(4.0), start=-2, stop=2, sweep_input=0).loops[0]
     assert not inside.is_loop and inside.high < -0.9  # Fig. 3.7 a-b: stays on the low attractor
+    s = inside.summary()
+    assert s["switch_up"] is None and s["switch_down"] is None and s["width"] is None  # no made-up switch points
     smooth = A.hysteresis(self_neuron(0.5), start=-2, stop=2, sweep_input=0).loops[0]
     assert not smooth.is_loop and abs(smooth.width) < 1e-3 and smooth.separation < 1e-2
     with pytest.raises(A.AnalysisError, match="above 1"):
@@ -165,6 +174,17 @@ def test_inhibitory_self_connection_doubles_the_period():
     assert (b.lyapunov < 0).all()
     low, high = b.visited[1]
     assert low < 0 < high
+
+
+def test_bifurcation_leaves_the_unstable_rest_state_of_a_network_without_bias():
+    module = self_neuron(-2.0, with_input=False)  # bias 0: rest is a fixed point, unstable for w < -1
+    b = A.bifurcation(module, [A.parse_weight(module, "O1:O1")], [-3.0, -2.0, -0.5])
+    assert b.classes == ["period-2", "period-2", "fixed point"]  # docs/analysis.md: period 2 below w ≈ -1
+    assert (b.lyapunov < 0).all()
+    so2 = load_module("so2-oscillator")
+    zero = A.bifurcation(so2, [A.parse_bias(so2, "O1"), A.parse_bias(so2, "O2")], [0.0])
+    assert zero.classes == ["quasi-periodic"] and len(zero.visited[0]) > 100
+    assert A._classify(1, 0.44, True) == "unstable fixed point"  # held on a repeller: never called a fixed point
 
 
 def test_so2_neimark_sacker_between_self_weights_below_and_above_one():
@@ -290,10 +310,69 @@ def test_cli_sweep_bifurcation_phase_spectrum_traces_json():
         (("phase", "so2-oscillator", "--x", "O1", "--y", "O1"), ("same neuron",)),
         (("freq-response", "simple-auditory", "--plot", "/no/such/dir/x.png"), ("does not exist",)),
         (("freqresponse", "simple-auditory"), ("No such command", "freq-response")),
+        (("sweep", "simple-auditory", "--weight", "O1:O1", "--tone", "100"), ("Missing option '--from'",)),
+        (("bifurcation", "simple-auditory", "--weight", "O1:O1", "--from", "0"), ("Missing option '--to'",)),
+        (("bifurcation", "so2-oscillator", "--weight", "O1:O1", "--from", "-1e308", "--to", "1e308"),
+         ("wider than a float holds",)),
+        (("freq-response", "simple-auditory", "--threshold", "nan", "--json"), ("'--threshold'", "nan is not a finite number")),
+        (("freq-response", "simple-auditory", "--threshold", "inf"), ("'--threshold'", "inf is not a finite number")),
+        (("freq-response", "simple-auditory", "--input-value", "nan"), ("'--input-value'",)),
+        (("freq-response", "simple-auditory", "--settle", "1e9"), ("--settle 1e+09", "10,000,000")),
+        (("freq-response", "simple-auditory", "--from", "1e-300", "--to", "1e-299"), ("1e-300 Hz", "10,000,000")),
+        (("hysteresis", "simple-auditory", "--steps", "100000000"), ("--steps 100000000", "10,000,000")),
+        (("hysteresis", "simple-auditory", "--hold", "100000000"), ("--hold 100000000", "10,000,000")),
+        (("hysteresis", "simple-auditory", "--vary", "O1:O1=nan"), ("--vary 'O1:O1=nan'", "finite")),
+        (("sweep", "simple-auditory", "--weight", "O1:O1", "--from", "0", "--to", "1", "--tone", "1e-9"),
+         ("--tone 1e-09", "10,000,000")),
+        (("sweep", "simple-auditory", "--weight", "O1:O1", "--from", "0", "--to", "1", "--tone", "100",
+          "--duration", "1"), ("--duration 1", "without inputs")),
+        (("spectrum", "so2-oscillator", "--duration", "1e9"), ("--duration 1e+09 s at 25.6 Hz", "10,000,000")),
+        (("phase", "so2-oscillator", "--steps", "100000000"), ("--steps 100000000", "10,000,000")),
+        (("traces", "simple-auditory", "--input", "O1"), ("O1 is an output neuron",)),
     ],
 )
 def test_cli_bad_values_exit_2_with_one_line(args, fragments):
     assert_user_error(invoke(*args), *fragments)
+
+
+def test_cli_signal_files_use_their_own_rate(tmp_path):
+    import datareader
+
+    wav = tmp_path / "t100_8k.wav"
+    datareader.save(datareader.synth.tone(100.0, 0.5, 8000.0), wav)
+    s = as_json("spectrum", "simple-auditory", "--inputs", wav, "--neuron", "I1")
+    assert s["rate_hz"] == 8000 and s["dominant_hz"] == pytest.approx(100, abs=0.5)
+    assert as_json("traces", "simple-auditory", "--inputs", wav)["rate_hz"] == 8000
+    assert as_json("phase", "advanced-auditory", "--inputs", wav, "--transient", "100")["rate_hz"] == 8000
+    assert as_json("spectrum", "simple-auditory", "--inputs", wav, "--rate", "4000")["rate_hz"] == 4000  # --rate wins
+
+
+def test_cli_refuses_files_and_options_that_would_be_ignored(tmp_path):
+    one, short, wav = tmp_path / "one.npy", tmp_path / "short.npy", tmp_path / "x.wav"
+    np.save(one, np.zeros(100))
+    np.save(short, np.zeros(1))
+    import datareader
+
+    datareader.save(datareader.synth.tone(100.0, 0.1, 8000.0), wav)
+
+    for args, fragments in [
+        (("phase", "so2-oscillator", "--inputs", one), ("'so2-oscillator' has no input neurons", "drop --inputs")),
+        (("traces", "so2-oscillator", "--inputs", one), ("'so2-oscillator' has no input neurons",)),
+        (("spectrum", "simple-auditory", "--inputs", wav, "--duration", "1"), ("--duration 1 does not apply",)),
+        (("phase", "advanced-auditory", "--inputs", wav, "--steps", "100"), ("--steps 100 does not apply",)),
+        (("traces", "simple-auditory", "--inputs", wav, "--duration", "1"), ("--duration 1 does not apply",)),
+        (("sweep", "simple-auditory", "--weight", "O1:O1", "--from", "0", "--to", "1", "--inputs", short),
+         ("short.npy has 1 sample(s)",)),
+    ]:
+        assert_user_error(invoke(*args), *fragments)
+    autonomous = as_json("traces", "so2-oscillator", "--duration", "1")  # the way to run a network without inputs
+    assert autonomous["samples"] == 26 and autonomous["rate_hz"] == 25.6
+
+
+def test_cli_chirp_and_tone_take_the_same_amplitude():
+    for signal in (("--chirp", "100:1000"), ("--tone", "100")):
+        s = as_json("traces", "simple-auditory", *signal, "--amplitude", "3", "--duration", "0.05")
+        assert s["neurons"][0]["max"] == pytest.approx(3, abs=0.01)
 
 
 KIND_ARGS = {

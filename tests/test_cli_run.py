@@ -153,3 +153,19 @@ def test_a_buffer_saved_as_h5_runs(tmp_path):
     save(synth.tone(100.0, 0.01, 48000.0), path)
     result = invoke("run", "simple-auditory", "--inputs", path)
     assert result.exit_code == 0 and "480 steps" in result.stdout
+
+
+def test_a_network_without_inputs_is_pointed_to_its_autonomous_run(tmp_path):
+    one = tmp_path / "one.npy"
+    np.save(one, np.zeros(10))
+    assert_user_error(invoke("run", "so2-oscillator", "--inputs", one),
+                      "'so2-oscillator' has no input neurons, so there is no input file to run it over; run it "
+                      "autonomously with `ens3 analyze traces so2-oscillator`")  # fmt: skip
+
+
+def test_help_says_what_rate_and_modules_json_give():
+    run_help = " ".join(invoke("run", "--help").stdout.split())
+    assert "overrides a .wav's or .h5's own rate" in run_help
+    assert "0.8 s at 24000 Hz" in invoke("run", "simple-auditory", "--inputs", EXAMPLE, "--rate", "24000").stdout
+    modules_help = " ".join(invoke("modules", "--help").stdout.split())
+    assert "name -> {figure, inputs, outputs, hidden, synapses, description}" in modules_help

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import wave
+import warnings
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -564,3 +566,24 @@ def test_package_exports():
     assert datareader.synth is synth
     assert set(datareader.__all__) == {"SignalBuffer", "load", "save", "map_to_unit", "resample", "quantize",
                                        "concatenate", "mix", "synth"}
+
+
+def test_a_truncated_wav_is_refused_naming_the_file(tmp_path):
+    example = (Path(__file__).resolve().parent.parent / "examples" / "sine-100-1000hz-48k.wav").read_bytes()
+    for size in (100, 44, 30):  # cut inside the data, right after the header, inside the header
+        cut = tmp_path / f"cut{size}.wav"
+        cut.write_bytes(example[:size])
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # scipy only warns about a short file; no warning may get out
+            with pytest.raises(SignalError, match=rf"cut{size}\.wav: "):
+                load(cut)
+
+
+def test_h5_labels_and_targets_do_not_count_as_the_sole_inputs_dataset(tmp_path):
+    with h5py.File(tmp_path / "a.h5", "w") as file:
+        file.create_dataset("signal", data=np.arange(4.0))
+        file.create_dataset("targets", data=np.zeros(4))
+        file.create_dataset("labels/x", data=np.ones(4))
+    buffer = load(tmp_path / "a.h5")
+    np.testing.assert_array_equal(buffer.inputs[:, 0], np.arange(4.0))
+    assert buffer.n_targets == 1 and list(buffer.labels) == ["x"]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -266,6 +267,24 @@ def test_run_refuses_a_mismatched_simulator():
         hinton.run(NeuroModule((Neuron(0, "input"), Neuron(1, "input"), Neuron(2, "output")), ()), _Echo(), 3)
     with pytest.raises(SimulatorError, match=r"takes 1 motor value\(s\) but the network has 2 output"):
         hinton.run(NeuroModule((Neuron(0, "input"), Neuron(1, "output"), Neuron(2, "output")), ()), _Echo(), 3)
+
+
+class _Broken(_Echo):
+    """A simulator whose ``step`` answers with the wrong number of sensor values, or with nothing."""
+
+    def __init__(self, answer: object) -> None:
+        super().__init__()
+        self.answer = answer
+
+    def step(self, motors: np.ndarray) -> object:
+        return self.answer
+
+
+@pytest.mark.parametrize("answer, got", [(np.zeros(2), "2 value(s)"), (None, "None")])
+def test_run_names_the_sensor_count_when_a_simulator_answers_wrongly(answer, got):
+    module = NeuroModule((Neuron(0, "input"), Neuron(1, "output")), (Synapse(0, 1, 1.0),))
+    with pytest.raises(SimulatorError, match=rf"step\(\) returned {re.escape(got)} but the simulator has n_sensors = 1"):
+        hinton.run(module, _Broken(answer), 3)
 
 
 def test_executor_steps_and_resets():

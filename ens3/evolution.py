@@ -10,6 +10,7 @@ never stopped.
 from __future__ import annotations
 
 import json
+import numbers
 import os
 import time
 from datetime import datetime
@@ -49,6 +50,12 @@ class Evolution:
 
     def __init__(self, task: BufferTask, params: Params, seed: int, *, task_config: str = "",
                  backend: Backend | None = None) -> None:
+        if not hasattr(task, "check"):
+            raise TypeError(f"task must be a task, e.g. tasks.get_task('auditory-lowpass'), got {task!r}")
+        if not isinstance(params, Params):
+            raise TypeError(f"params must be an ens3.params.Params, e.g. ens3.config.task_params(task), got {params!r}")
+        if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+            raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
         task.check(params)
         self.task = task
         self.backend: Backend = backend or SerialBackend()
@@ -112,6 +119,8 @@ class Evolution:
 
     def run(self, generations: int) -> None:
         """Step until ``generations`` generations are complete (a total, as ``ens3 evolve --generations``)."""
+        if isinstance(generations, bool) or not isinstance(generations, numbers.Integral) or generations < 0:
+            raise ValueError(f"generations must be a non-negative integer (a total), got {generations!r}")
         while self.generation < generations:
             self.step()
 

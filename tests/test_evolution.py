@@ -183,6 +183,22 @@ def test_save_and_resume_through_the_public_api(tmp_path):
     same_run(run, again)
 
 
+def test_the_python_api_refuses_what_is_not_a_run_naming_it():
+    params = task_params(TASK)
+    for args, error, message in (
+        (("auditory-lowpass", params, 1), TypeError, "task must be a task, e.g. tasks.get_task"),
+        ((TASK, {"population": 10}, 1), TypeError, "params must be an ens3.params.Params"),
+        ((TASK, params, -1), ValueError, "seed must be a non-negative integer, got -1"),
+        ((TASK, params, 1.5), ValueError, "seed must be a non-negative integer, got 1.5"),
+    ):
+        with pytest.raises(error, match=message):
+            Evolution(*args)
+    run = Evolution(TASK, params, 1)
+    for generations in (-1, 2.5, "5", True):
+        with pytest.raises(ValueError, match="generations must be a non-negative integer"):
+            run.run(generations)
+
+
 def test_the_book_experiments_improve_on_their_first_generation():
     for name, generations in (("evolved-advanced-auditory", 12), ("tactile", 12), ("sound-direction", 30)):
         task = get_task(name)

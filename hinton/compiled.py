@@ -386,6 +386,8 @@ def as_input_array(inputs: object, n_inputs: int) -> np.ndarray:
 
 def _columns(values: object, what: str) -> np.ndarray:
     """``values`` as C-contiguous float64, a 1-D array as one column; ``what`` names them in the error."""
+    if values is None or np.iscomplexobj(values):  # numpy would make NaN of None and drop imaginary parts
+        raise SignalError(f"{what} must be real numbers, got {'None' if values is None else 'complex numbers'}")
     try:
         array = np.ascontiguousarray(values, dtype=np.float64)
     except (TypeError, ValueError) as exc:

@@ -488,6 +488,15 @@ def test_the_error_refuses_targets_of_the_wrong_shape():
     assert np.isnan(hinton.execute_population([chain()], x[:0], np.zeros((0, 1)))).all()
 
 
+def test_inputs_that_are_not_real_numbers_are_refused_as_such():
+    for values, message in ((None, "inputs must be real numbers, got None"),
+                            (np.array([1 + 2j, 3j]), "inputs must be real numbers, got complex numbers")):
+        with pytest.raises(SignalError, match=message):
+            hinton.execute(chain(), values)
+    with pytest.raises(SignalError, match="targets must be real numbers, got complex numbers"):
+        hinton.execute_population([chain()], _inputs(1, 20, 1), np.full((20, 1), 1j))
+
+
 def test_a_large_dense_population_runs_block_by_block_like_its_networks_alone():
     rng = np.random.default_rng(11)
     P, k, m, C = 3 * _kernels.LANES + 5, 2, 2, 9  # several blocks, the last one partly empty

@@ -389,7 +389,8 @@ _EXPORT_FORMATS = ["json", "evosun-xml", "nerd-onn", "c", "python", "dot", "svg"
               help="From a checkpoint: the best ever, the K-th best current parent, or the individual with id N; "
                    "from an ISEE <Evolution> file: the highest SysPerf, the K-th of the last generation, or PIN N.")
 @click.option("--format", "fmt", type=click.Choice(_EXPORT_FORMATS),
-              help="Output format (default: from the -o suffix: .json .xml .onn .c .py .dot .svg .png; else json).")
+              help="Output format (default: from the -o suffix: .json .xml .onn .c .py .dot .svg .png; else json, "
+                   "or c for a whole controller).")
 @click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False, path_type=Path),
               help="File to write; for --format c, FILE.c and FILE.h are written side by side.")
 @click.option("--prefix", default="ens3_net", show_default=True, metavar="NAME",
@@ -404,30 +405,39 @@ def export(source: str, individual: str, fmt: str | None, output: Path, prefix: 
 
     \b
     Examples:
-      ens3 export simple-auditory --format c -o out/net.c
-      ens3 export behavior-fusion-wd02 --format c -o out/fusion.c
+      ens3 export simple-auditory --format c -o net.c
+      ens3 export behavior-fusion-wd02 -o fusion.c
       ens3 export runs/auditory-lowpass --individual rank:2 -o best.xml
       ens3 export net.onn --format png -o net.png
     """
+    import os
     import warnings
 
-    from ens3.formats import LossWarning, controller_c, export as write_format, format_for_suffix
-    from tasks import resolve_network
+    from ens3.errors import NetworkError
+    from ens3.formats import LossWarning, controller_c, drawing, export as write_format, format_for_suffix
+    from tasks import module_names, resolve_network
 
     check_writable(output)
-    fmt = fmt or format_for_suffix(output) or "json"
+    fmt = fmt or format_for_suffix(output)
     if source in controller_c.NAMES:  # a whole controller: its networks and the fusion logic, as C
-        if fmt != "c":
+        if fmt not in ("c", None):
             raise UserError(f"{source} is a whole controller and exports only as C (--format c)")
         for path in controller_c.write(controller_c.controller(source), output, prefix=prefix):
             click.echo(str(path))
         return
-    module = resolve_network(source, individual)
+    try:
+        module = resolve_network(source, individual)
+    except NetworkError as error:  # a bare name that is no module: perhaps a mistyped controller
+        if Path(source).exists() or Path(source).suffix or os.sep in source or source in module_names():
+            raise
+        raise NetworkError(f"{error}; the whole controllers (C only): {', '.join(controller_c.NAMES)}") from None
+    reported = (LossWarning, drawing.RendererWarning)
     with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", LossWarning)
-        written = write_format(module, fmt, output, prefix=prefix)
+        for category in reported:
+            warnings.simplefilter("always", category)
+        written = write_format(module, fmt or "json", output, prefix=prefix)
     for warning in caught:
-        if issubclass(warning.category, LossWarning):
+        if issubclass(warning.category, reported):
             click.echo(f"warning: {warning.message}", err=True)
         else:
             warnings.warn_explicit(warning.message, warning.category, warning.filename, warning.lineno)

@@ -23,6 +23,7 @@ from hypothesis import strategies as st
 
 import hinton
 from ens3.cli import main
+from ens3.errors import Ens3Error
 from ens3.formats import FORMATS, FormatError, LossWarning, export, format_for_suffix, load_network
 from ens3.formats import c_code, drawing, evosun_xml, nerd_onn
 from ens3.neuromodule import Neuron, NeuroModule, Synapse
@@ -189,6 +190,36 @@ def test_c_names_follow_the_file_and_the_prefix(tmp_path):
     assert "void amos_reset(amos_state *s);" in header
     with pytest.raises(Exception, match="C identifier"):
         c_code.generate(load_module("simple-auditory"), prefix="2fast")
+
+
+INJECTING = NeuroModule(
+    (Neuron(0, "input", label="*/ x = 1; /*"), Neuron(1, "output", bias=0.5, label="/*/"),
+     Neuron(2, "hidden", label="a*//b")),
+    (Synapse(0, 1, 1.0), Synapse(2, 1, 0.5), Synapse(0, 2, -1.0)),
+    name="*/ int y; /*",
+)  # fmt: skip
+INPUTS_ONLY = NeuroModule((Neuron(0, "input"), Neuron(1, "input")), (), name="inputs-only")
+
+
+def _code_outside_comments(text: str) -> str:
+    return re.sub(r"/\*.*?\*/", " ", text, flags=re.S)
+
+
+def test_names_and_labels_cannot_end_a_c_comment(tmp_path):
+    for text in c_code.generate(INJECTING):
+        code = _code_outside_comments(text)
+        assert "int y" not in code and "x = 1" not in code and "/*" not in code and "*/" not in code
+        assert all("/*" not in body for body in re.findall(r"/\*(.*?)\*/", text, flags=re.S))  # GCC's -Wcomment
+    with pytest.raises(Exception, match="#include"):
+        export(INJECTING, "c", tmp_path / 'a"b.c')
+
+
+@pytest.mark.skipif(GCC is None, reason="needs gcc")
+@pytest.mark.parametrize("module", [INJECTING, INPUTS_ONLY], ids=["names-that-end-comments", "inputs-only"])
+def test_c_export_of_an_awkward_network_compiles_warning_free(tmp_path, module):
+    export(module, "c", tmp_path / "net.c")
+    build = subprocess.run([GCC, *STRICT, "-pedantic", "-c", "net.c"], capture_output=True, text=True, cwd=tmp_path)
+    assert build.returncode == 0 and build.stderr == "", build.stderr
 
 
 # --- Python --------------------------------------------------------------------------------------
@@ -408,7 +439,7 @@ def test_an_isee_evolution_file_gives_its_best_individual(tmp_path):
     best = load_network(path)
     assert best.meta["isee"] == {"generation": 1, "population": "pop1", "index": 1, "system_fitness": 3.75,
                                  "raw_fitness": 4.75, "pin": 21}  # fmt: skip
-    assert best.synapses[0].weight == 21.0 and best.neurons[1].bias == 0.375 and best.name == "run-gen1-1"
+    assert best.synapses[0].weight == 21.0 and best.neurons[1].bias == 0.375 and best.name == "run-gen1-pop1-1"
     assert load_network(path, "rank:2").meta["isee"]["pin"] == 22  # K-th best of the last generation
     assert load_network(path, "id:13").meta["isee"]["system_fitness"] == 0.5
     assert [ind.pin for ind in evosun_xml.read_evolution(path)] == [11, 12, 13, 12, 21, 22]
@@ -417,6 +448,16 @@ def test_an_isee_evolution_file_gives_its_best_individual(tmp_path):
         load_network(path, "rank:4")
     with pytest.raises(FormatError, match="PIN=99"):
         load_network(path, "id:99")
+
+
+def test_individuals_of_different_populations_get_different_names(tmp_path):
+    text = _evolution_file().replace('<Population Name="pop1" Index="0">', '<Population Name="Martin" Index="0">')
+    martin = re.search(r'<Population Name="Martin".*?</Population>', text).group()
+    path = tmp_path / "STEM.xml"
+    tine = martin.replace('"Martin" Index="0"', '"Tine" Index="1"')
+    path.write_bytes(text.replace(martin, martin + tine).encode("latin-1"))
+    names = [ind.module.name for ind in evosun_xml.read_evolution(path) if ind.generation == 0 and ind.index == 1]
+    assert names == ["STEM-gen0-Martin-1", "STEM-gen0-Tine-1"]
 
 
 # --- refusing malformed files --------------------------------------------------------------------
@@ -432,6 +473,9 @@ BAD_XML = [
     ("<Network/>", "line 1: <Network> is not EvoSun XML"),
     (GOOD_NET.replace('Bias="0.5" ', ""), "line 4: <Neuron> has no Bias attribute"),
     (GOOD_NET.replace('Bias="0.5"', 'Bias="half"'), "line 4: <Neuron>: Bias='half' is not a number"),
+    (GOOD_NET.replace('Strength="1.5"', 'Strength="1_000"'), "line 5: <Synapse>: Strength='1_000' is not a number"),
+    (GOOD_NET.replace('Strength="1.5"', 'Strength="inf"'), "line 5: <Synapse>: Strength='inf' is not a number"),
+    (GOOD_NET.replace('Strength="1.5"', 'Strength="\u0661"'), "Strength='\u0661' is not a number"),  # Arabic-Indic 1
     (GOOD_NET.replace('Strength="1.5"', 'Strength="NaN"'), "line 5: <Synapse>: Strength='NaN' is not a finite number"),
     (GOOD_NET.replace('Source="0"', 'Source="2"'), "line 5: <Synapse>: Source=2 but the net has only 2 neurons"),
     (GOOD_NET.replace('Source="0"', 'Source="-1"'), "Source='-1' is not a non-negative integer"),
@@ -493,6 +537,12 @@ def test_malformed_nerd_onn_is_refused_naming_the_problem(tmp_path, text, messag
     assert str(caught.value).startswith(f"{path}: ") and message in str(caught.value), str(caught.value)
 
 
+@pytest.mark.parametrize("text, value", [(" 1.5 ", 1.5), ("1.5d", 1.5), ("-2F", -2.0), ("1.E-4", 1e-4), (".5", 0.5),
+                                         ("0x1.8p1", 3.0), ("+0X1P-2d", 0.25)])  # fmt: skip
+def test_numbers_read_as_javas_parse_double_reads_them(text, value):
+    assert evosun_xml.from_text(GOOD_NET.replace('Strength="1.5"', f'Strength="{text}"')).synapses[0].weight == value
+
+
 def test_a_network_file_is_recognised_by_content_when_its_suffix_says_nothing(tmp_path):
     module = load_module("so2-oscillator")
     for fmt in ("json", "evosun-xml", "nerd-onn"):
@@ -531,7 +581,7 @@ def test_a_drawing_for_every_library_module(tmp_path, name):
     for n in module.neurons:
         assert re.search(rf"\bn{n.id} \[label=\"{re.escape(module.labels()[module.index_of(n.id)])}", dot)
     for s in module.synapses:
-        edge = re.search(rf"\bn{s.source} -> n{s.target} \[label=\"([^\"]+)\"[^\]]*arrowhead=(\w+)", dot)
+        edge = re.search(rf"\bn{s.source} -> n{s.target} \[x?label=\"([^\"]+)\"[^\]]*arrowhead=(\w+)", dot)
         assert edge, (s, dot)
         assert float(edge.group(1)) == pytest.approx(s.weight, rel=1e-3)
         assert edge.group(2) == ("dot" if s.weight < 0 else "normal")  # inhibitory vs excitatory
@@ -556,6 +606,49 @@ def test_graphviz_renders_every_library_module_when_installed(tmp_path, name):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 5_000
     svg = drawing.draw(load_module(name), tmp_path / "g.svg", renderer="graphviz").read_text()
     assert "<svg" in svg and all(f">{label}<" in svg for label in load_module(name).labels())
+
+
+def test_synapses_within_a_row_carry_their_weight_as_an_xlabel():
+    module = random_module(13)
+    dot = drawing.to_dot(module)
+    row = {n.id: drawing._ROW[n.role] for n in module.neurons}
+    lateral = [s for s in module.synapses if s.source != s.target and row[s.source] == row[s.target]]
+    assert lateral
+    for s in module.synapses:
+        key = "xlabel" if s in lateral else "label"
+        assert re.search(rf"\bn{s.source} -> n{s.target} \[{key}=", dot), (s, dot)
+
+
+@pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz is not installed")
+@pytest.mark.parametrize("seed", [13, 25, 41, 44, 55])  # those Graphviz 2.43 could not route with labels in a row
+def test_graphviz_draws_networks_with_synapses_within_a_row(tmp_path, seed):
+    svg = drawing.draw(random_module(seed), tmp_path / "g.svg", renderer="graphviz").read_text()
+    assert "<svg" in svg
+
+
+def _failing_dot(tmp_path, monkeypatch) -> None:
+    fake = tmp_path / "dot"
+    fake.write_text("#!/bin/sh\necho 'Error: in routesplines, illegal values of prev 1 and next 1' >&2\nexit 1\n")
+    fake.chmod(0o755)
+    monkeypatch.setattr(drawing.shutil, "which", lambda name: str(fake) if name == "dot" else None)
+
+
+def test_the_automatic_renderer_falls_back_to_matplotlib_when_graphviz_fails(tmp_path, monkeypatch):
+    _failing_dot(tmp_path, monkeypatch)
+    module = load_module("simple-auditory")
+    with pytest.warns(drawing.RendererWarning, match="Graphviz could not draw simple-auditory: Error: in routesplines"):
+        png = drawing.draw(module, tmp_path / "a.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(Ens3Error, match="illegal values of prev 1"):
+        drawing.draw(module, tmp_path / "b.png", renderer="graphviz")
+    assert not (tmp_path / "b.png").exists()
+    result = invoke("export", "simple-auditory", "-o", tmp_path / "c.svg")
+    assert result.exit_code == 0 and result.stdout.strip() == str(tmp_path / "c.svg"), result.stderr
+    assert result.stderr.splitlines() == [
+        "warning: Graphviz could not draw simple-auditory: Error: in routesplines, illegal values of prev 1 and next 1; "
+        "drawn with matplotlib instead"
+    ]
+    assert "<svg" in (tmp_path / "c.svg").read_text()
 
 
 def test_every_format_is_registered_with_its_suffix():
@@ -591,6 +684,16 @@ def test_cli_exports_c_as_a_pair_that_compiles(tmp_path):
     assert result.exit_code == 0 and "void audio_step(audio_state *s" in (tmp_path / "a.h").read_text()
     assert_user_error(invoke("export", "simple-auditory", "--format", "c", "--prefix", "my-net", "-o", tmp_path / "b.c"),
                       "--prefix 'my-net': use a C identifier")  # fmt: skip
+
+
+def test_cli_exports_a_whole_controller_as_c_by_default_and_names_the_controllers(tmp_path):
+    result = invoke("export", "behavior-fusion-wd02", "-o", tmp_path / "zz")
+    assert result.exit_code == 0, result.stderr
+    assert result.stdout.split() == [str(tmp_path / "zz.c"), str(tmp_path / "zz.h")]
+    assert_user_error(invoke("export", "behavior-fusion-wd02", "-o", tmp_path / "zz.json"), "exports only as C")
+    result = invoke("export", "behavior-fusion-wd03", "-o", tmp_path / "yy")
+    assert_user_error(result, "the library has: advanced-auditory")
+    assert "behavior-fusion-wd02, behavior-fusion-wd06" in result.stderr and not (tmp_path / "yy").exists()
 
 
 def test_cli_runs_xml_and_onn_networks_like_their_json(tmp_path):
@@ -638,7 +741,7 @@ def test_cli_takes_the_best_of_an_isee_evolution_file(tmp_path):
     assert result.exit_code == 0 and load_network(tmp_path / "third.onn").meta["isee"]["pin"] == 12
     (tmp_path / "x.csv").write_text("x\n0.5\n-0.5\n")
     result = invoke("run", run, "--inputs", tmp_path / "x.csv", "--rate", "100")
-    assert result.exit_code == 0 and "run-gen1-1: 2 steps" in result.stdout
+    assert result.exit_code == 0 and "run-gen1-pop1-1: 2 steps" in result.stdout
     assert_user_error(invoke("export", "simple-auditory", "--individual", "rank:2", "-o", tmp_path / "n.json"),
                       "--individual rank:2 needs a checkpoint, a run directory or an ISEE <Evolution> file")  # fmt: skip
 

@@ -52,7 +52,7 @@ def plan(module: NeuroModule) -> Plan:
         inputs=tuple(k for k, n in enumerate(module.neurons) if n.role == "input"),
         outputs=tuple(k for k, n in enumerate(module.neurons) if n.role == "output"),
         units=units,
-        captions=tuple(f"{_ascii(labels[k])} ({n.role}, id {n.id})" for k, n in enumerate(module.neurons)),
+        captions=tuple(f"{code_comment(labels[k])} ({n.role}, id {n.id})" for k, n in enumerate(module.neurons)),
     )
 
 
@@ -79,10 +79,12 @@ def check_prefix(prefix: str) -> str:
     return prefix
 
 
-def _ascii(text: str) -> str:
-    """Text safe inside a C or Python comment: ASCII, one line, no comment terminator."""
+def code_comment(text: str) -> str:
+    """Text safe inside a C ``/* … */`` or a Python ``#`` comment: ASCII, one line, and neither ``*/`` (which
+    would end the comment, letting a network's name or a label inject code) nor ``/*`` (which GCC's -Wall
+    flags inside a comment)."""
     text = text.encode("ascii", "backslashreplace").decode("ascii")
-    return " ".join(text.split()).replace("*/", "* /")
+    return " ".join(text.split()).replace("*/", "* /").replace("/*", "/ *")
 
 
 def literal(value: float) -> str:

@@ -122,19 +122,43 @@ def required(source: str, node: Node, name: str) -> str:
 
 
 def number(source: str, node: Node, name: str, default: float | None = None) -> float:
-    """A finite float attribute (Java's ``1.0E-4`` and Python's ``1e-04`` alike)."""
+    """A finite float attribute, read as ISEE (Java's ``Double.parseDouble``) reads it: ``1.0E-4``, ``1e-04``,
+    `` 1.5 ``, ``1.5d`` and ``0x1p3`` are numbers; Python's own extras (``1_000``, ``inf``) are not."""
     text = node.attrib.get(name)
     if text is None:
         if default is None:
             raise FormatError(f"{where(source, node)} has no {name} attribute")
         return default
     try:
-        value = float(text.strip())
+        value = _java_double(text)
     except ValueError:
         raise FormatError(f"{where(source, node)}: {name}={text!r} is not a number") from None
     if not math.isfinite(value):
         raise FormatError(f"{where(source, node)}: {name}={text!r} is not a finite number")
     return value
+
+
+# Java's grammar for Double.parseDouble (java.lang.Double.valueOf): NaN, Infinity, a decimal or a hexadecimal
+# with a binary exponent, each with an optional type suffix f, F, d or D; ASCII digits only
+_JAVA_DOUBLE = re.compile(
+    r"[+-]?(?:NaN|Infinity|(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?[fFdD]?"
+    r"|0[xX](?:[0-9a-fA-F]+\.?|[0-9a-fA-F]*\.[0-9a-fA-F]+)[pP][+-]?[0-9]+[fFdD]?)\Z"
+)
+_JAVA_BLANK = "".join(map(chr, range(0x21)))  # what Java's String.trim() removes
+
+
+def _java_double(text: str) -> float:
+    """``text`` as Java's ``Double.parseDouble`` reads it; a ValueError where Java throws."""
+    text = text.strip(_JAVA_BLANK)
+    if not _JAVA_DOUBLE.match(text):
+        raise ValueError(text)
+    body = text[:-1] if text[-1] in "fFdD" else text
+    if "x" not in body.lower():
+        return float(body)
+    try:
+        return float.fromhex(body)
+    except OverflowError:  # Java gives ±Infinity, which number() refuses anyway
+        return math.inf
 
 
 _INTEGER = re.compile(r"\s*\+?\d+\s*\Z")

@@ -4,7 +4,7 @@ Excitatory synapses (w > 0) are red arrows, inhibitory ones (w < 0) blue lines e
 synapse carries its weight, every computing neuron its bias (and decay κ if any); self-connections
 are loops; fixed neurons have a double rim and fixed synapses a thicker line. :func:`to_dot` gives
 Graphviz text; :func:`draw` renders SVG or PNG with Graphviz's ``dot`` when it is installed and with
-matplotlib otherwise (or when asked to).
+matplotlib otherwise (or when asked to, or, with a :class:`RendererWarning`, when ``dot`` fails).
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import math
 import os
 import shutil
 import subprocess
+import warnings
 from pathlib import Path
 
 from ens3.errors import Ens3Error
@@ -23,6 +24,10 @@ EXCITATORY, INHIBITORY, NEUTRAL = "#c0392b", "#1f5fa8", "#777777"
 _ROW = {"input": 0, "hidden": 1, "output": 2}
 _FILL = {"input": "#e8e8e8", "hidden": "#ffffff", "output": "#fff3cf"}
 RENDERERS = ("auto", "graphviz", "matplotlib")
+
+
+class RendererWarning(UserWarning):
+    """The automatic renderer choice took Graphviz, Graphviz failed, and matplotlib drew the network instead."""
 
 
 def layout(module: NeuroModule) -> dict[int, tuple[float, float]]:
@@ -93,8 +98,12 @@ def to_dot(module: NeuroModule) -> str:
     for s in module.synapses:
         colour = _colour(s)
         head = "dot" if s.weight < 0 else "normal"
-        attrs = [f"label={_dot_string(_number(s.weight))}", f'color="{colour}"', f'fontcolor="{colour}"',
-                 f"arrowhead={head}"]  # fmt: skip
+        # a same-row synapse is labelled with xlabel: dot's label nodes for such edges, against the
+        # invisible chain that keeps the row's order, break its edge routing ("in routesplines, illegal
+        # values of prev 1 and next 1", Graphviz 2.43, one random network in ten)
+        lateral = s.source != s.target and row[s.source] == row[s.target]
+        attrs = [f"{'xlabel' if lateral else 'label'}={_dot_string(_number(s.weight))}", f'color="{colour}"',
+                 f'fontcolor="{colour}"', f"arrowhead={head}"]  # fmt: skip
         if s.fixed:
             attrs.append("penwidth=2.4")
         if s.source != s.target and row[s.source] >= row[s.target]:
@@ -121,20 +130,30 @@ def draw(module: NeuroModule, path: str | os.PathLike[str], fmt: str | None = No
     dot = shutil.which("dot")
     if renderer == "graphviz" and dot is None:
         raise Ens3Error("Graphviz's `dot` program is not installed; install graphviz or use the matplotlib renderer")
-    if dot is not None and renderer != "matplotlib":
+    if dot is None or renderer == "matplotlib":
+        _render_matplotlib(module, path, fmt)
+        return path
+    try:
         _render_graphviz(dot, module, path, fmt)
-    else:
+    except Ens3Error as error:
+        if renderer == "graphviz":
+            raise
+        warnings.warn(f"{error}; drawn with matplotlib instead", RendererWarning, stacklevel=2)
         _render_matplotlib(module, path, fmt)
     return path
 
 
 def _render_graphviz(dot: str, module: NeuroModule, path: Path, fmt: str) -> None:
+    name = module.name or "the network"
     with replacing(path) as tmp:
-        done = subprocess.run([dot, f"-T{fmt}", "-o", str(tmp)], input=to_dot(module).encode(),
-                              capture_output=True, timeout=60)  # fmt: skip
+        try:
+            done = subprocess.run([dot, f"-T{fmt}", "-o", str(tmp)], input=to_dot(module).encode(),
+                                  capture_output=True, timeout=60)  # fmt: skip
+        except subprocess.TimeoutExpired:
+            raise Ens3Error(f"Graphviz could not draw {name}: no drawing after 60 s") from None
         if done.returncode != 0:
             message = done.stderr.decode(errors="replace").strip().splitlines()
-            raise Ens3Error(f"Graphviz could not draw {module.name or 'the network'}: {message[0] if message else done.returncode}")
+            raise Ens3Error(f"Graphviz could not draw {name}: {message[0] if message else done.returncode}")
 
 
 # --- matplotlib ----------------------------------------------------------------------------------

@@ -306,7 +306,7 @@ def _individuals(root: Node, source: str, stem: str) -> list[Individual]:
                     "system_fitness": system, "raw_fitness": raw, "pin": pin,
                 }  # fmt: skip
                 if not module.name or module.name == stem:
-                    module = module.with_(name=f"{stem}-gen{gen_index}-{index}")
+                    module = module.with_(name=f"{stem}-gen{gen_index}-{pop_name}-{index}")
                 found.append(
                     Individual(
                         generation=gen_index, population=pop_name, index=index, system_fitness=system,

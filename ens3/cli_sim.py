@@ -49,9 +49,8 @@ def sim(robot: str, controller: str, arena: str | None, seconds: float, seed: in
         check_video_path(video_path)
     if plot_path is not None and plot_path.suffix.lower() != ".png":
         raise UserError(f"{plot_path}: the trajectory plot is a PNG; give a file ending in .png")
-    # a network goes by what the user called it (its file, module or run), in errors and the summary alike
-    network = controller if controller in CONTROLLERS else _network(controller, CONTROLLERS).with_(name=controller)
-    result = simulate(robot, network, arena=arena, seconds=seconds, seed=seed, gui=gui, video=video_path)
+    network, parts = (controller, None) if controller in CONTROLLERS else _network(controller, robot, CONTROLLERS)
+    result = simulate(robot, network, arena=arena, seconds=seconds, seed=seed, parts=parts, gui=gui, video=video_path)
     summary = result.summary()
     if plot_path is not None:
         plot_trajectory(result, plot_path)
@@ -78,11 +77,23 @@ def sim(robot: str, controller: str, arena: str | None, seconds: float, seed: in
             click.echo(f"wrote {path}", err=True)
 
 
-def _network(source: str, controllers: tuple[str, ...]):
-    """The NETWORK of ``--controller NETWORK``; a word that is neither a controller nor a network is refused."""
-    from tasks import module_names, resolve_network
+def _network(source: str, robot: str, controllers: tuple[str, ...]):
+    """What ``--controller NETWORK`` runs: the network on the raw sensors, ``(network, None)``; or, for the run of a
+    simulator task that evolves one part of a book controller, that controller with the evolved part in place,
+    ``(controller name, {part: network})``. A word that is neither a controller nor a network is refused."""
+    from ens3.checkpoint import find_checkpoint, load_checkpoint
+    from tasks import get_task, module_names, resolve_network
 
-    if not Path(source).exists() and not Path(source).suffix and "/" not in source and source not in module_names():
+    path = Path(source)
+    if not path.exists() and not path.suffix and "/" not in source and source not in module_names():
         raise UserError(f"unknown controller {source!r}: choose one of {', '.join(controllers)}, or give a network "
                         "file or library module (`ens3 modules` lists them)")
-    return resolve_network(source)
+    network = resolve_network(source).with_(name=source)  # it goes by what the user called it, in errors and summary
+    if path.is_dir() or path.suffix == ".h5":
+        task = get_task(load_checkpoint(find_checkpoint(path)).task)
+        if getattr(task, "evolve", "modular") != "modular":  # a stage of a controller, not the whole one
+            if task.robot != robot:
+                raise UserError(f"{source} evolved the {task.evolve} of {task.robot}'s {task.controller} controller; "
+                                f"give --robot {task.robot}")
+            return task.controller, task.parts(network)
+    return network, None

@@ -164,11 +164,12 @@ class SimTask:
 
         resources = {} if resources is None else resources
         modular = self._library(resources, f"modular-controller-{self.robot.removeprefix('amos-')}")
-        if self.evolve == "modular":
-            return ComposedController(robot, self.controller, modular=network)
-        if self.evolve == "preprocessing":
-            return ComposedController(robot, self.controller, modular=modular, preprocessing=network)
-        return ComposedController(robot, self.controller, modular=modular, hearing=network)
+        return ComposedController(robot, self.controller, **{"modular": modular, **self.parts(network)})
+
+    def parts(self, network: NeuroModule) -> dict[str, NeuroModule]:
+        """``network`` as the part of the book's controller it evolves, the keyword ``ComposedController`` (and
+        :func:`yars_compat.controllers.simulate`) take it by: ``modular``, ``preprocessing`` or ``hearing``."""
+        return {self.evolve: network}
 
     def _robot(self, episode: Episode, resources: dict) -> Any:
         key = ("robot", self.robot, episode.label, repr(episode.arena) if isinstance(episode.arena, Mapping) else "")

@@ -165,6 +165,22 @@ def test_cli_sim_runs_any_network_on_the_raw_sensors(tmp_path):
     assert result.exit_code == 0 and json.loads(result.output)["controller"] == str(path), result.output
 
 
+def test_cli_sim_runs_an_evolved_stage_inside_its_book_controller(tmp_path):
+    """A run of obstacle-avoidance-wd02 evolved the antenna preprocessing: on the raw sensors alone it would drive
+    two of eleven motors; in the book's controller it walks."""
+    run = tmp_path / "oa"
+    evolved = CliRunner().invoke(main, ["evolve", "obstacle-avoidance-wd02", "--generations", "1", "--population", "2",
+                                        "--set", "evaluation_steps=40", "--out", str(run), "--quiet"])
+    assert evolved.exit_code == 0, evolved.output
+    result = CliRunner().invoke(main, ["sim", "--robot", "amos-wd02", "--controller", str(run), "--seconds", "3",
+                                       "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert data["controller"] == f"obstacle-avoidance (preprocessing: {run})" and data["path_length_m"] > 0.2
+    wrong = CliRunner().invoke(main, ["sim", "--robot", "amos-wd06", "--controller", str(run), "--seconds", "1"])
+    assert wrong.exit_code == 2 and "give --robot amos-wd02" in wrong.output
+
+
 def test_cli_sim_renders_a_video_headless(tmp_path):
     import imageio.v2 as imageio
 

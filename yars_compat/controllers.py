@@ -347,11 +347,12 @@ class SimResult:
 
 
 def simulate(robot: str, controller, arena=None, seconds: float = 10.0, seed: int = 0, rate_hz: float = 75.0,
-             *, gui: bool = False, video=None) -> SimResult:
+             *, parts: dict | None = None, gui: bool = False, video=None) -> SimResult:
     """One episode of ``controller`` (a name in :data:`CONTROLLERS` or a NeuroModule run by
     :class:`NetworkController`) on ``robot`` in ``arena`` (a built-in name, a file, an Arena, or None for bare
-    ground). ``gui`` shows it in PyBullet's window in real time (needs a display); ``video`` (.mp4 or .gif) renders
-    it headless.
+    ground). ``parts`` replaces networks of a named controller (``modular``, ``preprocessing``, ``hearing``: see
+    :class:`ComposedController`), e.g. by an evolved one. ``gui`` shows it in PyBullet's window in real time (needs
+    a display); ``video`` (.mp4 or .gif) renders it headless.
 
     Collisions count contact events (a step with a contact between the robot and an obstacle or wall after a step
     without), leg collisions those of the leg links alone; falls count the times the machine turned upside down.
@@ -376,7 +377,7 @@ def simulate(robot: str, controller, arena=None, seconds: float = 10.0, seed: in
         if steps < 1:
             raise SimulatorError(f"seconds must be at least one control step ({1 / r.rate_hz:.4g} s at "
                                  f"{r.rate_hz:g} Hz) and at most {MAX_SECONDS:g} (a day), got {seconds}")
-        ctrl = ComposedController(r, controller) if named else NetworkController(r, controller)
+        ctrl = ComposedController(r, controller, **(parts or {})) if named else NetworkController(r, controller)
         ctrl.reset(seed)
         p, c = r._p, r._client
         sources = arena_obj.sound_sources if arena_obj is not None else ()
@@ -411,6 +412,8 @@ def simulate(robot: str, controller, arena=None, seconds: float = 10.0, seed: in
             recorder.close()
         name = arena if isinstance(arena, str) or arena is None else getattr(arena, "name", "arena")
         label = controller if named else (getattr(controller, "name", "") or "network")
+        if parts:
+            label += f" ({', '.join(f'{part}: {network.name or part}' for part, network in parts.items())})"
         return SimResult(robot, label, str(name or "none"), steps / r.rate_hz, seed, rec.trajectory,
                          rec.collisions(), rec.falls(), bool(rec.upside_down[-1]) if steps else False, distance,
                          arena_obj, rec.leg_collisions())

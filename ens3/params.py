@@ -3,7 +3,9 @@
 Every parameter is declared once, as a field of :class:`Params` whose ``metadata`` holds its
 meaning, its SPEC/ISEE name and its allowed range. Validation, the error messages, the comments of
 a written ``params.toml`` and the table in ``docs/parameters.md`` (:func:`markdown_table`) are all
-derived from that one declaration. Defaults are ISEE's shipped ``khepParam.xml`` (SPEC §3).
+derived from that one declaration. Defaults are SPEC §3's: ISEE's shipped ``khepParam.xml``, but N = 50 as ISEE's
+``Population`` constructor has it (the file says 35), and decay variation (0 in the file) 0.1 / 0.1 so that
+``decay = true`` does something.
 
 A parameter file is a flat TOML table::
 

@@ -2,7 +2,8 @@
 
 Order (ISEE's): weight change, bias change, decay change, insert synapses, insert neurons, delete
 synapses, delete neurons, clean up. Fixed neurons and synapses (ISEE's STATIC) are never changed or
-deleted, and no synapse is inserted at a fixed neuron. Parents are never passed in here.
+deleted, and no synapse is inserted at or deleted from a fixed neuron. Where SPEC §3 leaves a detail open,
+ISEE's ``EvoObject`` decides it (docs/engine.md). Parents are never passed in here.
 
 Randomness: each offspring draws from its own stream, seeded by the run's key and the offspring's
 id (SplitMix64, the way SeedSequence children are independent of one another), so a network's
@@ -95,7 +96,9 @@ def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out,
                 if alive[j] and not nfix[j] and not connected[i, j] and uniform(state) < p_is:
                     connected[i, j] = True
                     weights[i, j] = s_w * normal(state)
-    # 5 insert neurons: one trial per existing neuron while fewer than max_hidden
+    # 5 insert neurons: one trial per existing neuron while fewer than max_hidden; a new neuron is wired from and
+    # to the neurons that existed before this step only (ISEE's insNeu): no self-connection, no other new neuron
+    existed = alive.copy()
     existing = 0
     hidden = 0
     for i in range(C):
@@ -114,22 +117,22 @@ def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out,
         if h < 0:
             break
         alive[h] = True
-        for j in range(C):  # from each existing neuron, itself included
-            if alive[j] and not nfix[j] and uniform(state) < connectivity:
+        for j in range(C):  # from each existing neuron
+            if existed[j] and not nfix[j] and uniform(state) < connectivity:
                 connected[h, j] = True
                 weights[h, j] = s_w * normal(state)
-        for i in range(n_in, C):  # to each non-input neuron
-            if i != h and alive[i] and not nfix[i] and uniform(state) < connectivity:
+        for i in range(n_in, C):  # to each existing non-input neuron
+            if existed[i] and not nfix[i] and uniform(state) < connectivity:
                 connected[i, h] = True
                 weights[i, h] = s_w * normal(state)
         if _only_self(h, alive, connected):
             _remove_neuron(h, alive, bias, decay, weights, connected)
         else:
             hidden += 1
-    # 6 delete synapses
+    # 6 delete synapses: non-fixed ones between non-fixed neurons (ISEE's delSyn), as synapses are inserted
     for i in range(C):
         for j in range(C):
-            if connected[i, j] and not sfix[i, j] and uniform(state) < p_ds:
+            if connected[i, j] and not sfix[i, j] and not nfix[i] and not nfix[j] and uniform(state) < p_ds:
                 connected[i, j] = False
                 weights[i, j] = 0.0
     # 7 delete neurons: non-fixed hidden neurons (with no fixed synapse)

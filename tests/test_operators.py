@@ -107,17 +107,20 @@ def test_insert_neurons_up_to_max_hidden_and_drops_unconnected_ones():
     new = after.alive[:, 5:]
     assert new.sum() == 2 * len(after)
     slots = np.flatnonzero(after.alive[0, 5:]) + 5
-    for h in slots:  # connectivity 1: from every non-fixed neuron, to every non-input, non-fixed neuron
-        assert after.connected[0, h, [0, 1, 2, 3, h]].all() and not after.connected[0, h, 4]
+    for h in slots:  # connectivity 1: from every non-fixed neuron there before, to every such non-input one
+        assert after.connected[0, h, [0, 1, 2, 3]].all() and not after.connected[0, h, 4]
         assert after.connected[0, [2, 3], h].all() and not after.connected[0, 4, h]
-        assert after.bias[0, h] == 0.0
+        assert not after.connected[0, h, slots].any() and not after.connected[0, slots, h].any()  # ISEE's insNeu:
+        assert after.bias[0, h] == 0.0  # no self-connection at birth, no synapse between two new neurons
     _, none = mutated(p_insert_neuron=1.0, connectivity=0.0)
     assert (none.n_hidden == 2).all()  # a new neuron without connections is removed again
 
 
-def test_delete_synapses_keeps_fixed_ones():
+def test_delete_synapses_keeps_fixed_ones_and_those_of_fixed_neurons():
     before, after = mutated(p_delete_synapse=1.0)
-    np.testing.assert_array_equal(after.connected, before.connected & before.synapse_fixed)
+    fixed = before.neuron_fixed[:, :, None] | before.neuron_fixed[:, None, :]  # (target, source): either end
+    assert (before.connected & fixed & ~before.synapse_fixed).any()  # the case is there to be kept
+    np.testing.assert_array_equal(after.connected, before.connected & (before.synapse_fixed | fixed))
 
 
 def test_delete_neurons_spares_fixed_neurons_and_neurons_with_fixed_synapses():

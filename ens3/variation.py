@@ -132,7 +132,8 @@ def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out,
     # 6 delete synapses: non-fixed ones between non-fixed neurons (ISEE's delSyn), as synapses are inserted
     for i in range(C):
         for j in range(C):
-            if connected[i, j] and not sfix[i, j] and not nfix[i] and not nfix[j] and uniform(state) < p_ds:
+            # (the draw before the neurons' flags: where nothing is deleted, the stream is as it was before them)
+            if connected[i, j] and not sfix[i, j] and uniform(state) < p_ds and not nfix[i] and not nfix[j]:
                 connected[i, j] = False
                 weights[i, j] = 0.0
     # 7 delete neurons: non-fixed hidden neurons (with no fixed synapse)

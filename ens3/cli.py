@@ -39,7 +39,7 @@ def main() -> None:
               help="Sample rate in Hz: needed for the rate a .npy or .csv file does not carry; given, it also "
                    "overrides a .wav's or .h5's own rate.")
 def run(network: str, inputs_path: Path, out_path: Path | None, plot_path: Path | None, rate_hz: float | None) -> None:
-    """Execute NETWORK (a file or a library module name) over an input buffer.
+    """Execute NETWORK (a network file, a library module name, or a run: its best network) over an input buffer.
 
     Prints each neuron's range; --out and --plot keep the whole signals.
 
@@ -408,7 +408,7 @@ def export(source: str, individual: str, fmt: str | None, output: Path, prefix: 
       ens3 export simple-auditory --format c -o net.c
       ens3 export behavior-fusion-wd02 -o fusion.c
       ens3 export runs/auditory-lowpass --individual rank:2 -o best.xml
-      ens3 export net.onn --format png -o net.png
+      ens3 export simple-auditory -o simple-auditory.png
     """
     import os
     import warnings

@@ -30,7 +30,7 @@ class _Group(ErrorGroup):
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
 def analyze() -> None:
-    """Analyse a network (a file or a library module): characteristic curves and dynamics.
+    """Analyse a network (a file, a library module, or a run: its best): characteristic curves and dynamics.
 
     \b
     Kinds: freq-response, hysteresis, sweep, bifurcation, phase, spectrum, traces.

@@ -680,6 +680,8 @@ def test_importing_registers_the_environments_without_loading_pybullet():
             "env = gymnasium.make('ens3/AmosWD02-v0'); obs, info = env.reset(seed=0); assert obs.shape == (14,); "
             "env.close()")
     subprocess.run([sys.executable, "-c", code], check=True)
+    without_import = "import gymnasium; gymnasium.make('yars_compat:ens3/AmosWD06-v0').close()"  # docs/robots.md
+    subprocess.run([sys.executable, "-c", without_import], check=True)
 
 
 @pytest.mark.parametrize("env_id, sensors, motors", [("ens3/AmosWD02-v0", 14, 11), ("ens3/AmosWD06-v0", 28, 21)])

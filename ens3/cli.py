@@ -333,11 +333,11 @@ def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, check
         click.echo(f"error: {exc}. {kept}", err=True)
         sys.exit(3)
     progress.close()
-    if run.generation and not quiet:
+    if run.generation and not quiet:  # the result, on stdout (DESIGN.md); progress and notes went to stderr
         best = run.best
         click.echo(f"generation {run.generation}: best system fitness {best.system_fitness[0]:.4f} "
                    f"(raw {best.raw_fitness[0]:.4f}, {int(best.n_hidden[0])} hidden, "
-                   f"{_count(int(best.n_synapses[0]), 'synapse')}) in {directory.best}", err=True)  # fmt: skip
+                   f"{_count(int(best.n_synapses[0]), 'synapse')}) in {directory.best}")  # fmt: skip
     if stopped:
         click.echo(f"stopped at generation {run.generation}; continue with: ens3 resume {directory.source}", err=True)
 

@@ -217,6 +217,15 @@ def test_resuming_a_checkpoint_of_an_unknown_task_names_the_file(run_dir, tmp_pa
     assert result.exit_code == 2 and f"error: {copy / 'checkpoint.h5'}: no task named 'nope'" in result.stderr
 
 
+def test_evolve_prints_its_result_on_stdout_and_its_progress_on_stderr(tmp_path):
+    out = tmp_path / "run"
+    result = invoke("evolve", "auditory-lowpass", "--generations", "2", "--out", out, *FAST[:-1])  # not --quiet
+    assert result.exit_code == 0, result.stderr
+    assert result.stdout.startswith("generation 2: best system fitness ") and str(out / "best.json") in result.stdout
+    assert f"evolving auditory-lowpass (seed 1, serial) in {out}" in result.stderr
+    assert invoke("evolve", "auditory-lowpass", "--generations", "1", "--out", tmp_path / "q", *FAST).stdout == ""
+
+
 def test_a_run_configuration_may_start_with_a_byte_order_mark(tmp_path):
     config = tmp_path / "bom.toml"
     config.write_bytes('\ufefftask = "auditory-lowpass"\n'.encode())

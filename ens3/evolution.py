@@ -20,7 +20,7 @@ import numpy as np
 
 import ens3
 from ens3.backends import Backend, SerialBackend
-from ens3.checkpoint import CLOCK_COLUMNS, HISTORY_COLUMNS, INT_COLUMNS, Checkpoint, load_checkpoint, save_checkpoint
+from ens3.checkpoint import HISTORY_COLUMNS, INT_COLUMNS, Checkpoint, load_checkpoint, save_checkpoint
 from ens3.evaluation import Done, Outcome, episode_seeds, is_simulator_task, penalty_of
 from ens3.neuromodule import NeuroModule
 from ens3.params import Params, changes

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ens3.evolution import CLOCK_COLUMNS, HISTORY_COLUMNS, Evolution
+from ens3.checkpoint import CLOCK_COLUMNS, HISTORY_COLUMNS
+from ens3.evolution import Evolution
 from ens3.population import ARRAYS
 
 

@@ -17,12 +17,12 @@ import pytest
 from click.testing import CliRunner
 
 from ens3.backends import EvaluationFailed, ProcessBackend, SerialBackend, make_backend
-from ens3.checkpoint import load_checkpoint
+from ens3.checkpoint import CLOCK_COLUMNS, HISTORY_COLUMNS, load_checkpoint
 from ens3.cli import main
 from ens3.config import task_params
 from ens3.errors import ParameterError
 from ens3.evaluation import Outcome, episode_seeds, evaluate_local
-from ens3.evolution import CLOCK_COLUMNS, HISTORY_COLUMNS, Evolution
+from ens3.evolution import Evolution
 from ens3.population import ARRAYS
 from ens3.runner import RunDirectory
 from tasks import get_task

@@ -32,6 +32,7 @@ import ens3.evolution
 import hinton
 import tasks.buffer_task
 from ens3.config import task_params
+from ens3.evaluation import is_simulator_task
 from ens3.evolution import Evolution
 from tasks import get_task
 from tasks.auditory import is_lowpass
@@ -75,10 +76,12 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--population", type=int, default=50)
     parser.add_argument("--steps", type=int, default=6000)
-    parser.add_argument("--task", default="auditory-lowpass")
+    parser.add_argument("--task", default="auditory-lowpass", help="a Data Reader task (`ens3 tasks`)")
     parser.add_argument("--neat", action="store_true", help="also measure neat-python's engine on the same task")
     args = parser.parse_args()
     task = get_task(args.task)
+    if is_simulator_task(task):  # its evaluation is not the one execute_population call this times
+        parser.error(f"{args.task} is a simulator task; the engine's rest is measured on Data Reader tasks")
     params = task_params(task, {"population": args.population, "evaluation_steps": args.steps})
     spent: dict[str, float] = defaultdict(float)
     instrument(spent)

@@ -120,7 +120,7 @@ def main() -> None:
     parser.add_argument("--locomotion", metavar="RUN_DIR", help="a run of locomotion-wd06")
     parser.add_argument("--tropism", metavar="RUN_DIR", help="a run of sound-tropism-wd02")
     parser.add_argument("--seeds", type=int, default=5, help="seeds per episode (1000, 1001, …)")
-    parser.add_argument("--seconds", type=float, default=6.0, help="episode length (s); evolution used 4")
+    parser.add_argument("--seconds", type=float, default=6.0, help="episode length (s); evolution used 4 (6 for sound tropism)")
     args = parser.parse_args()
     seeds = list(range(1000, 1000 + args.seeds))
     given = [option for option in COMPARISONS if getattr(args, option)]

@@ -24,6 +24,7 @@ import numpy as np
 
 from ens3.config import task_params
 from ens3.evolution import Evolution
+from ens3.errors import ParameterError
 from ens3.params import parse_set
 from tasks import get_task
 from tasks.auditory import filter_response, is_lowpass
@@ -37,7 +38,13 @@ def main() -> None:
     parser.add_argument("--neat", action="store_true", help="evolve with neat-python's engine instead")
     args = parser.parse_args()
     task = get_task("auditory-lowpass")
-    params = parse_set(args.changes, task_params(task))
+    try:
+        params = parse_set(args.changes, task_params(task))
+    except ParameterError as exc:
+        parser.error(str(exc))
+    if args.neat and (ignored := [c for c in args.changes if c.split("=")[0] not in ("population", "evaluation_steps")]):
+        parser.error(f"--neat runs neat-python's own rates (neat_peer.py): it takes only population and "
+                     f"evaluation_steps, not {', '.join(ignored)}")
     if args.neat:
         neat_seeds(task, params, args)
         return

@@ -66,7 +66,7 @@ def detection(robot: str = "amos-wd02", seconds: float = 2.0) -> dict:
 
 
 def tropism(robot: str = "amos-wd02", seconds: float = 60.0) -> dict:
-    """Sound tropism from 10 start poses (0.5–0.9 m from the source at bearings −150°…+150°): reached (nearest point
+    """Sound tropism from 10 start poses (0.5–0.9 m from the source at bearings −135°…+135°): reached (nearest point
     of the body within 20 cm of the source) and stopped there (at rest, ≤ 20 cm at the end)."""
     poses = [(0.5, 0), (0.6, 45), (0.6, -45), (0.7, 90), (0.7, -90), (0.8, 20), (0.8, -20), (0.9, 0), (0.6, 135),
              (0.6, -135)]
@@ -116,7 +116,7 @@ def main() -> None:
         if name == "detection":
             for key, rate in result["detection_rate"].items():
                 print(f"  {key}: {rate:.0%} (book {result['book'][key]:.0%}), "
-                      f"side right {result['side_correct_rate'][key]:.0%}")
+                      f"of them on the right side {result['side_correct_rate'][key]:.0%}")
             continue
         for run in result["runs"]:
             print("  " + ", ".join(f"{k} {v}" for k, v in run.items()))

@@ -1,5 +1,5 @@
 """Writing files so that a reader, a crash or ``kill -9`` finds the old file or the new one, never a part; and
-reading the JSON documents users write (networks, arenas), so that no file refuses with a traceback.
+reading the JSON documents users write (networks, arenas), with one clear error for a file that is not one.
 
 Every file ens3 writes (checkpoints, ``params.toml``, networks, exports, drawings, plots, videos) is written to a
 temporary file beside its target, ``.NAME.PID.RANDOM.tmp``, fsynced and renamed over the target

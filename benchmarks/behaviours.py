@@ -423,6 +423,8 @@ def main(argv=None) -> None:
     unknown = set(only) - set(SECTIONS)
     if unknown:
         ap.error(f"unknown sections {', '.join(sorted(unknown))}")
+    if args.seconds < 4.0:  # pitch walks seconds − 1; a gait's frequency needs two of its ≈ 1.3-s cycles at least
+        ap.error(f"--seconds {args.seconds:g}: speed, gait, turning and pitch need at least 4 s of walking")
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from batteries import parse_seeds
 

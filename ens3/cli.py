@@ -232,11 +232,10 @@ def _interrupt_on_sigterm() -> None:
 
 
 def _remove_unstarted(directory: Any, created: bool) -> None:
-    """Remove what ``ens3 evolve`` wrote into a run directory that never got a checkpoint (and the directory, if
-    it made it and it is empty now)."""
+    """Remove what ``ens3 evolve`` wrote into a run directory that never got a checkpoint, its ``params.toml``
+    (``best.json`` comes only with a checkpoint), and the directory, if it made it and it is empty now."""
     with contextlib.suppress(OSError):  # e.g. the directory could not be made: the error that says so stands
         directory.params.unlink(missing_ok=True)
-        directory.best.unlink(missing_ok=True)
         if created:
             directory.path.rmdir()
 
@@ -410,12 +409,11 @@ def export(source: str, individual: str, fmt: str | None, output: Path, prefix: 
       ens3 export runs/auditory-lowpass --individual rank:2 -o best.xml
       ens3 export simple-auditory -o simple-auditory.png
     """
-    import os
     import warnings
 
     from ens3.errors import NetworkError
     from ens3.formats import LossWarning, controller_c, drawing, export as write_format, format_for_suffix
-    from tasks import module_names, resolve_network
+    from tasks import is_unknown_name, resolve_network
 
     check_writable(output)
     fmt = fmt or format_for_suffix(output)
@@ -428,7 +426,7 @@ def export(source: str, individual: str, fmt: str | None, output: Path, prefix: 
     try:
         module = resolve_network(source, individual)
     except NetworkError as error:  # a bare name that is no module: perhaps a mistyped controller
-        if Path(source).exists() or Path(source).suffix or os.sep in source or source in module_names():
+        if not is_unknown_name(source):
             raise
         raise NetworkError(f"{error}; the whole controllers (C only): {', '.join(controller_c.NAMES)}") from None
     reported = (LossWarning, drawing.RendererWarning)

@@ -82,18 +82,19 @@ def _network(source: str, robot: str, controllers: tuple[str, ...]):
     simulator task that evolves one part of a book controller, that controller with the evolved part in place,
     ``(controller name, {part: network})``. A word that is neither a controller nor a network is refused."""
     from ens3.checkpoint import find_checkpoint, load_checkpoint
-    from tasks import get_task, module_names, resolve_network
+    from tasks import get_task, is_unknown_name, resolve_network
 
-    path = Path(source)
-    if not path.exists() and not path.suffix and "/" not in source and source not in module_names():
+    if is_unknown_name(source):
         raise UserError(f"unknown controller {source!r}: choose one of {', '.join(controllers)}, or give a network "
                         "file or library module (`ens3 modules` lists them)")
-    network = resolve_network(source).with_(name=source)  # it goes by what the user called it, in errors and summary
-    if path.is_dir() or path.suffix == ".h5":
-        task = get_task(load_checkpoint(find_checkpoint(path)).task)
-        if getattr(task, "evolve", "modular") != "modular":  # a stage of a controller, not the whole one
-            if task.robot != robot:
-                raise UserError(f"{source} evolved the {task.evolve} of {task.robot}'s {task.controller} controller; "
-                                f"give --robot {task.robot}")
-            return task.controller, task.parts(network)
-    return network, None
+    path = Path(source)
+    if not (path.is_dir() or path.suffix == ".h5"):  # a network file or a module
+        return resolve_network(source).with_(name=source), None  # it goes by what the user called it
+    checkpoint = load_checkpoint(find_checkpoint(path))  # a run: its best network, of the task the run evolved
+    network, task = checkpoint.network().with_(name=source), get_task(checkpoint.task)
+    if getattr(task, "evolve", "modular") == "modular":  # the whole controller, or no controller's part
+        return network, None
+    if task.robot != robot:
+        raise UserError(f"{source} evolved the {task.evolve} of {task.robot}'s {task.controller} controller; "
+                        f"give --robot {task.robot}")
+    return task.controller, task.parts(network)

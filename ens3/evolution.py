@@ -32,7 +32,6 @@ from tasks.buffer_task import BufferTask
 from tasks.registry import get_task
 
 
-
 class DiedOut(ens3.Ens3Error):
     """Selection gave nobody an offspring (possible only with ``keep_best = 0``): the run cannot go on."""
 

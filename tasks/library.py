@@ -29,6 +29,13 @@ def load_module(name: str) -> NeuroModule:
         return NeuroModule.load(path)
 
 
+def is_unknown_name(source: str | os.PathLike[str]) -> bool:
+    """Whether :func:`resolve_network` takes ``source`` for a library module name (no such file, no suffix, no
+    folder) and the library has none of that name: a word a caller offering other names too may answer itself."""
+    path = Path(source)
+    return not (path.exists() or path.suffix or os.sep in str(source)) and str(source) not in module_names()
+
+
 def resolve_network(source: str | os.PathLike[str], individual: str = "best") -> NeuroModule:
     """A network from a file path or, when no such file exists, a library module name.
 
@@ -50,7 +57,7 @@ def resolve_network(source: str | os.PathLike[str], individual: str = "best") ->
     if individual != "best":
         raise NetworkError(f"--individual {individual} needs a checkpoint, a run directory or an ISEE <Evolution> "
                            f"file, not {source}")  # fmt: skip
-    if str(source) not in module_names():
+    if is_unknown_name(source):
         raise NetworkError(
             f"{source!r} is neither a network file nor a library module; the library has: {', '.join(module_names())}"
         )

@@ -415,7 +415,7 @@ def simulate(robot: str, controller, arena=None, seconds: float = 10.0, seed: in
         if parts:
             label += f" ({', '.join(f'{part}: {network.name or part}' for part, network in parts.items())})"
         return SimResult(robot, label, str(name or "none"), steps / r.rate_hz, seed, rec.trajectory,
-                         rec.collisions(), rec.falls(), bool(rec.upside_down[-1]) if steps else False, distance,
+                         rec.collisions(), rec.falls(), bool(rec.upside_down[-1]), distance,
                          arena_obj, rec.leg_collisions())
 
 

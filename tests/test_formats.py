@@ -684,6 +684,8 @@ def test_cli_exports_c_as_a_pair_that_compiles(tmp_path):
     assert result.exit_code == 0 and "void audio_step(audio_state *s" in (tmp_path / "a.h").read_text()
     assert_user_error(invoke("export", "simple-auditory", "--format", "c", "--prefix", "my-net", "-o", tmp_path / "b.c"),
                       "--prefix 'my-net': use a C identifier")  # fmt: skip
+    assert_user_error(invoke("export", "simple-auditory", "--format", "c", "--prefix", "_Net", "-o", tmp_path / "b.c"),
+                      "starting with a letter")  # fmt: skip
 
 
 def test_cli_exports_a_whole_controller_as_c_by_default_and_names_the_controllers(tmp_path):

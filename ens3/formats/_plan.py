@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from ens3.errors import Ens3Error
 from ens3.neuromodule import NeuroModule
 
-_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+_IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")  # no leading "_": C reserves those names at file scope
 
 
 @dataclass(frozen=True)
@@ -73,9 +73,11 @@ def tanh_constants() -> dict[str, str]:
 
 
 def check_prefix(prefix: str) -> str:
-    """Refuse a prefix that is not a C identifier (it names the C functions, types and macros)."""
+    """Refuse a prefix that is not an identifier of both languages (it names the functions, types and macros)
+    or that C reserves (a leading underscore)."""
     if not _IDENTIFIER.match(prefix) or keyword.iskeyword(prefix):
-        raise Ens3Error(f"--prefix {prefix!r}: use a C identifier (letters, digits, underscores; not starting with a digit)")
+        raise Ens3Error(f"--prefix {prefix!r}: use a C identifier (letters, digits and underscores, starting with "
+                        "a letter)")
     return prefix
 
 

@@ -73,6 +73,9 @@ def run(network: str, inputs_path: Path, out_path: Path | None, plot_path: Path 
         title = f"{module.name or network} on {inputs_path.name}"
         plot_signals(signals, module.labels(), plot_path, rate_hz=buffer.rate_hz, title=title)
     _print_summary(module, signals, buffer.rate_hz)
+    for key, path in (("out", out_path), ("plot", plot_path)):
+        if path is not None:
+            click.echo(f"{key}: {path}")
 
 
 @main.command()
@@ -88,7 +91,7 @@ def modules(as_json: bool) -> None:
             name: {"figure": m.meta.get("figure"), "inputs": m.n_inputs, "outputs": m.n_outputs,
                    "hidden": len(m.hidden), "synapses": len(m.synapses), "description": m.meta.get("description", "")}
             for name, m in entries.items()
-        }, indent=2))  # fmt: skip
+        }))  # fmt: skip
         return
     width = max(map(len, entries))
     for name, m in entries.items():

@@ -54,6 +54,8 @@ def sim(robot: str, controller: str, arena: str | None, seconds: float, seed: in
     summary = result.summary()
     if plot_path is not None:
         plot_trajectory(result, plot_path)
+    written = {key: str(path) for key, path in (("video", video_path), ("plot", plot_path)) if path is not None}
+    summary.update(written)
     if as_json:
         click.echo(json.dumps(summary))
         return
@@ -70,11 +72,8 @@ def sim(robot: str, controller: str, arena: str | None, seconds: float, seed: in
         rows += [("source", f"nearest {summary['min_source_distance_m']:.3f} m, at the end "
                             f"{summary['final_source_distance_m']:.3f} m"),
                  ("stopped", "yes" if summary["stopped"] else "no")]
-    for key, value in rows:
+    for key, value in rows + list(written.items()):
         click.echo(f"{key:<15} {value}")
-    for path in (video_path, plot_path):
-        if path is not None:
-            click.echo(f"wrote {path}", err=True)
 
 
 def _network(source: str, robot: str, controllers: tuple[str, ...]):

@@ -45,7 +45,9 @@ def test_run_writes_every_neuron_in_file_order(tmp_path):
     np.testing.assert_array_equal(signals, hinton.execute(load_module("advanced-auditory"), buffer))
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
     assert "advanced-auditory: 19200 steps, 0.4 s at 48000 Hz" in result.stdout
-    assert [line.split()[0] for line in result.stdout.splitlines()[2:]] == ["I1", "H1", "O1"]
+    lines = result.stdout.splitlines()
+    assert [line.split()[0] for line in lines[2:5]] == ["I1", "H1", "O1"]
+    assert lines[5:] == [f"out: {out}", f"plot: {png}"]  # the files written, as analyze and sim report them
 
 
 def test_run_takes_a_network_file_and_exact_output_path(tmp_path):

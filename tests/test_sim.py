@@ -88,7 +88,7 @@ def test_cli_sim_json_has_the_documented_keys(tmp_path):
     assert {"robot", "controller", "arena", "seconds", "seed", "path_length_m", "displacement_m", "mean_speed_mps",
             "final_pose", "heading_change_deg", "collisions", "leg_collisions", "falls", "fell"} <= set(data)
     assert len(data["final_pose"]) == 3 and data["seconds"] == 1.0 and data["arena"] == "open"
-    assert png.stat().st_size > 1000
+    assert png.stat().st_size > 1000 and data["plot"] == str(png)
 
 
 def test_cli_sim_prints_a_table():
@@ -188,6 +188,7 @@ def test_cli_sim_renders_a_video_headless(tmp_path):
     result = CliRunner().invoke(main, ["sim", "--robot", "amos-wd06", "--controller", "forward", "--seconds", "0.5",
                                        "--video", str(gif)])
     assert result.exit_code == 0, result.output
+    assert result.stdout.splitlines()[-1].split() == ["video", str(gif)]
     frames = imageio.mimread(gif)
     assert len(frames) == 13 and frames[0].shape[:2] == (360, 480)  # 25 fps: every 3rd of 38 steps
     assert not list(tmp_path.glob(".*tmp*"))  # no temporary left behind

@@ -125,7 +125,7 @@ def test_wd06_keeps_its_legs_off_the_chair_legs_in_most_runs():
 @pytest.mark.slow
 @pytest.mark.xfail(reason="AMOS-WD02, sensor seed 9: rear up on the cylinder at (1.0, 0.9), its head sensors see the "
                           "floor, it keeps pushing and stands on its head, upside down to the end (seeds 0-23: 2 of 24; "
-                          "docs/robots-measurements.md)", strict=False)
+                          "docs/robots-measurements.md); strict, so that a build that cures it says so", strict=True)
 def test_wd02_obstacle_avoidance_does_not_turn_over():
     (run,) = behaviours.contact_over_seeds("amos-wd02", seeds=(9,))
     assert run["falls"] == 0 and not run["fell"], run

@@ -33,6 +33,8 @@ OBSTACLE_EPISODES = (
     Episode("obstacles", (0.3, 0.0, 0.0)),    # a box 0.35 m ahead
     Episode("corner", (0.6, 0.0, 90.0)),      # a wall 0.25 m ahead, another behind
     Episode("obstacles", (0.9, -0.4, 0.0)),   # the arena wall 0.5 m ahead
+    Episode("obstacles", (0.3, -0.35, 0.0)),  # the box ahead-left: punishes a network that reads one antenna
+    Episode("obstacles", (0.3, 0.35, 0.0)),   # the box ahead-right
 )  # fmt: skip
 #: held back for comparing evolved and hand-designed networks (benchmarks/compare_controllers.py)
 OBSTACLE_HELD_BACK = (
@@ -79,7 +81,7 @@ def obstacle_avoidance_wd02() -> SimTask:
         summary=SUMMARIES["obstacle-avoidance-wd02"],
         robot="amos-wd02", controller="obstacle-avoidance", evolve="preprocessing",
         start=empty(2, 2, name="antenna-2-evolved"), episodes=OBSTACLE_EPISODES, score=obstacle_score,
-        fitness="mean over 3 episodes of 4 s: forward progress in 1-s windows without contact (m) "
+        fitness="mean over 5 episodes of 4 s: forward progress in 1-s windows without contact (m) "
                 "− 0.1 per collision − 0.1 per second stuck; fall or simulator failure: −1",
         seconds=4.0,
         defaults={"population": 16, "max_hidden": 2, "p_insert_neuron": 0.05, "p_delete_neuron": 0.05},

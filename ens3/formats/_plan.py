@@ -73,8 +73,8 @@ def tanh_constants() -> dict[str, str]:
 
 
 def check_prefix(prefix: str) -> str:
-    """Refuse a prefix that is not an identifier of both languages (it names the functions, types and macros)
-    or that C reserves (a leading underscore)."""
+    """Refuse a prefix that is not a C (and Python) identifier, or that C reserves (a leading underscore): it
+    names the generated functions, types and macros."""
     if not _IDENTIFIER.match(prefix) or keyword.iskeyword(prefix):
         raise Ens3Error(f"--prefix {prefix!r}: use a C identifier (letters, digits and underscores, starting with "
                         "a letter)")

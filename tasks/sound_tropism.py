@@ -74,7 +74,7 @@ def sound_tropism_wd02() -> SimTask:
         summary=SUMMARIES["sound-tropism-wd02"],
         robot="amos-wd02", controller="sound-tropism", evolve="hearing", start=_start(),
         episodes=TROPISM_EPISODES, score=tropism_score, auditory=True,
-        fitness="mean over 3 episodes of 6 s: metres closer to the source + 0.2 when stopped within 0.6 m; "
+        fitness=f"mean over {len(TROPISM_EPISODES)} episodes of 6 s: metres closer to the source + 0.2 when stopped within 0.6 m; "
                 "fall or simulator failure: −1",
         seconds=6.0,
         defaults={"population": 10, "max_hidden": 4, "p_insert_neuron": 0.0, "p_delete_neuron": 0.0,

@@ -81,7 +81,7 @@ def obstacle_avoidance_wd02() -> SimTask:
         summary=SUMMARIES["obstacle-avoidance-wd02"],
         robot="amos-wd02", controller="obstacle-avoidance", evolve="preprocessing",
         start=empty(2, 2, name="antenna-2-evolved"), episodes=OBSTACLE_EPISODES, score=obstacle_score,
-        fitness="mean over 5 episodes of 4 s: forward progress in 1-s windows without contact (m) "
+        fitness=f"mean over {len(OBSTACLE_EPISODES)} episodes of 4 s: forward progress in 1-s windows without contact (m) "
                 "− 0.1 per collision − 0.1 per second stuck; fall or simulator failure: −1",
         seconds=4.0,
         defaults={"population": 16, "max_hidden": 2, "p_insert_neuron": 0.05, "p_delete_neuron": 0.05},

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from datareader.buffer import SignalBuffer
-from ens3.errors import SignalError
+from ens3.errors import SignalError, is_whole
 from ens3.files import replacing
 
 SUFFIXES = (".npy", ".csv", ".wav", ".h5", ".hdf5")
@@ -59,8 +59,7 @@ def load(
         raise SignalError(f"{path}: is not a file")
     if dataset is not None and suffix not in (".h5", ".hdf5"):
         raise SignalError(f"{path}: dataset={dataset!r} applies to .h5/.hdf5 files only")
-    if n_inputs is not None and (isinstance(n_inputs, bool) or not isinstance(n_inputs, (int, np.integer))
-                                 or n_inputs < 1):
+    if n_inputs is not None and not is_whole(n_inputs, 1):
         raise SignalError(f"n_inputs must be a positive integer, got {n_inputs!r}")
 
     targets = None

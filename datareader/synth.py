@@ -19,7 +19,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from datareader.buffer import SignalBuffer
-from ens3.errors import SignalError
+from ens3.errors import SignalError, is_whole
 
 WAVEFORMS = ("sine", "square", "triangle")
 
@@ -128,7 +128,7 @@ def sweep(
         cycles = start_hz * t + 0.5 * (stop_hz - start_hz) * t * t / duration_s
         kind = "chirp"
     else:
-        if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
+        if not is_whole(steps, 1):
             raise SignalError(f"steps must be a positive integer or None, got {steps!r}")
         stage = np.minimum(np.arange(n) * steps // n, steps - 1)
         frequency = np.linspace(start_hz, stop_hz, steps)[stage]
@@ -428,7 +428,7 @@ def _amplitude(amplitude: float) -> float:
 
 
 def _channels(channels: int) -> int:
-    if isinstance(channels, bool) or not isinstance(channels, (int, np.integer)) or channels < 1:
+    if not is_whole(channels, 1):
         raise SignalError(f"channels must be a positive integer, got {channels!r}")
     return int(channels)
 
@@ -445,6 +445,6 @@ def _per_segment(value, k: int, name: str) -> np.ndarray:
 
 
 def _rng(seed: int) -> np.random.Generator:
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+    if not is_whole(seed):
         raise SignalError(f"seed must be an integer (the same seed gives the same signal), got {seed!r}")
     return np.random.default_rng(int(seed))

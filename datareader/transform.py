@@ -13,7 +13,7 @@ from fractions import Fraction
 import numpy as np
 
 from datareader.buffer import SignalBuffer
-from ens3.errors import SignalError
+from ens3.errors import SignalError, is_whole
 
 
 def map_to_unit(
@@ -89,7 +89,7 @@ def quantize(buffer: SignalBuffer, bits: int = 7) -> SignalBuffer:
     (level k <-> 2k / (2**bits - 1) - 1); every value goes to its nearest level, values outside saturate. With an
     even number of levels there is no level at exactly 0: silence reads as +1 / (2**bits - 1).
     """
-    if isinstance(bits, bool) or not isinstance(bits, (int, np.integer)) or not 1 <= bits <= 32:
+    if not is_whole(bits, 1, 32):
         raise SignalError(f"bits must be an integer from 1 to 32, got {bits!r}")
     steps = 2.0**bits - 1.0
     levels = np.floor((np.clip(buffer.inputs, -1.0, 1.0) + 1.0) * 0.5 * steps + 0.5)

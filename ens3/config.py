@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ens3.backends import BACKENDS, DEFAULT_MAX_RETRIES
-from ens3.errors import ParameterError, TaskError
+from ens3.errors import ParameterError, TaskError, is_whole
 from ens3.params import Params
 from tasks import get_task
 from tasks.registry import Task
@@ -123,6 +123,6 @@ def _backend_config(document: dict, path: Path) -> BackendConfig:
 
 
 def _whole(value: object, key: str, path: Path, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+    if not is_whole(value, minimum):
         raise TaskError(f"{path}: {key} must be a whole number ≥ {minimum}, got {value!r}")
     return value

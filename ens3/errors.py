@@ -8,6 +8,8 @@ where it is not obvious, what to do about it.
 
 from __future__ import annotations
 
+import numbers
+
 
 class Ens3Error(Exception):
     """Base class of every error the user caused (exit status 2 from the CLI)."""
@@ -35,3 +37,11 @@ class CheckpointError(Ens3Error):
 
 class TaskError(Ens3Error):
     """No evolution task of that name, or a run configuration that does not define one."""
+
+
+def is_whole(value: object, minimum: int | None = None, maximum: int | None = None) -> bool:
+    """Whether ``value`` is an integer — any ``numbers.Integral`` (Python's, numpy's), never a bool — within
+    ``minimum`` … ``maximum`` (each optional): the test behind every "must be a … integer" error."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        return False
+    return (minimum is None or value >= minimum) and (maximum is None or value <= maximum)

@@ -10,7 +10,6 @@ never stopped.
 from __future__ import annotations
 
 import json
-import numbers
 import os
 import time
 from datetime import datetime
@@ -21,6 +20,7 @@ import numpy as np
 import ens3
 from ens3.backends import Backend, SerialBackend
 from ens3.checkpoint import HISTORY_COLUMNS, INT_COLUMNS, Checkpoint, load_checkpoint, save_checkpoint
+from ens3.errors import is_whole
 from ens3.evaluation import Done, Outcome, episode_seeds, is_simulator_task, penalty_of
 from ens3.neuromodule import NeuroModule
 from ens3.params import Params, changes
@@ -53,7 +53,7 @@ class Evolution:
             raise TypeError(f"task must be a task, e.g. tasks.get_task('auditory-lowpass'), got {task!r}")
         if not isinstance(params, Params):
             raise TypeError(f"params must be an ens3.params.Params, e.g. ens3.config.task_params(task), got {params!r}")
-        if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        if not is_whole(seed, 0):
             raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
         task.check(params)
         self.task = task
@@ -118,7 +118,7 @@ class Evolution:
 
     def run(self, generations: int) -> None:
         """Step until ``generations`` generations are complete (a total, as ``ens3 evolve --generations``)."""
-        if isinstance(generations, bool) or not isinstance(generations, numbers.Integral) or generations < 0:
+        if not is_whole(generations, 0):
             raise ValueError(f"generations must be a non-negative integer (a total), got {generations!r}")
         while self.generation < generations:
             self.step()

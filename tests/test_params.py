@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 import tomli_w
 
-from ens3.errors import Ens3Error, ParameterError
+from ens3.errors import Ens3Error, ParameterError, is_whole
 from ens3.params import (
     FIELDS,
     NAMES,
@@ -321,3 +321,11 @@ def test_docs_table_matches_the_declarations():
     assert markdown_table() in docs.read_text(encoding="utf-8"), (
         "docs/parameters.md is out of date: paste ens3.params.markdown_table() into it"
     )
+
+
+def test_a_whole_number_is_an_integer_of_any_kind_but_never_a_bool():
+    import numpy as np
+
+    assert is_whole(3) and is_whole(np.int64(3)) and is_whole(np.uint8(3), 1, 3) and is_whole(-2**70)
+    assert not any(is_whole(v) for v in (True, False, 3.0, "3", None, np.float64(3)))
+    assert not is_whole(0, 1) and not is_whole(33, 1, 32) and is_whole(32, 1, 32) and is_whole(0, 0)

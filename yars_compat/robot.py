@@ -16,13 +16,12 @@ obstacles as static bodies and puts the robot at the arena's start pose. The phy
 from __future__ import annotations
 
 import math
-import numbers
 import os
 import sys
 
 import numpy as np
 
-from ens3.errors import SimulatorError
+from ens3.errors import SimulatorError, is_whole
 from yars_compat.arenas import Arena, Box, Cylinder, load_arena
 from yars_compat.auditory import MIC_MOUNTS, StereoAuditory
 from yars_compat.models import Model, load_model
@@ -73,7 +72,7 @@ class Robot:
         if not (isinstance(ir_noise, (int, float)) and math.isfinite(ir_noise) and ir_noise >= 0):
             raise SimulatorError(f"ir_noise must be a non-negative number, got {ir_noise}")
         self.ir_noise = float(ir_noise)
-        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0):
+        if seed is not None and not is_whole(seed, 0):
             raise SimulatorError(f"seed must be a non-negative integer, got {seed!r}")
         self._seed = 0 if seed is None else int(seed)
         self.rng = np.random.default_rng(self._seed)

@@ -169,14 +169,16 @@ def obstacles(robot: str, seconds: float = 120.0, seed: int = 0) -> dict:
     return out
 
 
-def contact_over_seeds(robot: str, seeds=(0, 1, 2, 3, 4, 5), seconds: float = 120.0) -> list[dict]:
+def contact_over_seeds(robot: str, seeds=(0, 1, 2, 3, 4, 5), seconds: float = 120.0,
+                       preprocessing=None) -> list[dict]:
     """Obstacle avoidance in ``obstacles`` per sensor-noise seed: seconds in contact with a wall or obstacle, contact
-    events, path, falls (the same runs as ``simulate``)."""
+    events, path, falls (the same runs as ``simulate``); ``preprocessing`` replaces the library's antenna network
+    (an evolved one)."""
     arena = load_arena("obstacles")
     rows = []
     for seed in seeds:
         with Robot(robot, seed=seed, arena=arena) as r:
-            ctrl = ComposedController(r, "obstacle-avoidance")
+            ctrl = ComposedController(r, "obstacle-avoidance", preprocessing=preprocessing)
             ctrl.reset(seed)
             rec = record(ctrl, r, int(round(seconds * r.rate_hz)))
             xy = rec.trajectory[:, :2]

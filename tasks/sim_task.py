@@ -32,10 +32,13 @@ if TYPE_CHECKING:  # yars_compat (and gymnasium with it) is imported only when a
 @dataclass(frozen=True)
 class Episode:
     """An arena (a built-in name, an ``ens3.arena/1`` dict, or None for bare ground) and a start pose
-    (x m, y m, yaw degrees; None keeps the arena's)."""
+    (x m, y m, yaw degrees; None keeps the arena's); ``seconds`` and ``score``, when given, replace the
+    task's episode length and score for this episode."""
 
     arena: str | Mapping[str, Any] | None
     start: tuple[float, float, float] | None = None
+    seconds: float | None = None
+    score: Callable[[Recording], float] | None = None
 
     @property
     def label(self) -> str:
@@ -66,9 +69,10 @@ class SimTask:
     """Evolve the ``evolve`` network ("preprocessing", "modular" or "hearing": the auditory signal processing)
     of the ``controller`` on ``robot`` (built with the stereo auditory sensor when ``auditory``).
 
-    ``score`` turns an episode's :class:`yars_compat.controllers.Recording` into a number; ``seconds`` is the episode length when
-    ``evaluation_steps`` is 0 (otherwise that many 75 Hz control steps). ``start`` is the first
-    generation's network, ``defaults`` the task's parameter values."""
+    ``score`` turns an episode's :class:`yars_compat.controllers.Recording` into a number; ``seconds`` is the
+    episode length when ``evaluation_steps`` is 0 (otherwise every episode is that many 75 Hz control steps); an
+    :class:`Episode` may have its own of either. ``start`` is the first generation's network, ``defaults`` the
+    task's parameter values."""
 
     name: str
     summary: str
@@ -101,8 +105,10 @@ class SimTask:
                                  f"of simulated time per episode for task {self.name!r}; use fewer (0: "
                                  f"{self.seconds:g} s)")  # fmt: skip
 
-    def steps(self, evaluation_steps: int = 0) -> int:
-        return evaluation_steps or int(round(self.seconds * self.rate_hz))
+    def steps(self, evaluation_steps: int = 0, episode: Episode | None = None) -> int:
+        """Control steps of ``episode`` (of the task's default length when None): ``evaluation_steps`` if given."""
+        seconds = episode.seconds if episode is not None and episode.seconds is not None else self.seconds
+        return evaluation_steps or int(round(seconds * self.rate_hz))
 
     # --- evaluation (runs in a worker) --------------------------------------------------------
 
@@ -124,7 +130,7 @@ class SimTask:
         was penalised. ``episodes`` replaces the task's (held-back arenas for a comparison)."""
         scores, penalised = [], False
         for e, episode in enumerate(episodes or self.episodes):
-            score = self._episode(network, episode, sub_seed(seed, e), self.steps(steps), resources)
+            score = self._episode(network, episode, sub_seed(seed, e), self.steps(steps, episode), resources)
             if score is None:
                 scores.append(self.penalty)
                 penalised = True
@@ -146,16 +152,17 @@ class SimTask:
             return None
         if not np.isfinite(measure.trajectory).all():  # the world may be broken too
             self._drop_robot(episode, resources)
-        return self.score_of(measure)
+        return self.score_of(measure, episode)
 
-    def score_of(self, recording: Recording) -> float | None:
-        """An episode's score, or None when it blew up: a non-finite pose or score, or the machine upside down
-        when the task penalises that."""
+    def score_of(self, recording: Recording, episode: Episode | None = None) -> float | None:
+        """The score of ``episode`` (the task's score when None or the episode has none), or None when it blew
+        up: a non-finite pose or score, or the machine upside down when the task penalises that."""
         if not np.isfinite(recording.trajectory).all():
             return None
         if self.penalise_upside_down and recording.upside_down.any():
             return None
-        score = float(self.score(recording))
+        score_of = episode.score if episode is not None and episode.score is not None else self.score
+        score = float(score_of(recording))
         return score if math.isfinite(score) else None
 
     def controller_for(self, robot: Any, network: NeuroModule, resources: dict | None = None) -> Any:

@@ -28,22 +28,6 @@ STUCK_M = 0.02
 COLLISION_COST = 0.1
 STUCK_COST = 0.1
 
-#: the arenas and start poses every obstacle-avoidance individual is evaluated on
-OBSTACLE_EPISODES = (
-    Episode("obstacles", (0.3, 0.0, 0.0)),    # a box 0.35 m ahead
-    Episode("corner", (0.6, 0.0, 90.0)),      # a wall 0.25 m ahead, another behind
-    Episode("obstacles", (0.9, -0.4, 0.0)),   # the arena wall 0.5 m ahead
-    Episode("obstacles", (0.3, -0.35, 0.0)),  # the box ahead-left: punishes a network that reads one antenna
-    Episode("obstacles", (0.3, 0.35, 0.0)),   # the box ahead-right
-)  # fmt: skip
-#: held back for comparing evolved and hand-designed networks (benchmarks/compare_controllers.py)
-OBSTACLE_HELD_BACK = (
-    Episode("corridor"),                      # a narrow dead end 1.2 m ahead
-    Episode("chair-legs"),                    # thin legs
-    Episode("obstacles", (-0.3, 0.3, 180.0)), # a box 0.6 m ahead
-    Episode("obstacles", (0.0, -0.3, -60.0)), # a rotated box to the right
-)  # fmt: skip
-
 
 def window_progress(m: Recording) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per 1-s window: forward progress (displacement along the heading at the window's start, never below 0),
@@ -75,14 +59,37 @@ def locomotion_score(m: Recording) -> float:
     return forward - 0.5 * sideways - 0.1 * abs(float(yaw1 - yaw0))
 
 
+#: the arenas and start poses every obstacle-avoidance individual is evaluated on: 4 s each, scored by
+#: :func:`obstacle_score`, but for the last
+OBSTACLE_EPISODES = (
+    Episode("obstacles", (0.3, 0.0, 0.0)),    # a box 0.35 m ahead
+    Episode("corner", (0.6, 0.0, 90.0)),      # a wall 0.25 m ahead, another behind
+    Episode("obstacles", (0.9, -0.4, 0.0)),   # the arena wall 0.5 m ahead
+    Episode("obstacles", (0.3, -0.35, 0.0)),  # the box ahead-left: punishes a network that reads one antenna
+    Episode("obstacles", (0.3, 0.35, 0.0)),   # the box ahead-right
+    # nothing in sight for 6 s, scored as walking straight on: punishes a network that turns all the time, which
+    # the 1-s windows of obstacle_score hardly see (a circler at 15-20°/s scores 0.8-1.1 less than a straight walker)
+    Episode("open", seconds=6.0, score=locomotion_score),
+)  # fmt: skip
+#: held back for comparing evolved and hand-designed networks (benchmarks/compare_controllers.py)
+OBSTACLE_HELD_BACK = (
+    Episode("corridor"),                      # a narrow dead end 1.2 m ahead
+    Episode("chair-legs"),                    # thin legs
+    Episode("obstacles", (-0.3, 0.3, 180.0)), # a box 0.6 m ahead
+    Episode("obstacles", (0.0, -0.3, -60.0)), # a rotated box to the right
+)  # fmt: skip
+
+
 def obstacle_avoidance_wd02() -> SimTask:
     return SimTask(
         name="obstacle-avoidance-wd02",
         summary=SUMMARIES["obstacle-avoidance-wd02"],
         robot="amos-wd02", controller="obstacle-avoidance", evolve="preprocessing",
         start=empty(2, 2, name="antenna-2-evolved"), episodes=OBSTACLE_EPISODES, score=obstacle_score,
-        fitness=f"mean over {len(OBSTACLE_EPISODES)} episodes of 4 s: forward progress in 1-s windows without contact (m) "
-                "− 0.1 per collision − 0.1 per second stuck; fall or simulator failure: −1",
+        fitness=f"mean over {len(OBSTACLE_EPISODES)} episodes: {len(OBSTACLE_EPISODES) - 1} of 4 s among obstacles, "
+                "forward progress in 1-s windows without contact (m) − 0.1 per collision − 0.1 per second stuck, and "
+                "6 s on open ground, progress along the start heading (m) − 0.5 × sideways drift (m) − 0.1 × "
+                "|heading change| (rad); fall or simulator failure: −1",
         seconds=4.0,
         defaults={"population": 16, "max_hidden": 2, "p_insert_neuron": 0.05, "p_delete_neuron": 0.05},
     )  # fmt: skip

@@ -11,6 +11,7 @@ import pytest
 from ens3.config import task_params
 from ens3.evaluation import DEFAULT_PENALTY, Outcome, guard
 from ens3.evolution import Evolution
+from ens3.neuromodule import Neuron, NeuroModule
 from tasks import get_task, load_module
 from tasks.sim_task import Episode
 from yars_compat.controllers import Recording
@@ -58,6 +59,34 @@ def test_an_episode_start_pose_overrides_the_arena_start():
     assert arena.start.position == pytest.approx((0.3, -0.2)) and arena.start.yaw_deg == 90.0
     assert len(arena.obstacles) == 6
     assert Episode(None).build_arena() is None
+
+
+def test_an_episode_may_have_its_own_length_and_score():
+    episode = Episode("open", seconds=0.2, score=lambda m: m.seconds)
+    task = dataclasses.replace(OBSTACLE, episodes=(episode, Episode("open")), seconds=0.1,
+                               score=lambda m: -len(m.contact))  # fmt: skip
+    assert task.steps(0, episode) == 15 and task.steps(0) == task.steps(0, Episode("open")) == 8
+    scores, bad = task.evaluate_network(OBSTACLE.start, 1, 0, {})
+    assert not bad and scores == [pytest.approx(0.2), -8]
+    assert task.evaluate_network(OBSTACLE.start, 1, 6, {})[0] == [pytest.approx(6 / 75), -6]  # evaluation_steps: all
+
+
+def _constant_outputs(o1: float, o2: float) -> NeuroModule:
+    """A preprocessing network that ignores the antennas: outputs tanh(bias)."""
+    inputs = (Neuron(0, "input"), Neuron(1, "input"))
+    return NeuroModule((*inputs, Neuron(2, "output", bias=o1), Neuron(3, "output", bias=o2)), ())
+
+
+def test_the_open_episode_tells_a_circler_from_a_straight_walker():
+    """Turning all the time with nothing in sight costs little forward progress in 1-s windows, but walking
+    straight on is what the open episode scores (docs/tasks.md, "Why the open episode")."""
+    straight, circling = _constant_outputs(-3.0, -3.0), _constant_outputs(-3.0, -0.5)
+    episode = OBSTACLE_EPISODES[-1]
+    assert episode.arena == "open" and episode.score is locomotion_score
+    task = dataclasses.replace(OBSTACLE, episodes=(episode,))
+    (walker,), _ = task.evaluate_network(straight, 1, 0, {})
+    (circler,), _ = task.evaluate_network(circling, 1, 0, {})
+    assert walker > 0.6 and circler < walker - 0.4
 
 
 def test_the_book_networks_score_as_expected():

@@ -68,7 +68,8 @@ OBSTACLE_EPISODES = (
     Episode("obstacles", (0.3, -0.35, 0.0)),  # the box ahead-left: punishes a network that reads one antenna
     Episode("obstacles", (0.3, 0.35, 0.0)),   # the box ahead-right
     # nothing in sight for 6 s, scored as walking straight on: punishes a network that turns all the time, which
-    # the 1-s windows of obstacle_score hardly see (a circler at 15-20°/s scores 0.8-1.1 less than a straight walker)
+    # the 1-s windows of obstacle_score hardly see (turning at 15-20°/s at walking speed scores 0.6-0.9 less than
+    # the ≈ 0.75 of walking straight)
     Episode("open", seconds=6.0, score=locomotion_score),
 )  # fmt: skip
 #: held back for comparing evolved and hand-designed networks (benchmarks/compare_controllers.py)

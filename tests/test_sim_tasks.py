@@ -78,8 +78,8 @@ def _constant_outputs(o1: float, o2: float) -> NeuroModule:
 
 
 def test_the_open_episode_tells_a_circler_from_a_straight_walker():
-    """Turning all the time with nothing in sight costs little forward progress in 1-s windows, but walking
-    straight on is what the open episode scores (docs/tasks.md, "Why the open episode")."""
+    """The open episode scores walking straight on: a network that turns with nothing in sight (here at 12°/s)
+    scores much less than one that walks straight (docs/tasks.md, "Why the open episode")."""
     straight, circling = _constant_outputs(-3.0, -3.0), _constant_outputs(-3.0, -0.5)
     episode = OBSTACLE_EPISODES[-1]
     assert episode.arena == "open" and episode.score is locomotion_score

@@ -65,10 +65,10 @@ def _open_parts(m: Recording) -> dict[str, float]:
 LONG_SECONDS = 120.0
 
 
-def _long_parts(network, n_seeds: int) -> dict[str, float]:
+def _long_parts(task, network, n_seeds: int) -> dict[str, float]:
     from behaviours import contact_over_seeds
 
-    rows = contact_over_seeds("amos-wd02", range(n_seeds), LONG_SECONDS, preprocessing=network)
+    rows = contact_over_seeds(task.robot, range(n_seeds), LONG_SECONDS, preprocessing=network)
     contact = np.array([r["contact_s"] for r in rows])
     return {"contact_median_s": float(np.median(contact)), "contact_mean_s": float(contact.mean()),
             "contact_max_s": float(contact.max()), "over_30_s": int((contact > 30).sum()),
@@ -149,7 +149,7 @@ def _compare(option: str, run_dir: str, seeds: list[int], seconds: float, long_s
         if long_seeds:
             _report(f"{name}, obstacles, {LONG_SECONDS:g} s × sensor seeds 0–{long_seeds - 1}: seconds in contact, "
                     "runs over 30 s in contact, upside down at the end, path:",
-                    {row: _long_parts(network, long_seeds) for row, network in networks.items()})  # fmt: skip
+                    {row: _long_parts(task, network, long_seeds) for row, network in networks.items()})  # fmt: skip
 
 
 def main() -> None:

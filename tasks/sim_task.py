@@ -161,8 +161,8 @@ class SimTask:
             return None
         if self.penalise_upside_down and recording.upside_down.any():
             return None
-        score_of = episode.score if episode is not None and episode.score is not None else self.score
-        score = float(score_of(recording))
+        scorer = episode.score if episode is not None and episode.score is not None else self.score
+        score = float(scorer(recording))
         return score if math.isfinite(score) else None
 
     def controller_for(self, robot: Any, network: NeuroModule, resources: dict | None = None) -> Any:

@@ -49,6 +49,10 @@ def obstacle_score(m: Recording) -> float:
     return float(forward[clean].sum()) - COLLISION_COST * m.collisions() - STUCK_COST * stuck_s
 
 
+#: what :func:`locomotion_score` measures, as the tasks' fitness texts say it
+LOCOMOTION_TEXT = "progress along the start heading (m) − 0.5 × sideways drift (m) − 0.1 × |heading change| (rad)"
+
+
 def locomotion_score(m: Recording) -> float:
     """Progress along the start heading − 0.5 × sideways drift − 0.1 × |heading change| (rad)."""
     (x0, y0, yaw0), (x1, y1, yaw1) = m.trajectory[0], m.trajectory[-1]
@@ -89,8 +93,7 @@ def obstacle_avoidance_wd02() -> SimTask:
         start=empty(2, 2, name="antenna-2-evolved"), episodes=OBSTACLE_EPISODES, score=obstacle_score,
         fitness=f"mean over {len(OBSTACLE_EPISODES)} episodes: {len(OBSTACLE_EPISODES) - 1} of 4 s among obstacles, "
                 "forward progress in 1-s windows without contact (m) − 0.1 per collision − 0.1 per second stuck, and "
-                "6 s on open ground, progress along the start heading (m) − 0.5 × sideways drift (m) − 0.1 × "
-                "|heading change| (rad); fall or simulator failure: −1",
+                f"6 s on open ground, {LOCOMOTION_TEXT}; fall or simulator failure: −1",
         seconds=4.0,
         defaults={"population": 16, "max_hidden": 2, "p_insert_neuron": 0.05, "p_delete_neuron": 0.05},
     )  # fmt: skip
@@ -116,8 +119,7 @@ def locomotion_wd06() -> SimTask:
         summary=SUMMARIES["locomotion-wd06"],
         robot="amos-wd06", controller="forward", evolve="modular", start=_locomotion_start(),
         episodes=(Episode(None),), score=locomotion_score,
-        fitness="4 s on bare ground: progress along the start heading (m) − 0.5 × sideways drift (m) "
-                "− 0.1 × |heading change| (rad); upside down or simulator failure: −1",
+        fitness=f"4 s on bare ground: {LOCOMOTION_TEXT}; upside down or simulator failure: −1",
         seconds=4.0,
         defaults={"population": 12, "max_hidden": 12, "p_insert_neuron": 0.0, "p_delete_neuron": 0.0,
                   "p_insert_synapse": 0.0, "p_delete_synapse": 0.0, "p_weight": 0.2, "sigma_weight": 0.1},

@@ -25,6 +25,9 @@ from ens3.evaluation import DEFAULT_PENALTY, Done, Outcome, sub_seed
 from ens3.neuromodule import NeuroModule
 from ens3.population import Population
 
+#: the start jitter's random stream: ``default_rng((episode seed, this))``, apart from the sensors' ``default_rng(seed)``
+_JITTER_STREAM = 1
+
 if TYPE_CHECKING:  # yars_compat (and gymnasium with it) is imported only when an episode runs
     from yars_compat.controllers import Recording
 
@@ -72,7 +75,8 @@ class SimTask:
     ``score`` turns an episode's :class:`yars_compat.controllers.Recording` into a number; ``seconds`` is the
     episode length when ``evaluation_steps`` is 0 (otherwise every episode is that many 75 Hz control steps); an
     :class:`Episode` may have its own of either. ``start`` is the first generation's network, ``defaults`` the
-    task's parameter values."""
+    task's parameter values. ``start_jitter`` (metres, degrees) moves every episode's start by up to that much in x
+    and y and turns it by up to that much, uniformly and afresh for every evaluation (:meth:`start_for`)."""
 
     name: str
     summary: str
@@ -89,6 +93,7 @@ class SimTask:
     rate_hz: float = 75.0
     auditory: bool = False
     defaults: Mapping[str, Any] = field(default_factory=dict)
+    start_jitter: tuple[float, float] = (0.0, 0.0)
 
     @property
     def n_inputs(self) -> int:
@@ -145,7 +150,7 @@ class SimTask:
         robot = self._robot(episode, resources)
         try:
             controller = self.controller_for(robot, network, resources)
-            controller.reset(seed)
+            controller.reset(seed, self.start_for(robot, seed))
             measure = record(controller, robot, steps)
         except Exception:  # a simulator error: the world may be broken, build it again next time
             self._drop_robot(episode, resources)
@@ -153,6 +158,17 @@ class SimTask:
         if not np.isfinite(measure.trajectory).all():  # the world may be broken too
             self._drop_robot(episode, resources)
         return self.score_of(measure, episode)
+
+    def start_for(self, robot: Any, seed: int) -> tuple[float, float, float] | None:
+        """Where an episode seeded with ``seed`` starts: ``robot``'s own start (the episode's) moved and turned by
+        :attr:`start_jitter`, drawn from a stream of ``seed`` apart from the sensors' (None without jitter). A new
+        start every evaluation keeps evolution from fitting a few fixed trajectories (docs/tasks.md)."""
+        metres, degrees = self.start_jitter
+        if not (metres or degrees):
+            return None
+        dx, dy, turn = np.random.default_rng((seed, _JITTER_STREAM)).uniform(-1.0, 1.0, 3) * (metres, metres, degrees)
+        x, y, yaw = robot.start
+        return x + float(dx), y + float(dy), yaw + float(turn)
 
     def score_of(self, recording: Recording, episode: Episode | None = None) -> float | None:
         """The score of ``episode`` (the task's score when None or the episode has none), or None when it blew

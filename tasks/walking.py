@@ -67,8 +67,8 @@ def locomotion_score(m: Recording) -> float:
 #: :func:`obstacle_score`, but for the last
 OBSTACLE_EPISODES = (
     Episode("obstacles", (0.3, 0.0, 0.0)),    # a box 0.35 m ahead
-    Episode("corner", (0.6, 0.0, 90.0)),      # a wall 0.25 m ahead, another behind
-    Episode("obstacles", (0.9, -0.4, 0.0)),   # the arena wall 0.5 m ahead
+    Episode("corner", (0.3, 0.0, 90.0)),      # a wall 0.18 m ahead, another 0.10 m behind
+    Episode("obstacles", (0.9, -0.5, 0.0)),   # the arena wall 0.6 m ahead, a box 0.10 m to the left
     Episode("obstacles", (0.3, -0.35, 0.0)),  # the box ahead-left: punishes a network that reads one antenna
     Episode("obstacles", (0.3, 0.35, 0.0)),   # the box ahead-right
     # nothing in sight for 6 s, scored as walking straight on: punishes a network that turns all the time, which
@@ -94,7 +94,7 @@ def obstacle_avoidance_wd02() -> SimTask:
         fitness=f"mean over {len(OBSTACLE_EPISODES)} episodes: {len(OBSTACLE_EPISODES) - 1} of 4 s among obstacles, "
                 "forward progress in 1-s windows without contact (m) − 0.1 per collision − 0.1 per second stuck, and "
                 f"6 s on open ground, {LOCOMOTION_TEXT}; fall or simulator failure: −1",
-        seconds=4.0,
+        seconds=4.0, start_jitter=(0.05, 15.0),
         defaults={"population": 16, "max_hidden": 2, "p_insert_neuron": 0.05, "p_delete_neuron": 0.05},
     )  # fmt: skip
 

@@ -4,18 +4,21 @@ short runs of each task that improve on their first generation."""
 from __future__ import annotations
 
 import dataclasses
+import itertools
+import math
 
 import numpy as np
 import pytest
 
 from ens3.config import task_params
-from ens3.evaluation import DEFAULT_PENALTY, Outcome, guard
+from ens3.evaluation import DEFAULT_PENALTY, Outcome, guard, sub_seed
 from ens3.evolution import Evolution
 from ens3.neuromodule import Neuron, NeuroModule
 from tasks import get_task, load_module
 from tasks.sim_task import Episode
+from tasks.walking import OBSTACLE_EPISODES, OBSTACLE_HELD_BACK, locomotion_score, obstacle_score
+from yars_compat import Robot
 from yars_compat.controllers import Recording
-from tasks.walking import OBSTACLE_EPISODES, locomotion_score, obstacle_score
 
 OBSTACLE = get_task("obstacle-avoidance-wd02")
 LOCOMOTION = get_task("locomotion-wd06")
@@ -71,6 +74,44 @@ def test_an_episode_may_have_its_own_length_and_score():
     assert task.evaluate_network(OBSTACLE.start, 1, 6, {})[0] == [pytest.approx(6 / 75), -6]  # evaluation_steps: all
 
 
+
+class _StandsAt:
+    """A robot, as far as ``SimTask.start_for`` looks at one."""
+
+    start = (0.3, -0.35, 10.0)
+
+
+def test_every_evaluation_starts_from_a_pose_of_its_own_drawn_from_its_seed():
+    """``start_jitter`` moves and turns every episode's start by up to (m, °), uniformly and afresh for every
+    episode seed, and the episode starts there."""
+    jitter = np.array((OBSTACLE.start_jitter[0], *OBSTACLE.start_jitter))
+    assert (jitter > 0).all()
+    starts = np.array([OBSTACLE.start_for(_StandsAt, seed) for seed in range(300)])
+    offsets = np.abs(starts - _StandsAt.start)
+    assert (offsets <= jitter).all() and (offsets.max(axis=0) > 0.9 * jitter).all()
+    assert len({tuple(s) for s in starts}) == 300 and OBSTACLE.start_for(_StandsAt, 7) == tuple(starts[7])
+    assert dataclasses.replace(OBSTACLE, start_jitter=(0.0, 0.0)).start_for(_StandsAt, 7) is None
+    expected = OBSTACLE.start_for(_StandsAt, sub_seed(7, 0))  # the seed of an individual's first episode
+    for column in range(3):
+        task = dataclasses.replace(OBSTACLE, episodes=(Episode("obstacles", _StandsAt.start),),
+                                   score=lambda m, c=column: m.trajectory[0, c])  # fmt: skip
+        (start,), _ = task.evaluate_network(OBSTACLE.start, 7, 1, {})
+        assert (math.degrees(start) if column == 2 else start) == pytest.approx(expected[column], abs=1e-3)
+
+
+@pytest.mark.parametrize("episode", OBSTACLE_EPISODES + OBSTACLE_HELD_BACK, ids=lambda e: e.label)
+def test_no_obstacle_episode_starts_touching_an_obstacle_even_moved_as_far_as_the_jitter_goes(episode):
+    metres, degrees = OBSTACLE.start_jitter
+    with Robot(OBSTACLE.robot, arena=episode.build_arena(), seed=0) as robot:
+        x, y, yaw = robot.start
+        p, client = robot._p, robot._client
+        for dx, dy, turn in itertools.product((-1, 0, 1), repeat=3):
+            robot.reset(0, (x + dx * metres, y + dy * metres, yaw + turn * degrees))
+            p.performCollisionDetection(physicsClientId=client)
+            gaps = [point[8] for body in robot.obstacle_bodies
+                    for point in p.getClosestPoints(robot.body, body, 0.05, physicsClientId=client)]  # fmt: skip
+            assert min(gaps, default=1.0) > 0.005, (dx, dy, turn)
+
 def _constant_outputs(o1: float, o2: float) -> NeuroModule:
     """A preprocessing network that ignores the antennas: outputs tanh(bias)."""
     inputs = (Neuron(0, "input"), Neuron(1, "input"))
@@ -91,8 +132,8 @@ def test_the_open_episode_tells_a_circler_from_a_straight_walker():
 
 def test_the_book_networks_score_as_expected():
     """The hand-designed antenna network walks and avoids the box ahead; the empty one (outputs 0: the thoracic
-    motors stopped) shuffles on the spot, stuck most of the time."""
-    task = dataclasses.replace(OBSTACLE, episodes=OBSTACLE_EPISODES[:1])
+    motors stopped) shuffles on the spot, stuck most of the time (from the episode's own start pose)."""
+    task = dataclasses.replace(OBSTACLE, episodes=OBSTACLE_EPISODES[:1], start_jitter=(0.0, 0.0))
     resources: dict = {}
     (book,), bad = task.evaluate_network(load_module("antenna-2"), 1, 0, resources)
     (still,), _ = task.evaluate_network(OBSTACLE.start, 1, 0, resources)

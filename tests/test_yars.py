@@ -551,6 +551,32 @@ def test_reset_in_an_arena_restores_the_start_pose_exactly():
         assert all(np.array_equal(a, b) for a, b in zip(r.base_pose(), pose))
 
 
+
+def test_reset_at_another_start_stands_the_machine_there_as_it_stands_at_its_own():
+    arena = arena_dict(obstacles=[wall_ahead(0.9)], start=(-0.4, 0.3), yaw=90.0)
+    elsewhere = (0.1, -0.2, 60.0)
+    with Robot("amos-wd02", arena=parse_arena(arena), seed=1) as r, \
+            Robot("amos-wd02", arena=parse_arena(arena | {"start": {"position": [0.1, -0.2], "yaw_deg": 60.0}}),
+                  seed=1) as built_there:
+        assert r.start == pytest.approx((-0.4, 0.3, 90.0)) and built_there.start == pytest.approx(elsewhere)
+        at_own = r.reset(2)
+        (x, y, z), _ = r.base_pose()
+        moved = r.reset(2, start=elsewhere)
+        assert r.base_pose()[0] == pytest.approx((0.1, -0.2, z), abs=1e-4)  # it settled within 0.1 mm of its start
+        assert math.degrees(r.base_yaw()) == pytest.approx(60.0, abs=0.01)
+        assert np.array_equal(moved[r.n_ir:], at_own[r.n_ir:])  # the same posture: joint angles, upright
+        built_there.reset(2)
+        walk = np.array([r.step(np.full(r.n_motors, 0.5)) for _ in range(75)])
+        for _ in range(75):
+            built_there.step(np.full(r.n_motors, 0.5))
+        assert np.allclose(r.base_position(), built_there.base_position(), atol=0.01)  # as if it had settled there
+        assert np.array_equal(r.reset(2, start=elsewhere), moved)  # seeded and repeatable
+        assert np.array_equal(np.array([r.step(np.full(r.n_motors, 0.5)) for _ in range(75)]), walk)
+        assert np.array_equal(r.reset(2), at_own) and r.base_pose()[0] == pytest.approx((x, y, z), abs=1e-12)
+        for bad in [(1.0, 2.0), ("a", 0.0, 0.0), (math.nan, 0.0, 0.0), 3.0]:
+            with pytest.raises(SimulatorError, match="start must be"):
+                r.reset(2, start=bad)
+
 # -- the stereo auditory sensor (SPEC §6) -----------------------------------------------------------------------------
 
 FS = 2000.0

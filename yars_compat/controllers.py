@@ -140,8 +140,8 @@ class ComposedController:
         self._sensors = None
         self.action, self.mode, self.stopping = None, None, False
 
-    def reset(self, seed: int | None = None) -> None:
-        self._sensors = self.robot.reset(seed)
+    def reset(self, seed: int | None = None, start: tuple[float, float, float] | None = None) -> None:
+        self._sensors = self.robot.reset(seed, start)
         self.modular.reset()
         if self.preprocessing is not None:
             self.preprocessing.reset()
@@ -206,8 +206,8 @@ class NetworkController:
         self._sensors = None
         self.action, self.mode, self.stopping = None, None, False
 
-    def reset(self, seed: int | None = None) -> None:
-        self._sensors = self.robot.reset(seed)
+    def reset(self, seed: int | None = None, start: tuple[float, float, float] | None = None) -> None:
+        self._sensors = self.robot.reset(seed, start)
         self.network.reset()
         self.motors[:] = 0.0
         self._steps = 0

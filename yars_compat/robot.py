@@ -136,6 +136,7 @@ class Robot:
         x, y, yaw = 0.0, 0.0, 0.0
         if self.arena is not None:
             (x, y), yaw = self.arena.start.position, math.radians(self.arena.start.yaw_deg)
+        self._start = (float(x), float(y), yaw)
         orientation = p.getQuaternionFromEuler((0.0, 0.0, yaw))
         rotation = np.array(p.getMatrixFromQuaternion(orientation)).reshape(3, 3)
         com = np.array([x, y, start_z]) + rotation @ self._inertial_offset
@@ -213,19 +214,58 @@ class Robot:
         return len(self.ir.names)
 
     @property
+    def start(self) -> tuple[float, float, float]:
+        """Where :meth:`reset` stands the machine (x m, y m, yaw degrees): the arena's start, else the origin."""
+        x, y, yaw = self._start
+        return x, y, math.degrees(yaw)
+
+    @property
     def rate_hz(self) -> float:
         return self._rate_hz
 
-    def reset(self, seed: int | None = None) -> np.ndarray:
-        """Back to the standing start (the state saved after settling); ``seed`` reseeds :attr:`rng`."""
+    def reset(self, seed: int | None = None, start: tuple[float, float, float] | None = None) -> np.ndarray:
+        """Back to the standing start (the state saved after settling); ``seed`` reseeds :attr:`rng`. ``start``
+        (x m, y m, yaw degrees) stands the settled machine there instead of at the arena's start: moved and
+        turned as one rigid body, so it stands exactly as it would at its own start, without settling again."""
         self._require_open()
+        if start is not None:
+            start = self._checked_start(start)
         self.rng = np.random.default_rng(self._seed if seed is None else seed)
         self._p.restoreState(self._state, physicsClientId=self._client)
+        if start is not None:
+            self._move_to(*start)
         self._apply(np.zeros(self.n_motors), force=True)
         self._steps = 0
         if self.auditory is not None:
             self.auditory.reset()
         return self.sensors()
+
+    @staticmethod
+    def _checked_start(start) -> tuple[float, float, float]:
+        try:
+            x, y, yaw_deg = (float(v) for v in start)
+        except (TypeError, ValueError):
+            raise SimulatorError(f"start must be (x m, y m, yaw degrees), got {start!r}") from None
+        if not all(math.isfinite(v) for v in (x, y, yaw_deg)):
+            raise SimulatorError(f"start must be finite, got {start!r}")
+        return x, y, math.radians(yaw_deg)
+
+    def _move_to(self, x: float, y: float, yaw: float) -> None:
+        """Turn the standing machine about its start by (yaw − the start's yaw) and move it to (x, y); its
+        velocities (nearly zero after settling) turn with it."""
+        p, c = self._p, self._client
+        x0, y0, yaw0 = self._start
+        turn = yaw - yaw0
+        cos, sin = math.cos(turn), math.sin(turn)
+        com, orientation = p.getBasePositionAndOrientation(self.body, physicsClientId=c)
+        dx, dy = com[0] - x0, com[1] - y0
+        position = (x + cos * dx - sin * dy, y + sin * dx + cos * dy, com[2])
+        spin = p.getQuaternionFromEuler((0.0, 0.0, turn))
+        _, orientation = p.multiplyTransforms((0.0, 0.0, 0.0), spin, (0.0, 0.0, 0.0), orientation)
+        linear, angular = p.getBaseVelocity(self.body, physicsClientId=c)
+        turned = [(cos * v[0] - sin * v[1], sin * v[0] + cos * v[1], v[2]) for v in (linear, angular)]
+        p.resetBasePositionAndOrientation(self.body, position, orientation, physicsClientId=c)
+        p.resetBaseVelocity(self.body, *turned, physicsClientId=c)
 
     def step(self, motors: np.ndarray) -> np.ndarray:
         """Send ``motors`` (clipped to [−1, 1]) to the servos and simulate one control period."""

@@ -1,10 +1,11 @@
 """Evolved against hand-designed controllers on held-back episodes and seeds (issue 6, docs/tasks.md).
 
-    python benchmarks/compare_controllers.py [--obstacle DIR [--long 12]] [--locomotion DIR] [--tropism DIR] [--seeds 5]
-                                             [--seconds 6]
+    python benchmarks/compare_controllers.py [--obstacle DIR… [--long 12]] [--locomotion DIR…] [--tropism DIR…]
+                                             [--seeds 5] [--seconds 6]
 
 For each run given, the best network ever found (its checkpoint's ``best``) and the book's hand-designed
-network are evaluated on episodes evolution never saw, with the same seeds (1000, 1001, …) for both:
+network (once for all the runs of a task) are evaluated on episodes evolution never saw, with the same seeds
+(1000, 1001, …) for both:
 
 - ``obstacle-avoidance-wd02``: the evolved antenna preprocessing vs ``antenna-2`` (Fig. 5.20), on the held-back
   arenas and start poses ``tasks.walking.OBSTACLE_HELD_BACK``, and 20 s on open ground (how far from its start
@@ -128,18 +129,21 @@ COMPARISONS = {
 }  # fmt: skip
 
 
-def _compare(option: str, run_dir: str, seeds: list[int], seconds: float, long_seeds: int = 0) -> None:
+def _compare(option: str, run_dirs: list[str], seeds: list[int], seconds: float, long_seeds: int = 0) -> None:
     name, episodes, what, parts, rivals = COMPARISONS[option]
     task = get_task(name)
-    c = load_checkpoint(run_dir)
-    evolved = c.best.to_module(0, name="evolved")
-    print(f"evolved: {run_dir}, generation {c.generation}, best found in generation {c.best_generation}"
-          + (f", {len(evolved.hidden)} hidden, {len(evolved.synapses)} synapses:" if option == "obstacle" else ""))
-    if option == "obstacle":
-        for s in evolved.synapses:
-            print(f"    {evolved.labels()[evolved.index_of(s.source)]} -> "
-                  f"{evolved.labels()[evolved.index_of(s.target)]}: {s.weight:+.3f}")
-    networks = {"evolved": evolved} | {row: load_module(m) if m else task.start for row, m in rivals.items()}
+    networks = {}
+    for k, run_dir in enumerate(run_dirs, 1):
+        row = f"evolved {k}" if len(run_dirs) > 1 else "evolved"
+        c = load_checkpoint(run_dir)
+        evolved = networks[row] = c.best.to_module(0, name=row)
+        print(f"{row}: {run_dir}, generation {c.generation}, best found in generation {c.best_generation}"
+              + (f", {len(evolved.hidden)} hidden, {len(evolved.synapses)} synapses:" if option == "obstacle" else ""))
+        if option == "obstacle":
+            for s in evolved.synapses:
+                print(f"    {evolved.labels()[evolved.index_of(s.source)]} -> "
+                      f"{evolved.labels()[evolved.index_of(s.target)]}: {s.weight:+.3f}")
+    networks |= {row: load_module(m) if m else task.start for row, m in rivals.items()}
     _report(f"{name}, {what} × {len(seeds)} seeds, {seconds:g} s:",
             {row: _evaluate(task, network, episodes, seeds, seconds, parts) for row, network in networks.items()})
     if option == "obstacle":  # a network that turns all the time can score well on short episodes among obstacles
@@ -154,9 +158,9 @@ def _compare(option: str, run_dir: str, seeds: list[int], seconds: float, long_s
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--obstacle", metavar="RUN_DIR", help="a run of obstacle-avoidance-wd02")
-    parser.add_argument("--locomotion", metavar="RUN_DIR", help="a run of locomotion-wd06")
-    parser.add_argument("--tropism", metavar="RUN_DIR", help="a run of sound-tropism-wd02")
+    parser.add_argument("--obstacle", metavar="RUN_DIR", nargs="+", help="runs of obstacle-avoidance-wd02")
+    parser.add_argument("--locomotion", metavar="RUN_DIR", nargs="+", help="runs of locomotion-wd06")
+    parser.add_argument("--tropism", metavar="RUN_DIR", nargs="+", help="runs of sound-tropism-wd02")
     parser.add_argument("--seeds", type=int, default=5, help="seeds per episode (1000, 1001, …)")
     parser.add_argument("--seconds", type=float, default=6.0, help="episode length (s); evolution used 4 (6 for sound tropism)")
     parser.add_argument("--long", type=int, default=0, metavar="N",

@@ -11,6 +11,7 @@ import json
 import math
 import signal
 import sys
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -444,6 +445,69 @@ def export(source: str, individual: str, fmt: str | None, output: Path, prefix: 
             warnings.warn_explicit(warning.message, warning.category, warning.filename, warning.lineno)
     for path in written:
         click.echo(str(path))
+
+
+@main.command()
+@click.argument("source")
+@click.option("--evaluations", type=click.IntRange(min=1), default=8, show_default=True,
+              help="Evaluations of each candidate, with episode seeds 0…N−1 (the same for every candidate).")
+@_backend_options
+@click.option("--json", "as_json", is_flag=True, help="One JSON object: the candidates, best mean first.")
+def evaluate(source: str, evaluations: int, backend: str | None, workers: int | None, ray_address: str | None,
+             max_retries: int | None, batch_timeout: float | None, as_json: bool) -> None:
+    """Evaluate a simulator run's best ever and its parents again, on fixed seeds, and rank them.
+
+    The best ever is the run's highest single evaluation, among new sensor noise every generation: often the
+    luckiest rather than the best. Export the one that ranks first with ens3 export SOURCE --individual id:N."""
+    from ens3.backends import EvaluationFailed
+    from ens3.checkpoint import find_checkpoint, load_checkpoint
+    from ens3.reevaluation import candidates_of, reevaluate
+    from tasks import get_task
+
+    path = find_checkpoint(source)
+    checkpoint = load_checkpoint(path)
+    try:
+        task = get_task(checkpoint.task)
+    except Ens3Error as exc:  # a checkpoint of a task this ens3 does not have
+        raise UserError(f"{path}: {exc}") from None
+    evaluator = _make_backend(backend, workers, ray_address, max_retries, batch_timeout)
+    try:
+        with _evaluations_bar(len(candidates_of(checkpoint)) * evaluations, quiet=as_json) as done:
+            ranked = reevaluate(checkpoint, task, evaluations, evaluator, done)
+    except EvaluationFailed as exc:
+        click.echo(f"error: the candidates could not be evaluated: {exc}", err=True)
+        sys.exit(3)
+    if as_json:
+        click.echo(json.dumps({
+            "checkpoint": str(path), "task": checkpoint.task, "generation": checkpoint.generation,
+            "evaluations": evaluations, "episode_seeds": [0, evaluations - 1],
+            "candidates": [{"id": c.id, "age": c.age, "best_ever": c.best_ever, "recorded_system": c.recorded,
+                            "mean_system": c.mean, "sd_system": c.sd, "system": c.scores.tolist()}
+                           for c in ranked],
+        }))  # fmt: skip
+        return
+    click.echo(f"{path}: task {checkpoint.task}, generation {checkpoint.generation}; the best ever and the parents, "
+               f"{_count(evaluations, 'evaluation')} each (episode seeds 0–{evaluations - 1}), system fitness:")
+    click.echo(f"  {'rank':>4}  {'individual':<22}{'age':>4}  {'recorded':>9}  {'mean':>9}  {'sd':>8}")
+    for rank, c in enumerate(ranked, 1):
+        name = f"id:{c.id}" + (" (best ever)" if c.best_ever else "")
+        click.echo(f"  {rank:>4}  {name:<22}{c.age:>4}  {c.recorded:>9.4f}  {c.mean:>9.4f}  {c.sd:>8.4f}")
+    click.echo(f"export the first: ens3 export {source} --individual id:{ranked[0].id} -o FILE.json")
+
+
+@contextlib.contextmanager
+def _evaluations_bar(total: int, quiet: bool) -> Iterator[Callable[[int], None] | None]:
+    """A bar of ``total`` evaluations on a terminal (stderr); yields its ``done(n)``, or None when not shown."""
+    if quiet or not sys.stderr.isatty():
+        yield None
+        return
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    with Progress(BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), console=Console(stderr=True),
+                  transient=True) as bar:  # fmt: skip
+        task = bar.add_task("evaluations", total=total)
+        yield lambda n: bar.advance(task, n)
 
 
 @main.command()

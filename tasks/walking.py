@@ -85,16 +85,23 @@ OBSTACLE_HELD_BACK = (
 )  # fmt: skip
 
 
+#: how far an obstacle-avoidance episode's start is moved (m) and turned (°) at most, afresh every evaluation
+OBSTACLE_JITTER = (0.05, 15.0)
+
+
 def obstacle_avoidance_wd02() -> SimTask:
+    metres, degrees = OBSTACLE_JITTER
+    among_obstacles = sum(episode.score is None for episode in OBSTACLE_EPISODES)
     return SimTask(
         name="obstacle-avoidance-wd02",
         summary=SUMMARIES["obstacle-avoidance-wd02"],
         robot="amos-wd02", controller="obstacle-avoidance", evolve="preprocessing",
         start=empty(2, 2, name="antenna-2-evolved"), episodes=OBSTACLE_EPISODES, score=obstacle_score,
-        fitness=f"mean over {len(OBSTACLE_EPISODES)} episodes: {len(OBSTACLE_EPISODES) - 1} of 4 s among obstacles, "
+        fitness=f"mean over {len(OBSTACLE_EPISODES)} episodes: {among_obstacles} of 4 s among obstacles, "
                 "forward progress in 1-s windows without contact (m) − 0.1 per collision − 0.1 per second stuck, and "
-                f"6 s on open ground, {LOCOMOTION_TEXT}; fall or simulator failure: −1",
-        seconds=4.0, start_jitter=(0.05, 15.0),
+                f"6 s on open ground, {LOCOMOTION_TEXT}; every start moved by up to {metres * 100:g} cm and turned by "
+                f"up to {degrees:g}°, afresh every evaluation; fall or simulator failure: −1",
+        seconds=4.0, start_jitter=OBSTACLE_JITTER,
         defaults={"population": 16, "max_hidden": 2, "p_insert_neuron": 0.05, "p_delete_neuron": 0.05},
     )  # fmt: skip
 

@@ -264,17 +264,13 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
     from ens3.files import remove_stale_temporaries
     from ens3.params import parse_set
     from ens3.runner import RunDirectory, exclusive
-    from tasks import get_task
 
     _interrupt_on_sigterm()
     path = find_checkpoint(source)
     click.get_current_context().with_resource(exclusive(path.parent))
     checkpoint = load_checkpoint(path)
     evaluator = _make_backend(backend, workers, ray_address, max_retries, batch_timeout)
-    try:
-        task = get_task(checkpoint.task)
-    except Ens3Error as exc:  # a checkpoint of a task this ens3 does not have
-        raise UserError(f"{path}: {exc}") from None
+    task = _task_of(checkpoint, path)
     run = Evolution.from_checkpoint(checkpoint, task, evaluator)
     directory = RunDirectory.of(path, saved_generation=run.generation)
     if generations is None:  # on to the total the run was started (or last resumed) with, if any
@@ -300,6 +296,16 @@ def resume(source: str, generations: int | None, sets: tuple[str, ...], backend:
     if not quiet:
         click.echo(f"resuming {checkpoint.task} at generation {run.generation} in {directory.source}", err=True)
     _drive(run, directory, generations, quiet, checkpoint_interval or 0.0)
+
+
+def _task_of(checkpoint: Any, path: Path) -> Any:
+    """The task a checkpoint's run evolves for; a task this ens3 does not have is the user's error, naming the file."""
+    from tasks import get_task
+
+    try:
+        return get_task(checkpoint.task)
+    except Ens3Error as exc:
+        raise UserError(f"{path}: {exc}") from None
 
 
 def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, checkpoint_interval: float = 0.0) -> None:
@@ -462,14 +468,10 @@ def evaluate(source: str, evaluations: int, backend: str | None, workers: int | 
     from ens3.backends import EvaluationFailed
     from ens3.checkpoint import find_checkpoint, load_checkpoint
     from ens3.reevaluation import candidates_of, reevaluate
-    from tasks import get_task
 
     path = find_checkpoint(source)
     checkpoint = load_checkpoint(path)
-    try:
-        task = get_task(checkpoint.task)
-    except Ens3Error as exc:  # a checkpoint of a task this ens3 does not have
-        raise UserError(f"{path}: {exc}") from None
+    task = _task_of(checkpoint, path)
     evaluator = _make_backend(backend, workers, ray_address, max_retries, batch_timeout)
     try:
         with _evaluations_bar(len(candidates_of(checkpoint)) * evaluations, quiet=as_json) as done:
@@ -480,7 +482,7 @@ def evaluate(source: str, evaluations: int, backend: str | None, workers: int | 
     if as_json:
         click.echo(json.dumps({
             "checkpoint": str(path), "task": checkpoint.task, "generation": checkpoint.generation,
-            "evaluations": evaluations, "episode_seeds": [0, evaluations - 1],
+            "evaluations": evaluations, "episode_seeds": list(range(evaluations)),
             "candidates": [{"id": c.id, "age": c.age, "best_ever": c.best_ever, "recorded_system": c.recorded,
                             "mean_system": c.mean, "sd_system": c.sd, "system": c.scores.tolist()}
                            for c in ranked],

@@ -74,7 +74,6 @@ def test_an_episode_may_have_its_own_length_and_score():
     assert task.evaluate_network(OBSTACLE.start, 1, 6, {})[0] == [pytest.approx(6 / 75), -6]  # evaluation_steps: all
 
 
-
 class _StandsAt:
     """A robot, as far as ``SimTask.start_for`` looks at one."""
 
@@ -111,6 +110,7 @@ def test_no_obstacle_episode_starts_touching_an_obstacle_even_moved_as_far_as_th
             gaps = [point[8] for body in robot.obstacle_bodies
                     for point in p.getClosestPoints(robot.body, body, 0.05, physicsClientId=client)]  # fmt: skip
             assert min(gaps, default=1.0) > 0.005, (dx, dy, turn)
+
 
 def _constant_outputs(o1: float, o2: float) -> NeuroModule:
     """A preprocessing network that ignores the antennas: outputs tanh(bias)."""

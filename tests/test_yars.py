@@ -551,7 +551,6 @@ def test_reset_in_an_arena_restores_the_start_pose_exactly():
         assert all(np.array_equal(a, b) for a, b in zip(r.base_pose(), pose))
 
 
-
 def test_reset_at_another_start_stands_the_machine_there_as_it_stands_at_its_own():
     arena = arena_dict(obstacles=[wall_ahead(0.9)], start=(-0.4, 0.3), yaw=90.0)
     elsewhere = (0.1, -0.2, 60.0)
@@ -576,6 +575,7 @@ def test_reset_at_another_start_stands_the_machine_there_as_it_stands_at_its_own
         for bad in [(1.0, 2.0), ("a", 0.0, 0.0), (math.nan, 0.0, 0.0), 3.0]:
             with pytest.raises(SimulatorError, match="start must be"):
                 r.reset(2, start=bad)
+
 
 # -- the stereo auditory sensor (SPEC §6) -----------------------------------------------------------------------------
 

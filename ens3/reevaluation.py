@@ -16,10 +16,10 @@ import numpy as np
 
 from ens3.backends import Backend, SerialBackend
 from ens3.checkpoint import Checkpoint
-from ens3.errors import Ens3Error
+from ens3.errors import Ens3Error, is_whole
 from ens3.evaluation import Done, is_simulator_task
 from ens3.params import Params
-from ens3.population import Population, concatenate
+from ens3.population import Population, _system_fitness, concatenate
 
 
 @dataclass(frozen=True)
@@ -50,18 +50,18 @@ def reevaluate(checkpoint: Checkpoint, task: Any, evaluations: int, backend: Bac
     if not is_simulator_task(task):
         raise Ens3Error(f"task {task.name!r} is deterministic: the fitness in its checkpoint is exact, evaluating "
                         "again would give the same; choose with ens3 export --individual rank:K")
-    if evaluations < 1:
-        raise Ens3Error(f"evaluations must be at least 1, got {evaluations}")
+    if not is_whole(evaluations, 1):
+        raise Ens3Error(f"evaluations must be a whole number of at least 1, got {evaluations!r}")
     candidates = candidates_of(checkpoint)
     n = len(candidates)
     repeated = candidates.take(np.repeat(np.arange(n), evaluations))
     seeds = np.tile(np.arange(evaluations, dtype=np.int64), n)
     params = Params.from_dict(checkpoint.params, source="the checkpoint's parameters")
     with backend or SerialBackend() as evaluator:
-        raw = evaluator.evaluate(task, repeated, seeds, params.evaluation_steps, done).fitness.reshape(n, evaluations)
-    hidden, synapses = candidates.sizes()
-    cost = params.cost_neuron * hidden + params.cost_synapse * synapses
-    system = raw - cost[:, None]
+        raw = evaluator.evaluate(task, repeated, seeds, params.evaluation_steps, done).fitness
+    system, _, _ = _system_fitness(raw, repeated.alive, repeated.connected, repeated.n_inputs + repeated.n_outputs,
+                                   params.cost_neuron, params.cost_synapse)  # fmt: skip
+    system = system.reshape(n, evaluations)
     best_id = None if checkpoint.best is None else int(checkpoint.best.ids[0])
     found = [Candidate(int(candidates.ids[k]), int(candidates.ages[k]), int(candidates.ids[k]) == best_id,
                        float(candidates.system_fitness[k]), system[k]) for k in range(n)]  # fmt: skip

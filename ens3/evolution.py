@@ -27,7 +27,7 @@ from ens3.params import Params, changes
 from ens3.population import Population
 from ens3.selection import select_generation
 from ens3.streams import run_key
-from ens3.variation import breed
+from ens3.variation import breed, check_mirrorable, symmetrize
 from tasks.buffer_task import BufferTask
 from tasks.registry import get_task
 
@@ -66,6 +66,8 @@ class Evolution:
         self.rng = np.random.default_rng(self.seed)
         self.generation = 0
         self._source = self._parents = Population.from_module(task.start, params.population, params.max_hidden)
+        if params.symmetric:  # every network of the run, the first generation's too
+            symmetrize(self._source)
         self.next_id = params.population
         self.history: dict[str, list[float | int]] = {column: [] for column in HISTORY_COLUMNS}
         self.best: Population | None = None
@@ -178,6 +180,8 @@ class Evolution:
     def set_params(self, params: Params) -> list[tuple[str, object, object]]:
         """Apply new parameters from the next generation on; the changes are logged (and returned)."""
         self.task.check(params)
+        if params.symmetric and not self.params.symmetric:
+            check_mirrorable(self.population)  # its offspring will be mirrored
         changed = changes(self.params, params)
         if any(key == "evaluation_steps" for key, _, _ in changed):
             # the parents' fitness was measured over other steps: unknown until they are run again

@@ -161,6 +161,14 @@ class Params:
         min=0,
         max=100,
     )
+    symmetric: bool = _p(
+        False,
+        "Keep every network left–right symmetric (SPEC extension, after NERD's symmetry constraint): input i "
+        "mirrors input k+1−i, output j output m+1−j, hidden neurons pair up H1–H2, H3–H4 …; after V each "
+        "neuron and synapse of the first side (the lower slot) is copied onto its mirror image. For sensors and "
+        "motors numbered from one side of the machine to the other.",
+        "symmetric",
+    )
     # --- weight and bias variation (V) ---
     p_weight: float = _p(
         0.3,

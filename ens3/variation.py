@@ -9,6 +9,10 @@ Randomness: each offspring draws from its own stream, seeded by the run's key an
 id (SplitMix64, the way SeedSequence children are independent of one another), so a network's
 mutations do not depend on which other networks exist, on their order or on the number of workers.
 The whole offspring batch is mutated in one numba call; :func:`breed` makes it (R) and mutates it.
+
+With ``symmetric`` (an extension, after NERD's symmetry constraint) every mutated network is then made
+left–right symmetric (:func:`mirror_slots`): each neuron and synapse of the first side is copied onto its
+mirror image, so a mutation counts on the first side only and its mirror follows.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ import math
 
 import numpy as np
 
+from ens3.errors import ParameterError
 from ens3.jit import njit
 from ens3.population import Population, _brood, _reproduce
 from ens3.streams import normal, stream_seed, uniform
@@ -146,30 +151,109 @@ def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out,
             _remove_neuron(i, alive, bias, decay, weights, connected)
 
 
+@njit(cache=True, inline="always")
+def _mirror_one(alive, bias, decay, nfix, weights, connected, sfix, mirror):  # pragma: no cover - compiled
+    """Copy every slot and slot pair of the first side onto its mirror image: the first side of a pair is the
+    lower slot, of a synapse pair the one lower in (target, source) order."""
+    C = alive.shape[0]
+    for c in range(C):
+        d = mirror[c]
+        if d < c:
+            alive[c], bias[c], decay[c], nfix[c] = alive[d], bias[d], decay[d], nfix[d]
+    for i in range(C):
+        for j in range(C):
+            a, b = mirror[i], mirror[j]
+            if a < i or (a == i and b < j):
+                connected[i, j], weights[i, j], sfix[i, j] = connected[a, b], weights[a, b], sfix[a, b]
+
+
 @njit(cache=True)
-def _mutate_all(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out, rates, key, ids):  # pragma: no cover
+def _mutate_all(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out, rates, key, ids,
+                mirror):  # pragma: no cover - compiled
     # one thread: mutating ~50 small networks takes microseconds, less than waking a thread pool
     state = np.empty(1, dtype=np.uint64)
     for p in range(alive.shape[0]):
         state[0] = stream_seed(key, ids[p])
         _mutate_one(alive[p], bias[p], decay[p], nfix[p], weights[p], connected[p], sfix[p], n_in, n_out, rates, state)
+        if mirror.shape[0]:
+            _mirror_one(alive[p], bias[p], decay[p], nfix[p], weights[p], connected[p], sfix[p], mirror)
 
 
 @njit(cache=True)
-def _breed(first_id, n_parents, n_in, n_out, rates, key, *arrays):  # pragma: no cover - compiled
+def _mirror_all(alive, bias, decay, nfix, weights, connected, sfix, mirror):  # pragma: no cover - compiled
+    for p in range(alive.shape[0]):
+        _mirror_one(alive[p], bias[p], decay[p], nfix[p], weights[p], connected[p], sfix[p], mirror)
+
+
+@njit(cache=True)
+def _breed(first_id, n_parents, n_in, n_out, rates, key, mirror, *arrays):  # pragma: no cover - compiled
     """R into the last 13 arrays from the first 13, then V on the copies (after the ``n_parents`` parents)."""
     _reproduce(first_id, *arrays)
     n = n_parents
     ids, alive, bias, decay, nfix, weights, connected, sfix = arrays[13], *arrays[19:]
     _mutate_all(alive[n:], bias[n:], decay[n:], nfix[n:], weights[n:], connected[n:], sfix[n:], n_in, n_out, rates,
-                key, ids[n:])  # fmt: skip
+                key, ids[n:], mirror)  # fmt: skip
 
 
 def mutate(offspring: Population, params, key: np.uint64) -> None:
     """Apply V to every individual of ``offspring`` in place (their ids seed their streams)."""
     o = offspring
     _mutate_all(o.alive, o.bias, o.decay, o.neuron_fixed, o.weights, o.connected, o.synapse_fixed,
-                o.n_inputs, o.n_outputs, _rates(params), np.uint64(key), o.ids)  # fmt: skip
+                o.n_inputs, o.n_outputs, _rates(params), np.uint64(key), o.ids, _mirror(o, params))  # fmt: skip
+
+
+def symmetrize(population: Population) -> None:
+    """Make every network of ``population`` left–right symmetric in place (:func:`mirror_slots`); refused
+    as :func:`check_mirrorable` refuses, with nothing changed."""
+    check_mirrorable(population)
+    o = population
+    _mirror_all(o.alive, o.bias, o.decay, o.neuron_fixed, o.weights, o.connected, o.synapse_fixed,
+                mirror_slots(o.n_inputs, o.n_outputs, o.capacity))  # fmt: skip
+
+
+def check_mirrorable(population: Population) -> None:
+    """Refuse (:class:`ParameterError`) networks whose fixed neurons or synapses are not mirror images of one
+    another, fixed alike with the same values: mirroring would change a fixed part."""
+    o = population
+    m = mirror_slots(o.n_inputs, o.n_outputs, o.capacity)
+    for name, fixed, values, mirrored in (
+        ("neuron", o.neuron_fixed, (o.alive, o.bias, o.decay), (slice(None), m)),
+        ("synapse", o.synapse_fixed, (o.connected, o.weights), (slice(None), m[:, None], m[None, :])),
+    ):
+        differ = fixed != fixed[mirrored]
+        for v in values:
+            differ |= fixed & (v != v[mirrored])
+        if differ.any():
+            where = np.argwhere(differ)[0][1:]
+            raise ParameterError(
+                f"symmetric = true would change the fixed {name} {' ← '.join(o.labels[i] for i in where)}: its "
+                f"mirror image {' ← '.join(o.labels[m[i]] for i in where)} is not fixed alike; make the fixed "
+                "parts of the network mirror images of one another, or set symmetric = false"
+            )
+
+
+@functools.lru_cache(maxsize=16)
+def mirror_slots(n_inputs: int, n_outputs: int, capacity: int) -> np.ndarray:
+    """Each slot's mirror image: the inputs in reverse order (I1 ↔ Ik, I2 ↔ Ik−1 …), the outputs likewise,
+    the hidden slots in consecutive pairs (H1 ↔ H2, H3 ↔ H4 …, so that growing the capacity keeps them);
+    the middle input or output of an odd number, and an odd last hidden slot, mirror themselves."""
+    first_hidden = n_inputs + n_outputs
+    offset = np.arange(capacity - first_hidden)
+    hidden = np.where(offset < offset.shape[0] // 2 * 2, offset ^ 1, offset)
+    slots = np.concatenate([np.arange(n_inputs)[::-1], n_inputs + np.arange(n_outputs)[::-1], first_hidden + hidden])
+    slots.setflags(write=False)  # cached and shared
+    return slots
+
+
+_NO_MIRROR = np.empty(0, dtype=np.int64)
+_NO_MIRROR.setflags(write=False)  # read-only like mirror_slots' arrays: numba compiles one version for both
+
+
+def _mirror(population: Population, params) -> np.ndarray:
+    """The mirror :func:`_mutate_all` applies: none, or the slots' mirror images when ``params.symmetric``."""
+    if not params.symmetric:
+        return _NO_MIRROR
+    return mirror_slots(population.n_inputs, population.n_outputs, population.capacity)
 
 
 def breed(source: Population, params, key: np.uint64, first_id: int) -> Population:
@@ -181,8 +265,8 @@ def breed(source: Population, params, key: np.uint64, first_id: int) -> Populati
     if lowest < 0:
         raise ValueError(f"offspring counts must not be negative: {lowest}")
     everyone = source.blank(n_parents + n_copies)
-    _breed(first_id, n_parents, source.n_inputs, source.n_outputs, _rates(params), np.uint64(key), *source.arrays(),
-           *everyone.arrays())  # fmt: skip
+    _breed(first_id, n_parents, source.n_inputs, source.n_outputs, _rates(params), np.uint64(key),
+           _mirror(source, params), *source.arrays(), *everyone.arrays())  # fmt: skip
     return everyone
 
 

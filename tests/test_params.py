@@ -33,6 +33,7 @@ SPEC_DEFAULTS = {
     "p_delete_synapse": 0.1,
     "connectivity": 0.5,
     "max_hidden": 5,
+    "symmetric": False,  # an extension: SPEC §3 has none
     "p_weight": 0.3,
     "sigma_weight": 1.0,
     "limit_weight": 20.0,
@@ -58,6 +59,7 @@ ODD = Params(
     p_delete_synapse=1e-300,
     connectivity=0.7,
     max_hidden=0,
+    symmetric=True,
     p_weight=0.1 + 0.2,
     sigma_weight=2.5e-7,
     limit_weight=1e300,

@@ -30,7 +30,9 @@ from ens3.params import NAMES, Params
 from ens3.population import ARRAYS, Population, _empty
 
 SCHEMA = "ens3.checkpoint"
-VERSION = 1
+VERSION = 2
+#: the versions this ens3 reads: 2 added the parameter ``symmetric``, which a version-1 file lacks (it reads as false)
+READABLE_VERSIONS = (1, 2)
 #: the file a run directory keeps its checkpoint in
 CHECKPOINT_NAME = "checkpoint.h5"
 
@@ -357,12 +359,13 @@ def _check_schema(f: h5py.File, path: Path) -> None:
     version = f.attrs.get("version")
     if not isinstance(version, np.integer | int) or isinstance(version, bool | np.bool_):
         raise _Damaged(f"the root attribute 'version' is {version!r}, not an integer")
-    if int(version) != VERSION:
+    if int(version) not in READABLE_VERSIONS:
         writer = _text(f.attrs.get("ens3_version")) or "unknown"
         age = "an older" if int(version) < VERSION else "a newer"
         raise CheckpointError(
             f"{path}: checkpoint format version {int(version)} (written by {age} ens3, {writer}), but this ens3 "
-            f"({_version()}) reads version {VERSION} only; resume it with the ens3 that wrote it"
+            f"({_version()}) reads versions {READABLE_VERSIONS[0]} to {VERSION} only; resume it with the ens3 that "
+            "wrote it"
         )
 
 
@@ -384,7 +387,7 @@ def _read(f: h5py.File) -> Checkpoint:
         next_id=_int_attr(f, "next_id"),
         rng_state=_read_rng(_group(f, "rng")),
         population=_read_population(_group(f, "population")),
-        params=_read_params(_group(f, "params")),
+        params=_read_params(_group(f, "params"), int(f.attrs["version"])),
         history=_read_history(_group(f, "history"), generation),
         best=best,
         best_generation=best_generation,
@@ -539,8 +542,8 @@ def _read_history(g: h5py.Group, generation: int) -> dict[str, np.ndarray]:
     return history
 
 
-def _read_params(g: h5py.Group) -> dict[str, Param]:
-    params: dict[str, Param] = {}
+def _read_params(g: h5py.Group, version: int) -> dict[str, Param]:
+    params: dict[str, Param] = {"symmetric": False} if version == 1 else {}
     for key, value in g.attrs.items():
         if isinstance(value, bool | np.bool_):
             params[key] = bool(value)

@@ -170,7 +170,7 @@ def test_edge_cases_round_trip(tmp_path):
 def test_readable_with_h5py_alone(saved):
     path, c = saved
     with h5py.File(path, "r") as f:
-        assert f.attrs["schema"] == "ens3.checkpoint" and f.attrs["version"] == 1
+        assert f.attrs["schema"] == "ens3.checkpoint" and f.attrs["version"] == 2
         assert f.attrs["task"] == "advanced-auditory" and f.attrs["generation"] == 9
         assert f.attrs["best_generation"] == 4 and f.attrs["next_id"] == 1234
         np.testing.assert_array_equal(f["best/weights"][0], c.best.weights[0])
@@ -266,13 +266,24 @@ def test_refuses_foreign_hdf5(tmp_path):
     refused(path, r"not an ens3 checkpoint \(schema 'other\.tool'")
 
 
-@pytest.mark.parametrize(("version", "age"), [(0, "older"), (2, "newer")])
+@pytest.mark.parametrize(("version", "age"), [(0, "older"), (3, "newer")])
 def test_refuses_other_versions(saved, version, age):
     path, _ = saved
     with h5py.File(path, "a") as f:
         f.attrs["version"] = np.int64(version)
     message = refused(path, rf"checkpoint format version {version} \(written by an? {age} ens3")
-    assert "reads version 1 only" in message
+    assert "reads versions 1 to 2 only" in message
+
+
+def test_reads_version_1_which_has_no_symmetric_parameter(saved):
+    path, c = saved
+    with h5py.File(path, "a") as f:
+        f.attrs["version"] = np.int64(1)
+        del f["params"].attrs["symmetric"]
+    assert load_checkpoint(path).params == {**c.params, "symmetric": False}
+    with h5py.File(path, "a") as f:  # version 2 needs it
+        f.attrs["version"] = np.int64(2)
+    refused(path, r"damaged checkpoint: 'params' has no attribute symmetric")
 
 
 @pytest.mark.parametrize(

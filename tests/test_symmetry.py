@@ -6,8 +6,10 @@ import dataclasses
 
 import numpy as np
 import pytest
+from click.testing import CliRunner
 
 from ens3 import Evolution, Neuron, NeuroModule, Synapse
+from ens3.cli import main
 from ens3.config import task_params
 from ens3.errors import ParameterError
 from ens3.params import Params
@@ -122,3 +124,11 @@ def test_turning_symmetric_on_during_a_run_is_refused_where_a_fixed_part_would_c
     with pytest.raises(ParameterError, match="symmetric = true would change the fixed synapse"):
         run.set_params(run.params.replace(symmetric=True))
     assert not run.params.symmetric and run.param_log == []
+
+
+def test_the_command_line_refuses_a_task_whose_fixed_parts_are_not_mirrored(tmp_path):
+    out = tmp_path / "run"
+    result = CliRunner().invoke(main, ["evolve", "locomotion-wd06", "--set", "symmetric=true", "--out", str(out)])
+    assert result.exit_code == 2, result.output
+    assert "symmetric = true would change the fixed neuron" in result.output and "set symmetric = false" in result.output
+    assert not out.exists()

@@ -106,10 +106,11 @@ def test_the_same_seed_gives_the_same_run_and_another_seed_another():
     assert a.history["mean_system"] != c.history["mean_system"]
 
 
-def test_a_resumed_run_equals_an_uninterrupted_one(tmp_path):
-    whole = short_run()
+@pytest.mark.parametrize("symmetric", [False, True])
+def test_a_resumed_run_equals_an_uninterrupted_one(tmp_path, symmetric):
+    whole = short_run(symmetric=symmetric)
     whole.run(7)
-    first = short_run()
+    first = short_run(symmetric=symmetric)
     first.run(3)
     save_checkpoint(tmp_path / "checkpoint.h5", first.checkpoint())
     resumed = Evolution.from_checkpoint(load_checkpoint(tmp_path / "checkpoint.h5"), TASK)

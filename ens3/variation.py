@@ -154,7 +154,8 @@ def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out,
 @njit(cache=True, inline="always")
 def _mirror_one(alive, bias, decay, nfix, weights, connected, sfix, mirror):  # pragma: no cover - compiled
     """Copy every slot and slot pair of the first side onto its mirror image: the first side of a pair is the
-    lower slot, of a synapse pair the one lower in (target, source) order."""
+    lower slot, of a synapse pair the one lower in (target, source) order. A synapse between the two sides
+    (O1 ← H2) may then lead from or to a neuron the mirror removed; it goes with it."""
     C = alive.shape[0]
     for c in range(C):
         d = mirror[c]
@@ -165,6 +166,11 @@ def _mirror_one(alive, bias, decay, nfix, weights, connected, sfix, mirror):  # 
             a, b = mirror[i], mirror[j]
             if a < i or (a == i and b < j):
                 connected[i, j], weights[i, j], sfix[i, j] = connected[a, b], weights[a, b], sfix[a, b]
+    for i in range(C):
+        for j in range(C):
+            if connected[i, j] and not (alive[i] and alive[j]):
+                connected[i, j] = False
+                weights[i, j] = 0.0
 
 
 @njit(cache=True)

@@ -42,6 +42,8 @@ def assert_symmetric(population: Population) -> None:
     image = mirrored(population)
     for name in ("alive", "bias", "decay", "neuron_fixed", "weights", "connected", "synapse_fixed"):
         np.testing.assert_array_equal(getattr(population, name), getattr(image, name), err_msg=name)
+    ends = population.alive[:, :, None] & population.alive[:, None, :]
+    assert not (population.connected & ~ends).any(), "a synapse from or to a neuron that is not there"
 
 
 def grown(params: Params, generations: int = 6, copies: int = 30, k: int = 2, m: int = 2) -> list[Population]:
@@ -87,9 +89,24 @@ def test_the_first_side_carries_the_mutations_the_mirror_follows():
     pairs = (m[:, None] > slot[:, None]) | ((m[:, None] == slot[:, None]) & (m[None, :] >= slot[None, :]))
     for name in ("alive", "bias", "decay"):
         np.testing.assert_array_equal(getattr(symmetric, name)[:, first], getattr(free, name)[:, first])
+    kept = pairs & symmetric.alive[:, :, None] & symmetric.alive[:, None, :]  # not removed with a neuron
     for name in ("connected", "weights"):
-        np.testing.assert_array_equal(getattr(symmetric, name)[:, pairs], getattr(free, name)[:, pairs])
+        np.testing.assert_array_equal(getattr(symmetric, name)[kept], getattr(free, name)[kept])
     assert (free.weights != symmetric.weights).any()
+
+
+def test_a_synapse_between_the_sides_goes_with_the_neuron_the_mirror_removes():
+    """H2 alive without H1, wired O1 ← H2 (the first side of that synapse pair): the mirror removes H2, and the
+    synapse with it."""
+    module = NeuroModule((*empty().neurons, Neuron(4, "hidden"), Neuron(5, "hidden")),
+                         (Synapse(1, 4, 0.5), Synapse(4, 3, 2.0), Synapse(0, 5, 0.5), Synapse(5, 2, 2.0)))
+    population = Population.from_module(module, 2, max_hidden=2)
+    population.alive[:, 4] = False  # H1 gone with its synapses, as a deletion on the first side leaves it
+    population.connected[:, 4, :] = population.connected[:, :, 4] = False
+    assert population.connected[0, 2, 5]  # O1 <- H2
+    symmetrize(population)
+    assert_symmetric(population)
+    assert not population.alive[:, 4:].any() and not population.connected.any()
 
 
 def test_symmetrize_refuses_to_change_a_fixed_part_and_changes_nothing():

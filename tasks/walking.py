@@ -102,7 +102,9 @@ def obstacle_avoidance_wd02() -> SimTask:
                 f"6 s on open ground, {LOCOMOTION_TEXT}; every start moved by up to {metres * 100:g} cm and turned by "
                 f"up to {degrees:g}°, afresh every evaluation; fall or simulator failure: −1",
         seconds=4.0, start_jitter=OBSTACLE_JITTER,
-        defaults={"population": 16, "max_hidden": 2, "p_insert_neuron": 0.05, "p_delete_neuron": 0.05},
+        # symmetric: I1 (right) mirrors I2 (left), O1 O2, as in the book's antenna-2 (docs/tasks.md, "Why symmetric")
+        defaults={"population": 16, "max_hidden": 2, "p_insert_neuron": 0.05, "p_delete_neuron": 0.05,
+                  "symmetric": True},
     )  # fmt: skip
 
 

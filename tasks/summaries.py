@@ -8,7 +8,7 @@ SUMMARIES: dict[str, str] = {
     "locomotion-wd06":
         "evolve the oscillator and motor-neuron weights of AMOS-WD06's modular controller for fast straight walking",
     "obstacle-avoidance-wd02":
-        "evolve AMOS-WD02's antenna preprocessing (2 IR in, 2 out, from empty) with the modular controller fixed",
+        "evolve AMOS-WD02's antenna preprocessing (2 IR in, 2 out, symmetric, from empty), modular controller fixed",
     "sound-direction":
         "evolve the sound-direction network from the MRC structure on filtered 2 kHz stereo (Fig. 5.11, fitness 5.3)",
     "sound-tropism-wd02":

@@ -2,9 +2,10 @@
 
     python benchmarks/reproduce_evolution.py evolved-advanced-auditory --generations 55 --seeds 1 2 3
     python benchmarks/reproduce_evolution.py tactile --generations 800 --seeds 1 2 3
+    python benchmarks/reproduce_evolution.py sound-direction --generations 260 --set symmetric=true
 
-Each seed runs the task with its defaults (``ens3 evolve TASK --generations G --seed S`` gives the same run);
-the median over the seeds is what docs/reproduction.md reports.
+Each seed runs the task with its defaults and any ``--set key=value`` (``ens3 evolve TASK --generations G --seed S
+--set …`` gives the same run); the median over the seeds is what docs/reproduction.md reports.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import time
 import numpy as np
 
 from ens3.config import task_params
+from ens3.params import parse_set
 from ens3.evolution import Evolution
 from tasks import get_task
 
@@ -25,12 +27,14 @@ def main() -> None:
     parser.add_argument("--generations", type=int, required=True)
     parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     parser.add_argument("--save", help="write the median seed's best network to this JSON file")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="an evolution parameter")
     args = parser.parse_args()
     task = get_task(args.task)
+    params = parse_set(args.set, task_params(task))
     rows = []
     for seed in args.seeds:
         start = time.perf_counter()
-        run = Evolution(task, task_params(task), seed)
+        run = Evolution(task, params, seed)
         run.run(args.generations)
         b = run.best
         rows.append((float(b.raw_fitness[0]), int(b.n_hidden[0]), int(b.n_synapses[0]), seed, run))

@@ -166,11 +166,9 @@ def _mirror_one(alive, bias, decay, nfix, weights, connected, sfix, mirror):  # 
             a, b = mirror[i], mirror[j]
             if a < i or (a == i and b < j):
                 connected[i, j], weights[i, j], sfix[i, j] = connected[a, b], weights[a, b], sfix[a, b]
-    for i in range(C):
-        for j in range(C):
-            if connected[i, j] and not (alive[i] and alive[j]):
-                connected[i, j] = False
-                weights[i, j] = 0.0
+    for c in range(C):
+        if not alive[c]:
+            _remove_neuron(c, alive, bias, decay, weights, connected)
 
 
 @njit(cache=True)

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -212,14 +213,14 @@ def symmetrize(population: Population) -> None:
     check_mirrorable(population)
     o = population
     _mirror_all(o.alive, o.bias, o.decay, o.neuron_fixed, o.weights, o.connected, o.synapse_fixed,
-                mirror_slots(o.n_inputs, o.n_outputs, o.capacity))  # fmt: skip
+                mirror_slots(o.n_inputs, o.n_outputs, o.labels))  # fmt: skip
 
 
 def check_mirrorable(population: Population) -> None:
     """Refuse (:class:`ParameterError`) networks whose fixed neurons or synapses are not mirror images of one
     another, fixed alike with the same values: mirroring would change a fixed part."""
     o = population
-    m = mirror_slots(o.n_inputs, o.n_outputs, o.capacity)
+    m = mirror_slots(o.n_inputs, o.n_outputs, o.labels)
     for name, fixed, values, mirrored in (
         ("neuron", o.neuron_fixed, (o.alive, o.bias, o.decay), (slice(None), m)),
         ("synapse", o.synapse_fixed, (o.connected, o.weights), (slice(None), m[:, None], m[None, :])),
@@ -236,15 +237,28 @@ def check_mirrorable(population: Population) -> None:
             )
 
 
+def mirror_slots(n_inputs: int, n_outputs: int, labels: Sequence[str]) -> np.ndarray:
+    """Each slot's mirror image: the inputs in reverse order (I1 ↔ Ik, I2 ↔ Ik−1 …), the outputs likewise;
+    hidden neurons named for their side, as the book names them (H1R ↔ H1L, O1R ↔ O1L: a label ending in R
+    whose twin ending in L is hidden too), with each other; the other hidden slots in consecutive pairs (H1 ↔ H2,
+    H3 ↔ H4 …, so that growing the capacity keeps them). The middle input or output of an odd number, and an odd
+    last hidden slot, mirror themselves."""
+    return _mirror_slots(n_inputs, n_outputs, tuple(labels))
+
+
 @functools.lru_cache(maxsize=16)
-def mirror_slots(n_inputs: int, n_outputs: int, capacity: int) -> np.ndarray:
-    """Each slot's mirror image: the inputs in reverse order (I1 ↔ Ik, I2 ↔ Ik−1 …), the outputs likewise,
-    the hidden slots in consecutive pairs (H1 ↔ H2, H3 ↔ H4 …, so that growing the capacity keeps them);
-    the middle input or output of an odd number, and an odd last hidden slot, mirror themselves."""
+def _mirror_slots(n_inputs: int, n_outputs: int, labels: tuple[str, ...]) -> np.ndarray:
     first_hidden = n_inputs + n_outputs
-    offset = np.arange(capacity - first_hidden)
-    hidden = np.where(offset < offset.shape[0] // 2 * 2, offset ^ 1, offset)
-    slots = np.concatenate([np.arange(n_inputs)[::-1], n_inputs + np.arange(n_outputs)[::-1], first_hidden + hidden])
+    hidden = range(first_hidden, len(labels))
+    named = {labels[c]: c for c in hidden}
+    twins = {c: named[labels[c][:-1] + "L"] for c in hidden
+             if labels[c].endswith("R") and labels[c][:-1] + "L" in named}  # fmt: skip
+    rest = [c for c in hidden if c not in twins and c not in twins.values()]
+    pairs = [*twins.items(), *zip(rest[::2], rest[1::2])]
+    slots = np.concatenate([np.arange(n_inputs)[::-1], n_inputs + np.arange(n_outputs)[::-1],
+                            np.arange(first_hidden, len(labels))])  # fmt: skip
+    for a, b in pairs:
+        slots[a], slots[b] = b, a
     slots.setflags(write=False)  # cached and shared
     return slots
 
@@ -257,7 +271,7 @@ def _mirror(population: Population, params) -> np.ndarray:
     """The mirror :func:`_mutate_all` applies: none, or the slots' mirror images when ``params.symmetric``."""
     if not params.symmetric:
         return _NO_MIRROR
-    return mirror_slots(population.n_inputs, population.n_outputs, population.capacity)
+    return mirror_slots(population.n_inputs, population.n_outputs, population.labels)
 
 
 def breed(source: Population, params, key: np.uint64, first_id: int) -> Population:

@@ -29,7 +29,7 @@ def empty(k: int = 2, m: int = 2) -> NeuroModule:
 
 def mirrored(population: Population) -> Population:
     """``population`` with every network replaced by its mirror image."""
-    m = mirror_slots(population.n_inputs, population.n_outputs, population.capacity)
+    m = mirror_slots(population.n_inputs, population.n_outputs, population.labels)
     image = population.take(np.arange(len(population)))
     for name in ("alive", "bias", "decay", "neuron_fixed"):
         setattr(image, name, getattr(population, name)[:, m])
@@ -64,9 +64,30 @@ def grown(params: Params, generations: int = 6, copies: int = 30, k: int = 2, m:
     (1, 2, 3, [0, 2, 1]),
 ])  # fmt: skip
 def test_the_mirror_reverses_inputs_and_outputs_and_pairs_the_hidden_slots(k, m, capacity, expected):
-    slots = mirror_slots(k, m, capacity)
+    labels = Population.from_module(empty(k, m), 1, max_hidden=capacity - k - m).labels
+    slots = mirror_slots(k, m, labels)
     assert slots.tolist() == expected
     assert (slots[slots] == np.arange(capacity)).all()  # an involution
+
+
+def test_hidden_neurons_named_for_their_side_mirror_each_other():
+    """The book's names: O1R ↔ O1L, H1R ↔ H1L wherever they sit; the other hidden slots pair in order."""
+    labels = ["I1", "I2", "O1", "O2", "O1R", "H1R", "O1L", "H1L", "H5", "VR", "H7"]
+    assert mirror_slots(2, 2, labels).tolist() == [1, 0, 3, 2, 6, 7, 4, 5, 9, 8, 10]  # VR has no VL: in order
+
+
+def test_sound_tropism_evolves_a_mirrored_direction_stage_with_its_filters_fixed():
+    """``sound-tropism-wd02``'s fixed filters sit in the hidden slots as O1R, H1R, O1L, H1L: mirrored by name."""
+    task = get_task("sound-tropism-wd02")
+    params = task_params(task, {"symmetric": True})
+    population = Population.from_module(task.start, 12, max_hidden=params.max_hidden)
+    symmetrize(population)
+    start = population.take(np.arange(len(population)))
+    mutate(population, params.replace(p_weight=0.8, p_bias=0.8), run_key(3))
+    assert_symmetric(population)
+    assert (population.weights != start.weights).any()
+    for fixed, name in ((start.neuron_fixed, "bias"), (start.synapse_fixed, "weights")):
+        np.testing.assert_array_equal(getattr(population, name)[fixed], getattr(start, name)[fixed])
 
 
 @pytest.mark.parametrize(("k", "m", "max_hidden"), [(2, 2, 4), (3, 2, 3)])
@@ -83,7 +104,7 @@ def test_the_first_side_carries_the_mutations_the_mirror_follows():
     without ``symmetric``, and the second side is its copy."""
     params = Params(**ALL, max_hidden=2)
     free, symmetric = grown(params, generations=1)
-    m = mirror_slots(2, 2, 6)
+    m = mirror_slots(2, 2, symmetric.labels)
     slot = np.arange(6)
     first = m >= slot
     pairs = (m[:, None] > slot[:, None]) | ((m[:, None] == slot[:, None]) & (m[None, :] >= slot[None, :]))
@@ -147,5 +168,5 @@ def test_the_command_line_refuses_a_task_whose_fixed_parts_are_not_mirrored(tmp_
     out = tmp_path / "run"
     result = CliRunner().invoke(main, ["evolve", "locomotion-wd06", "--set", "symmetric=true", "--out", str(out)])
     assert result.exit_code == 2, result.output
-    assert "symmetric = true would change the fixed neuron" in result.output and "set symmetric = false" in result.output
+    assert "symmetric = true would change the fixed synapse H1R ← O1" in result.output and "set symmetric = false" in result.output
     assert not out.exists()

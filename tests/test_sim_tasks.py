@@ -215,7 +215,7 @@ def test_obstacle_avoidance_improves_on_its_first_generation():
     best = run.history["best_raw"]
     assert best[-1] > best[0] + 0.05 and run.history["penalised"] == [0] * 4
     assert run.params.symmetric  # the task's default: every network its own mirror image (I1 ↔ I2, O1 ↔ O2)
-    p, m = run.population, mirror_slots(2, 2, run.population.capacity)
+    p, m = run.population, mirror_slots(2, 2, run.population.labels)
     np.testing.assert_array_equal(p.weights, p.weights[:, m[:, None], m[None, :]])
     assert p.connected.any()
 

@@ -63,18 +63,23 @@ def locomotion_score(m: Recording) -> float:
     return forward - 0.5 * sideways - 0.1 * abs(float(yaw1 - yaw0))
 
 
-#: the arenas and start poses every obstacle-avoidance individual is evaluated on: 4 s each, scored by
-#: :func:`obstacle_score`, but for the last
+#: the length of every obstacle-avoidance episode: 8 s rather than 4 sees more of what goes wrong over minutes
+#: (docs/tasks.md, "Why 8-s episodes")
+OBSTACLE_SECONDS = 8.0
+#: below the lowest score an 8-s episode reaches without blowing up (≈ −1.6: standing and colliding all along)
+OBSTACLE_PENALTY = -2.0
+#: the arenas and start poses every obstacle-avoidance individual is evaluated on, scored by :func:`obstacle_score`
+#: but for the last
 OBSTACLE_EPISODES = (
     Episode("obstacles", (0.3, 0.0, 0.0)),    # a box 0.35 m ahead
     Episode("corner", (0.3, 0.0, 90.0)),      # a wall 0.18 m ahead, another 0.10 m behind
     Episode("obstacles", (0.9, -0.5, 0.0)),   # the arena wall 0.6 m ahead, a box 0.10 m to the left
     Episode("obstacles", (0.3, -0.35, 0.0)),  # the box ahead-left: punishes a network that reads one antenna
     Episode("obstacles", (0.3, 0.35, 0.0)),   # the box ahead-right
-    # nothing in sight for 6 s, scored as walking straight on: punishes a network that turns all the time, which
-    # the 1-s windows of obstacle_score hardly see (turning at 15-20°/s at walking speed scores 0.6-0.9 less than
-    # the ≈ 0.75 of walking straight)
-    Episode("open", seconds=6.0, score=locomotion_score),
+    # nothing in sight, scored as walking straight on: punishes a network that turns all the time, which the 1-s
+    # windows of obstacle_score hardly see (turning at 15-20°/s at walking speed scores 0.6-0.9 less in 6 s than the
+    # ≈ 0.75 of walking straight)
+    Episode("open", score=locomotion_score),
 )  # fmt: skip
 #: held back for comparing evolved and hand-designed networks (benchmarks/compare_controllers.py)
 OBSTACLE_HELD_BACK = (
@@ -97,11 +102,11 @@ def obstacle_avoidance_wd02() -> SimTask:
         summary=SUMMARIES["obstacle-avoidance-wd02"],
         robot="amos-wd02", controller="obstacle-avoidance", evolve="preprocessing",
         start=empty(2, 2, name="antenna-2-evolved"), episodes=OBSTACLE_EPISODES, score=obstacle_score,
-        fitness=f"mean over {len(OBSTACLE_EPISODES)} episodes: {among_obstacles} of 4 s among obstacles, "
-                "forward progress in 1-s windows without contact (m) − 0.1 per collision − 0.1 per second stuck, and "
-                f"6 s on open ground, {LOCOMOTION_TEXT}; every start moved by up to {metres * 100:g} cm and turned by "
-                f"up to {degrees:g}°, afresh every evaluation; fall or simulator failure: −1",
-        seconds=4.0, start_jitter=OBSTACLE_JITTER,
+        fitness=f"mean over {len(OBSTACLE_EPISODES)} episodes of {OBSTACLE_SECONDS:g} s: {among_obstacles} among "
+                "obstacles, forward progress in 1-s windows without contact (m) − 0.1 per collision − 0.1 per second "
+                f"stuck, and one on open ground, {LOCOMOTION_TEXT}; every start moved by up to {metres * 100:g} cm and "
+                f"turned by up to {degrees:g}°, afresh every evaluation; fall or simulator failure: −{-OBSTACLE_PENALTY:g}",
+        seconds=OBSTACLE_SECONDS, penalty=OBSTACLE_PENALTY, start_jitter=OBSTACLE_JITTER,
         # symmetric: I1 (right) mirrors I2 (left), O1 O2, as in the book's antenna-2 (docs/tasks.md, "Why symmetric")
         defaults={"population": 16, "max_hidden": 2, "p_insert_neuron": 0.05, "p_delete_neuron": 0.05,
                   "symmetric": True},

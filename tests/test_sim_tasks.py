@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from ens3.config import task_params
-from ens3.evaluation import DEFAULT_PENALTY, Outcome, guard, sub_seed
+from ens3.evaluation import Outcome, guard, sub_seed
 from ens3.evolution import Evolution
 from ens3.neuromodule import Neuron, NeuroModule
 from ens3.variation import mirror_slots
@@ -138,7 +138,7 @@ def test_the_book_networks_score_as_expected():
     resources: dict = {}
     (book,), bad = task.evaluate_network(load_module("antenna-2"), 1, 0, resources)
     (still,), _ = task.evaluate_network(OBSTACLE.start, 1, 0, resources)
-    assert not bad and book > 0.15 and -0.4 <= still < 0
+    assert not bad and book > 0.4 and -0.8 <= still < 0  # measured (8 s): 0.81 and −0.69; stuck costs 0.1 a second
 
 
 class _Boom(RuntimeError):
@@ -172,10 +172,10 @@ def test_episodes_that_blow_up_get_the_penalty_and_are_counted(monkeypatch, caps
 
     Progress(1, quiet=True).generation(run, Generation(1, {k: v[0] for k, v in run.history.items()}))
     assert "warning: every individual of generation 1 blew up" in capsys.readouterr().err
-    assert run.history["best_raw"] == [DEFAULT_PENALTY] and np.isfinite(run.population.raw_fitness).all()
+    assert run.history["best_raw"] == [task.penalty] and np.isfinite(run.population.raw_fitness).all()
     monkeypatch.undo()
     run.run(2)  # the robots rebuilt, the run goes on normally
-    assert run.history["penalised"][1] == 0 and run.history["best_raw"][1] > DEFAULT_PENALTY
+    assert run.history["penalised"][1] == 0 and run.history["best_raw"][1] > task.penalty
 
 
 def test_a_fall_is_not_penalised_when_the_task_allows_it(monkeypatch):
@@ -188,7 +188,7 @@ def test_a_fall_is_not_penalised_when_the_task_allows_it(monkeypatch):
 
 def test_non_finite_fitness_from_any_task_becomes_the_penalty():
     outcome = guard(OBSTACLE, Outcome(np.array([1.0, np.nan, np.inf]), np.array([False, False, False])))
-    np.testing.assert_array_equal(outcome.fitness, [1.0, DEFAULT_PENALTY, DEFAULT_PENALTY])
+    np.testing.assert_array_equal(outcome.fitness, [1.0, OBSTACLE.penalty, OBSTACLE.penalty])
     np.testing.assert_array_equal(outcome.penalised, [False, True, True])
 
 

@@ -162,7 +162,9 @@ def main() -> None:
     parser.add_argument("--locomotion", metavar="RUN_DIR", nargs="+", help="runs of locomotion-wd06")
     parser.add_argument("--tropism", metavar="RUN_DIR", nargs="+", help="runs of sound-tropism-wd02")
     parser.add_argument("--seeds", type=int, default=5, help="seeds per episode (1000, 1001, …)")
-    parser.add_argument("--seconds", type=float, default=6.0, help="episode length (s); evolution used 8 for obstacle avoidance, 4 for locomotion, 6 for sound tropism")
+    parser.add_argument("--seconds", type=float, default=6.0,
+                        help="episode length (s); evolution uses 8 for obstacle avoidance, 4 for locomotion, "
+                             "6 for sound tropism")
     parser.add_argument("--long", type=int, default=0, metavar="N",
                         help="with --obstacle: also 120 s in `obstacles` with sensor seeds 0…N−1 (≈ 10 s a run)")
     args = parser.parse_args()

@@ -164,9 +164,10 @@ class Params:
     symmetric: bool = _p(
         False,
         "Keep every network left–right symmetric (SPEC extension, after NERD's symmetry constraint): input i "
-        "mirrors input k+1−i, output j output m+1−j, hidden neurons named for their side pair up (H1R–H1L, O1R–O1L, the book's names) and the others in order, H1–H2, H3–H4 …; after V each "
-        "neuron and synapse of the first side (the lower slot) is copied onto its mirror image. For sensors and "
-        "motors numbered from one side of the machine to the other.",
+        "mirrors input k+1−i, output j output m+1−j, hidden neurons named for their side pair up (H1R–H1L, "
+        "O1R–O1L, the book's names) and the others in order, H1–H2, H3–H4 …; after V each neuron and synapse "
+        "of the first side (the lower slot) is copied onto its mirror image. For sensors and motors numbered from one "
+        "side of the machine to the other.",
         "symmetric",
     )
     # --- weight and bias variation (V) ---

@@ -102,10 +102,11 @@ def obstacle_avoidance_wd02() -> SimTask:
         summary=SUMMARIES["obstacle-avoidance-wd02"],
         robot="amos-wd02", controller="obstacle-avoidance", evolve="preprocessing",
         start=empty(2, 2, name="antenna-2-evolved"), episodes=OBSTACLE_EPISODES, score=obstacle_score,
-        fitness=f"mean over {len(OBSTACLE_EPISODES)} episodes of {OBSTACLE_SECONDS:g} s: {among_obstacles} among "
-                "obstacles, forward progress in 1-s windows without contact (m) − 0.1 per collision − 0.1 per second "
-                f"stuck, and one on open ground, {LOCOMOTION_TEXT}; every start moved by up to {metres * 100:g} cm and "
-                f"turned by up to {degrees:g}°, afresh every evaluation; fall or simulator failure: −{-OBSTACLE_PENALTY:g}",
+        fitness=f"mean over {len(OBSTACLE_EPISODES)} episodes of {OBSTACLE_SECONDS:g} s: {among_obstacles} "
+                "among obstacles, forward progress in 1-s windows without contact (m) − 0.1 per collision − 0.1 "
+                f"per second stuck, and one on open ground, {LOCOMOTION_TEXT}; every start moved by up to "
+                f"{metres * 100:g} cm and turned by up to {degrees:g}°, afresh every evaluation; fall or simulator "
+                f"failure: −{-OBSTACLE_PENALTY:g}",
         seconds=OBSTACLE_SECONDS, penalty=OBSTACLE_PENALTY, start_jitter=OBSTACLE_JITTER,
         # symmetric: I1 (right) mirrors I2 (left), O1 O2, as in the book's antenna-2 (docs/tasks.md, "Why symmetric")
         defaults={"population": 16, "max_hidden": 2, "p_insert_neuron": 0.05, "p_delete_neuron": 0.05,

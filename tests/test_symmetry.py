@@ -168,5 +168,6 @@ def test_the_command_line_refuses_a_task_whose_fixed_parts_are_not_mirrored(tmp_
     out = tmp_path / "run"
     result = CliRunner().invoke(main, ["evolve", "locomotion-wd06", "--set", "symmetric=true", "--out", str(out)])
     assert result.exit_code == 2, result.output
-    assert "symmetric = true would change the fixed synapse H1R ← O1" in result.output and "set symmetric = false" in result.output
+    assert "symmetric = true would change the fixed synapse H1R ← O1" in result.output
+    assert "set symmetric = false" in result.output
     assert not out.exists()

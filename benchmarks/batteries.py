@@ -53,14 +53,25 @@ def escape_lines(rows: list[dict], traps: Sequence[tuple[str, bool]], seconds: f
         out = [r["escape_s"] for r in group if r["escape_s"] is not None]
         stuck = sum(r["trapped"] and r["escape_s"] is None for r in group)
         times = f" in {min(out):.1f}–{max(out):.1f} s (median {statistics.median(out):.1f})" if out else ""
-        lines.append(f"{arena} {'from inside' if inside else 'from the start'}, {len(group)} seeds: not trapped "
-                     f"{sum(not r['trapped'] for r in group)}, out {len(out)}{times}, still in after {seconds:g} s "
-                     f"{stuck}")
+        lines.append(
+            f"{arena} {'from inside' if inside else 'from the start'}, {len(group)} seeds: not trapped "
+            f"{sum(not r['trapped'] for r in group)}, out {len(out)}{times}, still in after {seconds:g} s "
+            f"{stuck}"
+        )
     return lines
 
 
-def run_battery(machine: str, tests: list[str], jobs: list[tuple], variant: dict, apply_variant, run,
-                summarise: Callable[[str, list[dict]], str], workers: int, as_json: bool) -> None:
+def run_battery(
+    machine: str,
+    tests: list[str],
+    jobs: list[tuple],
+    variant: dict,
+    apply_variant,
+    run,
+    summarise: Callable[[str, list[dict]], str],
+    workers: int,
+    as_json: bool,
+) -> None:
     """Run ``jobs`` (tuples whose first item is the test) on ``workers`` spawned processes that each apply
     ``variant`` first, and print each test's summary (or one JSON object)."""
     with multiprocessing.get_context("spawn").Pool(workers, initializer=apply_variant, initargs=(variant,)) as pool:

@@ -66,9 +66,11 @@ Y_VALUES = (0.0, -0.2, -0.4, -0.6, -0.8, -1.0, 0.2, 0.4, 0.6, 0.8, 1.0)
 BOOK_SPEED = {0.2: 0.027, 1.0: 0.127}
 #: the traps as convex floor regions, counter-clockwise (m), and how far (m) outside the front of the head must be to
 #: have escaped (see the module docstring)
-TRAPS = {"corner": ((1.0, 0.0), (0.134, 0.5), (0.134, -0.5)),
-         "deadlock": ((-0.3, -0.35), (0.6, -0.35), (0.6, 0.35), (-0.3, 0.35)),
-         "corridor": ((-0.3, -0.2), (0.6, -0.2), (0.6, 0.2), (-0.3, 0.2))}
+TRAPS = {
+    "corner": ((1.0, 0.0), (0.134, 0.5), (0.134, -0.5)),
+    "deadlock": ((-0.3, -0.35), (0.6, -0.35), (0.6, 0.35), (-0.3, 0.35)),
+    "corridor": ((-0.3, -0.2), (0.6, -0.2), (0.6, 0.2), (-0.3, 0.2)),
+}
 ESCAPE_M = 0.3
 HEAD_FRONT_M = 0.14
 #: starts in the traps, facing in: 45 cm in front of the corner's apex (the V 64 cm wide there), and in the middle of
@@ -98,9 +100,14 @@ def speed_vs_y(robot: str, ys=Y_VALUES, seconds: float = 10.0, settle: float = 1
                 ctrl.step()
             d = r.base_position()[:2] - p0
             turn = (r.base_yaw() - yaw0 + math.pi) % (2 * math.pi) - math.pi
-            rows.append({"y": float(y), "speed_mps": float(np.linalg.norm(d)) / seconds,
-                         "forward_mps": float(d @ _heading(yaw0)) / seconds,
-                         "heading_change_deg": math.degrees(turn)})
+            rows.append(
+                {
+                    "y": float(y),
+                    "speed_mps": float(np.linalg.norm(d)) / seconds,
+                    "forward_mps": float(d @ _heading(yaw0)) / seconds,
+                    "heading_change_deg": math.degrees(turn),
+                }
+            )
     return rows
 
 
@@ -128,9 +135,14 @@ def gait(robot: str, seconds: float = 10.0, settle: float = 1.0, seed: int = 0) 
     t = np.arange(n) / rate
     phase = np.angle(((contacts - contacts.mean(axis=0)) * np.exp(-2j * math.pi * f0 * t)[:, None]).sum(axis=0))
     relative = (phase - phase[0] + math.pi) % (2 * math.pi) - math.pi
-    return {"feet": feet, "frequency_hz": f0, "cycle_s": 1.0 / f0 if f0 else math.inf,
-            "duty_factor": [float(v) for v in contacts.mean(axis=0)],
-            "phase_deg": [float(math.degrees(v)) for v in relative], "speed_mps": speed}
+    return {
+        "feet": feet,
+        "frequency_hz": f0,
+        "cycle_s": 1.0 / f0 if f0 else math.inf,
+        "duty_factor": [float(v) for v in contacts.mean(axis=0)],
+        "phase_deg": [float(math.degrees(v)) for v in relative],
+        "speed_mps": speed,
+    }
 
 
 def phase_difference(g: dict, a: str, b: str) -> float:
@@ -141,7 +153,10 @@ def phase_difference(g: dict, a: str, b: str) -> float:
 
 def group_difference(g: dict, a, b) -> float:
     """Phase difference (deg, 0 … 180) between the circular mean phases of two groups of feet."""
-    mean = lambda group: np.angle(sum(np.exp(1j * math.radians(g["phase_deg"][g["feet"].index(f)])) for f in group))
+
+    def mean(group):
+        return np.angle(sum(np.exp(1j * math.radians(g["phase_deg"][g["feet"].index(f)])) for f in group))
+
     return abs(math.degrees((mean(a) - mean(b) + math.pi) % (2 * math.pi) - math.pi))
 
 
@@ -152,11 +167,14 @@ def turning(robot: str, seconds: float = 10.0, seed: int = 0) -> dict:
         res = simulate(robot, controller, seconds=seconds, seed=seed)
         s = res.summary()
         d = res.trajectory[-1, :2] - res.trajectory[0, :2]
-        out[controller] = {"heading_change_deg": s["heading_change_deg"],
-                           "turn_rate_dps": s["heading_change_deg"] / s["seconds"],
-                           "displacement_m": s["displacement_m"],
-                           "along_start_heading_m": float(d @ _heading(res.trajectory[0, 2])),
-                           "speed_mps": s["mean_speed_mps"], "final_pose": s["final_pose"]}
+        out[controller] = {
+            "heading_change_deg": s["heading_change_deg"],
+            "turn_rate_dps": s["heading_change_deg"] / s["seconds"],
+            "displacement_m": s["displacement_m"],
+            "along_start_heading_m": float(d @ _heading(res.trajectory[0, 2])),
+            "speed_mps": s["mean_speed_mps"],
+            "final_pose": s["final_pose"],
+        }
     return out
 
 
@@ -169,8 +187,7 @@ def obstacles(robot: str, seconds: float = 120.0, seed: int = 0) -> dict:
     return out
 
 
-def contact_over_seeds(robot: str, seeds=(0, 1, 2, 3, 4, 5), seconds: float = 120.0,
-                       preprocessing=None) -> list[dict]:
+def contact_over_seeds(robot: str, seeds=(0, 1, 2, 3, 4, 5), seconds: float = 120.0, preprocessing=None) -> list[dict]:
     """Obstacle avoidance in ``obstacles`` per sensor-noise seed: seconds in contact with a wall or obstacle, contact
     events, path, falls (the same runs as ``simulate``); ``preprocessing`` replaces the library's antenna network
     (an evolved one)."""
@@ -182,9 +199,16 @@ def contact_over_seeds(robot: str, seeds=(0, 1, 2, 3, 4, 5), seconds: float = 12
             ctrl.reset(seed)
             rec = record(ctrl, r, int(round(seconds * r.rate_hz)))
             xy = rec.trajectory[:, :2]
-            rows.append({"seed": seed, "contact_s": float(rec.contact.sum()) / r.rate_hz,
-                         "collisions": rec.collisions(), "falls": rec.falls(), "fell": bool(rec.upside_down[-1]),
-                         "path_length_m": float(np.nansum(np.linalg.norm(np.diff(xy, axis=0), axis=1)))})
+            rows.append(
+                {
+                    "seed": seed,
+                    "contact_s": float(rec.contact.sum()) / r.rate_hz,
+                    "collisions": rec.collisions(),
+                    "falls": rec.falls(),
+                    "fell": bool(rec.upside_down[-1]),
+                    "path_length_m": float(np.nansum(np.linalg.norm(np.diff(xy, axis=0), axis=1))),
+                }
+            )
     return rows
 
 
@@ -205,8 +229,12 @@ def body_pitch(robot: str, seconds: float = 9.0, settle: float = 1.0, seed: int 
                 m = p.getMatrixFromQuaternion(p.getBasePositionAndOrientation(r.body, physicsClientId=c)[1])
                 pitch[t] = math.degrees(math.asin(max(-1.0, min(1.0, m[6]))))  # the trunk's x axis, upward part
                 feet[t] = r.foot_contacts()
-            out[controller] = {"nose_up_max_deg": float(pitch.max()), "nose_down_max_deg": float(-pitch.min()),
-                               "std_deg": float(pitch.std()), "duty_factor": [float(v) for v in feet.mean(axis=0)]}
+            out[controller] = {
+                "nose_up_max_deg": float(pitch.max()),
+                "nose_down_max_deg": float(-pitch.min()),
+                "std_deg": float(pitch.std()),
+                "duty_factor": [float(v) for v in feet.mean(axis=0)],
+            }
     return out
 
 
@@ -226,8 +254,14 @@ def signed_distance(point, polygon) -> float:
     return -nearest if np.all(cross >= 0.0) else nearest
 
 
-def escape(robot: str, arena: str, max_seconds: float = 60.0, seed: int = 0, controller="obstacle-avoidance",
-           inside: bool = False) -> dict:
+def escape(
+    robot: str,
+    arena: str,
+    max_seconds: float = 60.0,
+    seed: int = 0,
+    controller="obstacle-avoidance",
+    inside: bool = False,
+) -> dict:
     """Entering and escaping ``corner`` or ``deadlock`` (definitions in the module docstring); ``escape_s`` (the
     time from entering to escaping) is ``None`` if the machine is still in the trap after ``max_seconds``.
     ``inside``: start in the trap (:data:`INSIDE_STARTS`) instead of at the arena's start."""
@@ -269,15 +303,25 @@ def escape(robot: str, arena: str, max_seconds: float = 60.0, seed: int = 0, con
                 if d >= ESCAPE_M:
                     escaped = r.time
                     break
-        return {"arena": arena, "inside": inside, "trapped": entered is not None, "entered_s": entered, "escaped_at_s": escaped,
-                "escape_s": None if entered is None or escaped is None else escaped - entered,
-                "deepest_m": deepest, "nearest_m": nearest, "collisions": int(events), "max_seconds": max_seconds,
-                "turning_steps": turning, "backward_steps": backward, "turn_switches": switches,
-                "final_position": [float(v) for v in r.base_position()[:2]]}
+        return {
+            "arena": arena,
+            "inside": inside,
+            "trapped": entered is not None,
+            "entered_s": entered,
+            "escaped_at_s": escaped,
+            "escape_s": None if entered is None or escaped is None else escaped - entered,
+            "deepest_m": deepest,
+            "nearest_m": nearest,
+            "collisions": int(events),
+            "max_seconds": max_seconds,
+            "turning_steps": turning,
+            "backward_steps": backward,
+            "turn_switches": switches,
+            "final_position": [float(v) for v in r.base_position()[:2]],
+        }
 
 
-def chair_legs(robot: str = "amos-wd06", seconds: float = 60.0, seed: int = 0,
-               controller="obstacle-avoidance") -> dict:
+def chair_legs(robot: str = "amos-wd06", seconds: float = 60.0, seed: int = 0, controller="obstacle-avoidance") -> dict:
     """Contacts of the machine's leg links and of its body with the chair and desk legs of ``chair-legs``."""
     with Robot(robot, seed=seed, arena="chair-legs") as r:
         ctrl = ComposedController(r, controller)
@@ -300,16 +344,28 @@ def chair_legs(robot: str = "amos-wd06", seconds: float = 60.0, seed: int = 0,
             leg_events += leg_now and not leg_touch
             body_events += body_now and not body_touch
             leg_touch, body_touch = leg_now, body_now
-        return {"seconds": seconds, "leg_contact_events": int(leg_events), "leg_contact_steps": int(leg_steps),
-                "body_contact_events": int(body_events), "body_contact_steps": int(body_steps),
-                "links_touching": sorted(touched)}
+        return {
+            "seconds": seconds,
+            "leg_contact_events": int(leg_events),
+            "leg_contact_steps": int(leg_steps),
+            "body_contact_events": int(body_events),
+            "body_contact_steps": int(body_steps),
+            "links_touching": sorted(touched),
+        }
 
 
 SECTIONS = ("speed", "gait", "turning", "pitch", "obstacles", "contact", "escape", "chair")
 
 
-def measure(robots=ROBOTS, only=SECTIONS, seconds: float = 10.0, obstacle_seconds: float = 120.0,
-            seed: int = 0, trap_seeds=(0,), obstacle_seeds=(0, 1, 2, 3, 4, 5)) -> dict:
+def measure(
+    robots=ROBOTS,
+    only=SECTIONS,
+    seconds: float = 10.0,
+    obstacle_seconds: float = 120.0,
+    seed: int = 0,
+    trap_seeds=(0,),
+    obstacle_seeds=(0, 1, 2, 3, 4, 5),
+) -> dict:
     out: dict = {"seed": seed, "trap_seeds": list(trap_seeds), "obstacle_seeds": list(obstacle_seeds), "robots": {}}
     for robot in robots:
         res: dict = {}
@@ -327,8 +383,12 @@ def measure(robots=ROBOTS, only=SECTIONS, seconds: float = 10.0, obstacle_second
         if "contact" in only:
             res["contact"] = contact_over_seeds(robot, obstacle_seeds, obstacle_seconds)
         if "escape" in only:
-            res["escape"] = [dict(escape(robot, arena, seed=s, inside=inside), seed=s)
-                             for inside in (False, True) for arena in TRAPS for s in trap_seeds]
+            res["escape"] = [
+                dict(escape(robot, arena, seed=s, inside=inside), seed=s)
+                for inside in (False, True)
+                for arena in TRAPS
+                for s in trap_seeds
+            ]
         if "chair" in only and robot == "amos-wd06":
             res["chair"] = [dict(chair_legs(robot, seed=s), seed=s) for s in trap_seeds]
         res["obstacle_seconds"] = obstacle_seconds
@@ -345,12 +405,16 @@ def _print(data: dict) -> None:
             print("     y   speed m/s  along heading  heading change   book (WD02)")
             for row in res["speed"]:
                 book = BOOK_SPEED.get(round(abs(row["y"]), 1)) if row["y"] < 0 and robot == "amos-wd02" else None
-                print(f"  {row['y']:+.1f}   {row['speed_mps']:.3f}      {row['forward_mps']:+.3f}         "
-                      f"{row['heading_change_deg']:+6.1f}°       {'' if book is None else f'{book:.3f}'}")
+                print(
+                    f"  {row['y']:+.1f}   {row['speed_mps']:.3f}      {row['forward_mps']:+.3f}         "
+                    f"{row['heading_change_deg']:+6.1f}°       {'' if book is None else f'{book:.3f}'}"
+                )
         if "gait" in res:
             g = res["gait"]
-            print(f"gait walking forward: {g['frequency_hz']:.2f} Hz (cycle {g['cycle_s']:.2f} s), "
-                  f"{g['speed_mps']:.3f} m/s")
+            print(
+                f"gait walking forward: {g['frequency_hz']:.2f} Hz (cycle {g['cycle_s']:.2f} s), "
+                f"{g['speed_mps']:.3f} m/s"
+            )
             print("  foot         " + "  ".join(f"{f:>6}" for f in g["feet"]))
             print("  duty factor  " + "  ".join(f"{v:6.2f}" for v in g["duty_factor"]))
             print("  phase (deg)  " + "  ".join(f"{v:+6.0f}" for v in g["phase_deg"]))
@@ -364,47 +428,65 @@ def _print(data: dict) -> None:
             print("  controller  heading change  rate      displacement  along start heading  final pose")
             for name, t in res["turning"].items():
                 x, y, yaw = t["final_pose"]
-                print(f"  {name:<10}  {t['heading_change_deg']:+7.0f}°       {t['turn_rate_dps']:+5.1f}°/s  "
-                      f"{t['displacement_m']:.2f} m        {t['along_start_heading_m']:+.2f} m             "
-                      f"({x:+.2f}, {y:+.2f}, {yaw:+.0f}°)")
+                print(
+                    f"  {name:<10}  {t['heading_change_deg']:+7.0f}°       {t['turn_rate_dps']:+5.1f}°/s  "
+                    f"{t['displacement_m']:.2f} m        {t['along_start_heading_m']:+.2f} m             "
+                    f"({x:+.2f}, {y:+.2f}, {yaw:+.0f}°)"
+                )
         if "obstacles" in res:
             print("obstacles arena, 120 s")
             for name, o in res["obstacles"].items():
-                print(f"  {name:<19} collisions {o['collisions']:4d}  path {o['path_length_m']:5.1f} m  "
-                      f"falls {o['falls']}")
+                print(
+                    f"  {name:<19} collisions {o['collisions']:4d}  path {o['path_length_m']:5.1f} m  "
+                    f"falls {o['falls']}"
+                )
         if "pitch" in res:
             print("trunk pitch on bare ground (nose up +)")
             for name, t in res["pitch"].items():
                 duty = " ".join(f"{v:.2f}" for v in t["duty_factor"])
-                print(f"  {name:<10}  nose up max {t['nose_up_max_deg']:+5.1f}°  nose down max "
-                      f"{t['nose_down_max_deg']:+5.1f}°  std {t['std_deg']:4.1f}°  duty factors {duty}")
+                print(
+                    f"  {name:<10}  nose up max {t['nose_up_max_deg']:+5.1f}°  nose down max "
+                    f"{t['nose_down_max_deg']:+5.1f}°  std {t['std_deg']:4.1f}°  duty factors {duty}"
+                )
         if "contact" in res:
             print(f"obstacle avoidance in obstacles, {res.get('obstacle_seconds', 120.0):g} s, per seed")
             for row in res["contact"]:
                 end = "  upside down at the end" if row["fell"] else ""
-                print(f"  seed {row['seed']:2d}  in contact {row['contact_s']:5.1f} s  events {row['collisions']:4d}  "
-                      f"path {row['path_length_m']:5.1f} m  falls {row['falls']}{end}")
+                print(
+                    f"  seed {row['seed']:2d}  in contact {row['contact_s']:5.1f} s  events {row['collisions']:4d}  "
+                    f"path {row['path_length_m']:5.1f} m  falls {row['falls']}{end}"
+                )
         if "escape" in res:
             print(f"escaping traps (entered: the head's front inside the trap; escaped: {ESCAPE_M} m outside again)")
             for e in res["escape"]:
                 if not e["trapped"]:
                     what = f"not trapped: turned away, head {e['nearest_m']:.2f} m from the trap at the nearest"
                 elif e["escape_s"] is None:
-                    what = (f"entered at {e['entered_s']:4.1f} s, {e['deepest_m']:.2f} m deep, still in after "
-                            f"{e['max_seconds']:g} s")
+                    what = (
+                        f"entered at {e['entered_s']:4.1f} s, {e['deepest_m']:.2f} m deep, still in after "
+                        f"{e['max_seconds']:g} s"
+                    )
                 else:
-                    what = (f"entered at {e['entered_s']:4.1f} s, {e['deepest_m']:.2f} m deep, escaped after "
-                            f"{e['escape_s']:4.1f} s")
+                    what = (
+                        f"entered at {e['entered_s']:4.1f} s, {e['deepest_m']:.2f} m deep, escaped after "
+                        f"{e['escape_s']:4.1f} s"
+                    )
                 where = e["arena"] + (" (started inside)" if e["inside"] else "")
-                how = (f"  turning {e['turning_steps']:4d} steps, backward {e['backward_steps']:4d}, turn switches "
-                       f"{e['turn_switches']:2d}" if e["trapped"] else "")
+                how = (
+                    f"  turning {e['turning_steps']:4d} steps, backward {e['backward_steps']:4d}, turn switches "
+                    f"{e['turn_switches']:2d}"
+                    if e["trapped"]
+                    else ""
+                )
                 print(f"  {where:<26} seed {e['seed']}  {what:<62} collisions {e['collisions']:3d}{how}")
         if "chair" in res:
             for ch in res["chair"]:
-                print(f"chair-legs, seed {ch['seed']}, {ch['seconds']:g} s: leg-link contacts "
-                      f"{ch['leg_contact_events']} events ({ch['leg_contact_steps']} steps), body "
-                      f"{ch['body_contact_events']} events ({ch['body_contact_steps']} steps); touching: "
-                      f"{', '.join(ch['links_touching']) or 'nothing'}")
+                print(
+                    f"chair-legs, seed {ch['seed']}, {ch['seconds']:g} s: leg-link contacts "
+                    f"{ch['leg_contact_events']} events ({ch['leg_contact_steps']} steps), body "
+                    f"{ch['body_contact_events']} events ({ch['body_contact_steps']} steps); touching: "
+                    f"{', '.join(ch['links_touching']) or 'nothing'}"
+                )
         print()
 
 
@@ -415,10 +497,16 @@ def main(argv=None) -> None:
     ap.add_argument("--seconds", type=float, default=10.0, help="walking time of speed, gait and turning (10)")
     ap.add_argument("--obstacle-seconds", type=float, default=120.0)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--trap-seeds", default="0,1,2,3,4",
-                    help="sensor-noise seeds of the escape and chair-legs runs: a,b,c or a-b (0,1,2,3,4)")
-    ap.add_argument("--obstacle-seeds", default="0,1,2,3,4,5",
-                    help="sensor-noise seeds of the contact section: a,b,c or a-b (0,1,2,3,4,5)")
+    ap.add_argument(
+        "--trap-seeds",
+        default="0,1,2,3,4",
+        help="sensor-noise seeds of the escape and chair-legs runs: a,b,c or a-b (0,1,2,3,4)",
+    )
+    ap.add_argument(
+        "--obstacle-seeds",
+        default="0,1,2,3,4,5",
+        help="sensor-noise seeds of the contact section: a,b,c or a-b (0,1,2,3,4,5)",
+    )
     ap.add_argument("--json", action="store_true", help="print one JSON object instead of the tables")
     args = ap.parse_args(argv)
     only = tuple(s.strip() for s in args.only.split(",") if s.strip())
@@ -431,8 +519,9 @@ def main(argv=None) -> None:
     from batteries import parse_seeds
 
     trap_seeds, obstacle_seeds = tuple(parse_seeds(args.trap_seeds)), tuple(parse_seeds(args.obstacle_seeds))
-    data = measure(tuple(args.robot or ROBOTS), only, args.seconds, args.obstacle_seconds, args.seed, trap_seeds,
-                   obstacle_seeds)
+    data = measure(
+        tuple(args.robot or ROBOTS), only, args.seconds, args.obstacle_seconds, args.seed, trap_seeds, obstacle_seeds
+    )
     if args.json:
         print(json.dumps(data, indent=1))
     else:

@@ -37,8 +37,7 @@ TASK = get_task("obstacle-avoidance-wd02")
 
 def _population(size: int):
     """A varied population: the evaluated individuals of a short serial run."""
-    run = Evolution(TASK, task_params(TASK, {"population": size, "evaluation_steps": 1,
-                                             "p_insert_synapse": 0.5}), 11)  # fmt: skip
+    run = Evolution(TASK, task_params(TASK, {"population": size, "evaluation_steps": 1, "p_insert_synapse": 0.5}), 11)
     run.run(3)
     return run, run.population.take(np.arange(size) % len(run.population))
 
@@ -87,8 +86,10 @@ def main() -> None:
     steps = TASK.steps(args.steps)
     episodes = P * len(TASK.episodes)
     sim_seconds = episodes * steps / TASK.rate_hz
-    print(f"obstacle-avoidance-wd02: {P} individuals × {len(TASK.episodes)} episodes × {steps / TASK.rate_hz:g} s "
-          f"per generation, {args.generations} generations after a warm-up")
+    print(
+        f"obstacle-avoidance-wd02: {P} individuals × {len(TASK.episodes)} episodes × {steps / TASK.rate_hz:g} s "
+        f"per generation, {args.generations} generations after a warm-up"
+    )
     history = engine_run.history
     engine = [w - e for w, e in zip(history["wall_s"], history["evaluation_s"])]
     print(f"engine overhead per generation (R, V, S, bookkeeping): {1e3 * statistics.median(engine):.2f} ms")
@@ -99,8 +100,10 @@ def main() -> None:
     rates: dict[tuple[str, int | None], float] = {}
     reference = None
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} CPUs")
-    print(f"\n{'backend':<10} {'workers':>7} {'s/generation':>13} {'episodes/s':>11} {'sim s/wall s':>13} "
-          f"{'episodes/CPU s':>15} {'1-step gen ms':>14}")
+    print(
+        f"\n{'backend':<10} {'workers':>7} {'s/generation':>13} {'episodes/s':>11} {'sim s/wall s':>13} "
+        f"{'episodes/CPU s':>15} {'1-step gen ms':>14}"
+    )
     for name, workers in configs:
         with make_backend(name, workers) as backend:
             times, cpu, fitness = _measure(backend, population, args.generations, steps)
@@ -110,8 +113,10 @@ def main() -> None:
         assert np.array_equal(fitness, reference), f"{name} {workers}: fitness differs from serial"
         t = statistics.median(times)
         rates[(name, workers)] = episodes / t
-        print(f"{name:<10} {workers or 1:>7} {t:>13.2f} {episodes / t:>11.2f} {sim_seconds / t:>13.1f} "
-              f"{episodes * args.generations / cpu:>15.2f} {1e3 * statistics.median(idle):>14.1f}")
+        print(
+            f"{name:<10} {workers or 1:>7} {t:>13.2f} {episodes / t:>11.2f} {sim_seconds / t:>13.1f} "
+            f"{episodes * args.generations / cpu:>15.2f} {1e3 * statistics.median(idle):>14.1f}"
+        )
     print()
     for name in ("process", "ray"):
         if (name, 1) in rates:

@@ -1,4 +1,5 @@
-"""Why the rest of a generation costs more in the run loop than alone: what runs after milliseconds of anything runs cold.
+"""Why the rest of a generation costs more in the run loop than alone: what runs after milliseconds of anything
+runs cold.
 
 The rest of a generation (R + V, packing, S: ``breed``, ``pack_dense``, ``select_generation``) is timed
 warm — called again and again — and right after each of: the real evaluation kernel, a scalar loop of the same
@@ -45,8 +46,15 @@ def main() -> None:
     parents = run.population
     x, targets = task.buffer.inputs[: args.steps], task.buffer.targets[: args.steps]
     everyone = breed(parents, params, run._key, run.next_id)
-    packed = hinton.pack_dense(everyone.alive, everyone.bias, everyone.decay, everyone.weights, everyone.connected,
-                               everyone.n_inputs, everyone.n_outputs)  # fmt: skip
+    packed = hinton.pack_dense(
+        everyone.alive,
+        everyone.bias,
+        everyone.decay,
+        everyone.weights,
+        everyone.connected,
+        everyone.n_inputs,
+        everyone.n_outputs,
+    )
     raw = task.evaluate(packed, args.steps)
 
     rng = np.random.default_rng(0)
@@ -66,8 +74,12 @@ def main() -> None:
     start, n = time.perf_counter(), 1_000_000
     _spin(n)
     spin_n = max(1, int(n * duration / (time.perf_counter() - start)))
-    before = {"nothing (warm)": lambda: None, "the evaluation kernel": kernel,
-              "a scalar loop as long": lambda: _spin(spin_n), "a sleep as long": lambda: time.sleep(duration)}
+    before = {
+        "nothing (warm)": lambda: None,
+        "the evaluation kernel": kernel,
+        "a scalar loop as long": lambda: _spin(spin_n),
+        "a sleep as long": lambda: time.sleep(duration),
+    }
     print(f"auditory-lowpass, T = {args.steps}, {len(everyone)} individuals; the kernel takes {1e6 * duration:.0f} us")
     for name, first in before.items():
         times = []

@@ -108,10 +108,12 @@ def main() -> None:
     phases = ["evaluation", *[p for p in PHASES if p != "evaluation"], "bookkeeping"]
     median = {p: np.median([r.get(p, 0.0) for r in rows]) for p in ["wall", *phases]}
     rest = np.array([r["wall"] - r.get("evaluation", 0.0) for r in rows])
-    print(f"numba {numba.__version__}, {numba.get_num_threads()} threads; {args.task}, N = {args.population}, "
-          f"T = {args.steps}; {args.repeats} runs x {args.generations} generations, "
-          f"{np.mean(individuals):.1f} individuals per generation, {np.mean(networks):.1f} of them run "
-          "(the parents keep their fitness)")
+    print(
+        f"numba {numba.__version__}, {numba.get_num_threads()} threads; {args.task}, N = {args.population}, "
+        f"T = {args.steps}; {args.repeats} runs x {args.generations} generations, "
+        f"{np.mean(individuals):.1f} individuals per generation, {np.mean(networks):.1f} of them run "
+        "(the parents keep their fitness)"
+    )
     print(f"  median per generation (us): wall {1e6 * median['wall']:.1f}")
     for p in phases:
         if any(p in r for r in rows):
@@ -119,14 +121,20 @@ def main() -> None:
     print(f"    {'rest':13s} {1e6 * np.median(rest):8.1f}  (everything but evaluation)")
     rest_cpu = np.median([r["rest_cpu"] for r in rows])
     print(f"    {'rest, CPU':13s} {1e6 * rest_cpu:8.1f}  (this thread's CPU time: less disturbed by other processes)")
-    print(f"  the rest is {100 * np.median(rest) / median['wall']:.2f} % of the median generation "
-          f"(per run: {', '.join(f'{s:.2f}' for s in shares)} %; goal <= 5 %)")
+    print(
+        f"  the rest is {100 * np.median(rest) / median['wall']:.2f} % of the median generation "
+        f"(per run: {', '.join(f'{s:.2f}' for s in shares)} %; goal <= 5 %)"
+    )
     evaluation = np.array([r.get("evaluation", 0.0) for r in rows])
     low = np.percentile(evaluation, 10)
-    print(f"  with the least disturbed evaluations (10th percentile, {1e6 * low:.0f} us) and the rest's CPU time: "
-          f"{100 * rest_cpu / (rest_cpu + low):.2f} %")
-    print(f"  evaluation throughput: {np.median(np.array(networks) * args.steps / evaluation) / 1e6:.0f} "
-          "M network-steps/s (median)")
+    print(
+        f"  with the least disturbed evaluations (10th percentile, {1e6 * low:.0f} us) and the rest's CPU time: "
+        f"{100 * rest_cpu / (rest_cpu + low):.2f} %"
+    )
+    print(
+        f"  evaluation throughput: {np.median(np.array(networks) * args.steps / evaluation) / 1e6:.0f} "
+        "M network-steps/s (median)"
+    )
     if args.neat:
         neat_peer(task, args)
 
@@ -134,7 +142,6 @@ def main() -> None:
 def neat_peer(task, args) -> None:
     """neat-python's generation on ``task`` as :func:`main` measures ENS³'s (median over the generations)."""
     import neat
-
     from neat_peer import check_agreement, evaluator, neat_config, neat_module
 
     config = neat_config(args.population, task.n_inputs, task.n_outputs)
@@ -151,17 +158,23 @@ def neat_peer(task, args) -> None:
         check_agreement(population.best_genome, config, task.buffer.inputs[:500])
         best = neat_module(population.best_genome, config)
         works = f", a working low-pass filter: {is_lowpass(best)}" if task.name == "auditory-lowpass" else ""
-        print(f"  neat-python run {repeat + 1}: best raw fitness {population.best_genome.fitness:.4f}, "
-              f"{len(best.hidden)} hidden, {len(best.synapses)} synapses{works}")
+        print(
+            f"  neat-python run {repeat + 1}: best raw fitness {population.best_genome.fitness:.4f}, "
+            f"{len(best.hidden)} hidden, {len(best.synapses)} synapses{works}"
+        )
     median = {k: np.median([r[k] for r in rows]) for k in ("wall", "evaluation", "packing")}
     rest = np.median([r["wall"] - r["evaluation"] for r in rows])
-    print(f"neat-python {neat.__version__}, the same task, N and T, "
-          f"{args.repeats} runs x {args.generations} generations; median per generation (us):")
+    print(
+        f"neat-python {neat.__version__}, the same task, N and T, "
+        f"{args.repeats} runs x {args.generations} generations; median per generation (us):"
+    )
     print(f"    wall          {1e6 * median['wall']:8.1f}")
     print(f"    evaluation    {1e6 * median['evaluation']:8.1f}  (the same execute_population call)")
     print(f"    packing       {1e6 * median['packing']:8.1f}  (genomes into neuro-modules, hinton.pack)")
-    print(f"    rest          {1e6 * rest:8.1f}  (everything but evaluation; neat's own: "
-          f"{1e6 * (rest - median['packing']):.1f})")
+    print(
+        f"    rest          {1e6 * rest:8.1f}  (everything but evaluation; neat's own: "
+        f"{1e6 * (rest - median['packing']):.1f})"
+    )
     print(f"  the rest is {100 * rest / median['wall']:.2f} % of the median generation")
 
 

@@ -28,7 +28,7 @@ import numba
 import numpy as np
 
 import hinton
-from ens3 import Neuron, NeuroModule, Synapse
+from ens3 import NeuroModule, Neuron, Synapse
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -37,19 +37,27 @@ def auditory_sized(rng: np.random.Generator) -> NeuroModule:
     """Fig. 5.5's shape with random parameters: I -> H, H self, H -> O, O self."""
     w = rng.normal(0, 1, 4)
     return NeuroModule(
-        (Neuron(0, "input"), Neuron(1, "hidden", bias=rng.normal(0, 0.5)), Neuron(2, "output", bias=rng.normal(0, 0.5))),
+        (
+            Neuron(0, "input"),
+            Neuron(1, "hidden", bias=rng.normal(0, 0.5)),
+            Neuron(2, "output", bias=rng.normal(0, 0.5)),
+        ),
         (Synapse(0, 1, w[0]), Synapse(1, 1, w[1]), Synapse(1, 2, w[2]), Synapse(2, 2, w[3])),
     )
 
 
-def random_recurrent(rng: np.random.Generator, n_in: int = 2, n_hidden: int = 6, n_out: int = 2, p: float = 0.4) -> NeuroModule:
+def random_recurrent(
+    rng: np.random.Generator, n_in: int = 2, n_hidden: int = 6, n_out: int = 2, p: float = 0.4
+) -> NeuroModule:
     roles = ["input"] * n_in + ["hidden"] * n_hidden + ["output"] * n_out
     neurons = tuple(Neuron(k, r, bias=0.0 if r == "input" else rng.normal(0, 0.5)) for k, r in enumerate(roles))
     synapses = tuple(
         Synapse(s, t, rng.normal(0, 1))
-        for t in range(len(roles)) if roles[t] != "input"
-        for s in range(len(roles)) if rng.random() < p
-    )  # fmt: skip
+        for t in range(len(roles))
+        if roles[t] != "input"
+        for s in range(len(roles))
+        if rng.random() < p
+    )
     return NeuroModule(neurons, synapses)
 
 
@@ -98,12 +106,18 @@ def case(name: str, modules: list[NeuroModule], x: np.ndarray) -> float:
     steps = len(modules) * len(x)
     print(f"\n({name}) {len(modules)} networks x {len(x)} samples, max |hinton - neat| = {diff:.1e}")
     print(f"  neat-python RecurrentNetwork : {t_neat:9.4f} s  ({steps / t_neat / 1e6:8.3f} M network-steps/s)")
-    print(f"  hinton, 1 thread             : {t_one:9.4f} s  ({steps / t_one / 1e6:8.3f} M network-steps/s, "
-          f"{t_one / steps * 1e9:.2f} ns each)")
-    print(f"  hinton, {numba.config.NUMBA_NUM_THREADS} threads            : {t_all:9.4f} s  "
-          f"({steps / t_all / 1e6:8.3f} M network-steps/s, {t_all / steps * 1e9:.2f} ns each)")
-    print(f"  ratio neat / hinton          : {t_neat / t_all:9.0f}x (1 thread: {t_neat / t_one:.0f}x); "
-          f"threads speed-up {t_one / t_all:.2f}x")
+    print(
+        f"  hinton, 1 thread             : {t_one:9.4f} s  ({steps / t_one / 1e6:8.3f} M network-steps/s, "
+        f"{t_one / steps * 1e9:.2f} ns each)"
+    )
+    print(
+        f"  hinton, {numba.config.NUMBA_NUM_THREADS} threads            : {t_all:9.4f} s  "
+        f"({steps / t_all / 1e6:8.3f} M network-steps/s, {t_all / steps * 1e9:.2f} ns each)"
+    )
+    print(
+        f"  ratio neat / hinton          : {t_neat / t_all:9.0f}x (1 thread: {t_neat / t_one:.0f}x); "
+        f"threads speed-up {t_one / t_all:.2f}x"
+    )
     return t_neat / t_all
 
 
@@ -135,8 +149,10 @@ def cold_start() -> None:
         subprocess.run(command, check=True, capture_output=True)
         times.append(time.perf_counter() - start)
     child_kib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    print(f"\ncold start of `ens3 run simple-auditory` (cached kernels): best {min(times):.2f} s "
-          f"of {', '.join(f'{t:.2f}' for t in times)}; peak memory {child_kib / 1024:.0f} MiB")
+    print(
+        f"\ncold start of `ens3 run simple-auditory` (cached kernels): best {min(times):.2f} s "
+        f"of {', '.join(f'{t:.2f}' for t in times)}; peak memory {child_kib / 1024:.0f} MiB"
+    )
 
 
 def main() -> None:

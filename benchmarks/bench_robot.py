@@ -76,14 +76,16 @@ def bare_run(r: Robot, targets: np.ndarray, per_joint: bool = False) -> tuple[fl
         mode = p.POSITION_CONTROL
         for row in rows:
             for j, target, force, speed in zip(joints, row, forces, speeds):
-                p.setJointMotorControl2(body, j, mode, targetPosition=target, force=force, maxVelocity=speed,
-                                        physicsClientId=c)
+                p.setJointMotorControl2(
+                    body, j, mode, targetPosition=target, force=force, maxVelocity=speed, physicsClientId=c
+                )
             for _ in range(substeps):
                 p.stepSimulation(physicsClientId=c)
     else:
         for row in rows:
-            p.setJointMotorControlArray(body, joints, p.POSITION_CONTROL, targetPositions=row, forces=forces,
-                                        physicsClientId=c)
+            p.setJointMotorControlArray(
+                body, joints, p.POSITION_CONTROL, targetPositions=row, forces=forces, physicsClientId=c
+            )
             for _ in range(substeps):
                 p.stepSimulation(physicsClientId=c)
     return _since(start)
@@ -106,11 +108,13 @@ def measure(robot: str = "amos-wd06", arena: str = "obstacles", steps: int = 150
     wall = {key: [w for w, _ in values] for key, values in times.items()}
     cpu = {key: [c for _, c in values] for key, values in times.items()}
     for key, values in wall.items():
-        out[key] = {"best_ms_per_step": 1e3 * min(values) / steps,
-                    "median_ms_per_step": 1e3 * statistics.median(values) / steps,
-                    "best_cpu_ms_per_step": 1e3 * min(cpu[key]) / steps,
-                    "best_steps_per_s": steps / min(values),
-                    "realtime_factor": steps / rate / min(values)}
+        out[key] = {
+            "best_ms_per_step": 1e3 * min(values) / steps,
+            "median_ms_per_step": 1e3 * statistics.median(values) / steps,
+            "best_cpu_ms_per_step": 1e3 * min(cpu[key]) / steps,
+            "best_steps_per_s": steps / min(values),
+            "realtime_factor": steps / rate / min(values),
+        }
     out["overhead_best"] = min(wall["full"]) / min(wall["bare"])
     out["overhead_median"] = statistics.median(wall["full"]) / statistics.median(wall["bare"])
     out["overhead_cpu_best"] = min(cpu["full"]) / min(cpu["bare"])
@@ -130,20 +134,31 @@ def main(argv=None) -> None:
     if args.json:
         print(json.dumps(res, indent=1))
         return
-    print(f"{res['robot']} in {res['arena']}, {res['steps']} control steps at {res['rate_hz']:g} Hz, "
-          f"best / median of {res['repeats']}")
-    print("  variant                            ms/step (best)  ms/step (median)  CPU ms/step (best)  steps/s (best)"
-          "  × real time")
-    names = {"full": "controller + all sensors", "bare": "bare (setJointMotorControlArray)",
-             "bare_per_joint": "bare (setJointMotorControl2)"}
+    print(
+        f"{res['robot']} in {res['arena']}, {res['steps']} control steps at {res['rate_hz']:g} Hz, "
+        f"best / median of {res['repeats']}"
+    )
+    print(
+        "  variant                            ms/step (best)  ms/step (median)  CPU ms/step (best)  steps/s (best)"
+        "  × real time"
+    )
+    names = {
+        "full": "controller + all sensors",
+        "bare": "bare (setJointMotorControlArray)",
+        "bare_per_joint": "bare (setJointMotorControl2)",
+    }
     for key, label in names.items():
         v = res[key]
-        print(f"  {label:<34} {v['best_ms_per_step']:8.3f}        {v['median_ms_per_step']:8.3f}          "
-              f"{v['best_cpu_ms_per_step']:8.3f}          {v['best_steps_per_s']:8.0f}       "
-              f"{v['realtime_factor']:6.1f}")
-    print(f"  overhead full / bare: {res['overhead_best']:.2f}× (best wall), {res['overhead_median']:.2f}× (median "
-          f"wall), {res['overhead_cpu_best']:.2f}× (best CPU time); against the per-joint replay "
-          f"{res['overhead_vs_per_joint_best']:.2f}× (goal ≤ 1.3×)")
+        print(
+            f"  {label:<34} {v['best_ms_per_step']:8.3f}        {v['median_ms_per_step']:8.3f}          "
+            f"{v['best_cpu_ms_per_step']:8.3f}          {v['best_steps_per_s']:8.0f}       "
+            f"{v['realtime_factor']:6.1f}"
+        )
+    print(
+        f"  overhead full / bare: {res['overhead_best']:.2f}× (best wall), {res['overhead_median']:.2f}× (median "
+        f"wall), {res['overhead_cpu_best']:.2f}× (best CPU time); against the per-joint replay "
+        f"{res['overhead_vs_per_joint_best']:.2f}× (goal ≤ 1.3×)"
+    )
 
 
 if __name__ == "__main__":

@@ -23,8 +23,8 @@ import time
 import numpy as np
 
 from ens3.config import task_params
-from ens3.evolution import Evolution
 from ens3.errors import ParameterError
+from ens3.evolution import Evolution
 from ens3.params import parse_set
 from tasks import get_task
 from tasks.auditory import filter_response, is_lowpass
@@ -42,16 +42,24 @@ def main() -> None:
         params = parse_set(args.changes, task_params(task))
     except ParameterError as exc:
         parser.error(str(exc))
-    if args.neat and (ignored := [c for c in args.changes if c.split("=")[0] not in ("population", "evaluation_steps")]):
-        parser.error(f"--neat runs neat-python's own rates (neat_peer.py): it takes only population and "
-                     f"evaluation_steps, not {', '.join(ignored)}")
+    if args.neat and (
+        ignored := [c for c in args.changes if c.split("=")[0] not in ("population", "evaluation_steps")]
+    ):
+        parser.error(
+            f"--neat runs neat-python's own rates (neat_peer.py): it takes only population and "
+            f"evaluation_steps, not {', '.join(ignored)}"
+        )
     if args.neat:
         neat_seeds(task, params, args)
         return
-    print(f"auditory-lowpass, {args.generations} generations, task defaults" +
-          (f" with {', '.join(args.changes)}" if args.changes else ""))
-    print(f"{'seed':>4}  {'F (raw)':>8}  {'system':>8}  {'hidden':>6}  {'synapses':>8}  {'100 Hz max':>10}  "
-          f"{'1000 Hz max':>11}  {'filter':>6}  {'first':>5}  {'time':>6}")
+    print(
+        f"auditory-lowpass, {args.generations} generations, task defaults"
+        + (f" with {', '.join(args.changes)}" if args.changes else "")
+    )
+    print(
+        f"{'seed':>4}  {'F (raw)':>8}  {'system':>8}  {'hidden':>6}  {'synapses':>8}  {'100 Hz max':>10}  "
+        f"{'1000 Hz max':>11}  {'filter':>6}  {'first':>5}  {'time':>6}"
+    )
     fitness, firsts, working = [], [], 0
     for seed in args.seeds:
         start = time.perf_counter()
@@ -68,9 +76,12 @@ def main() -> None:
         working += final
         firsts.append(first)
         fitness.append(run.best.raw_fitness[0])
-        print(f"{seed:>4}  {run.best.raw_fitness[0]:8.3f}  {run.best.system_fitness[0]:8.3f}  "
-              f"{len(best.hidden):>6}  {len(best.synapses):>8}  {low:10.3f}  {high:11.3f}  {'yes' if final else 'no':>6}  "
-              f"{first or '-':>5}  {time.perf_counter() - start:5.1f}s")
+        print(
+            f"{seed:>4}  {run.best.raw_fitness[0]:8.3f}  {run.best.system_fitness[0]:8.3f}  "
+            f"{len(best.hidden):>6}  {len(best.synapses):>8}  {low:10.3f}  {high:11.3f}  "
+            f"{'yes' if final else 'no':>6}  "
+            f"{first or '-':>5}  {time.perf_counter() - start:5.1f}s"
+        )
     _summary(fitness, firsts, working)
 
 
@@ -78,13 +89,14 @@ def neat_seeds(task, params, args) -> None:
     """The same table for neat-python: per seed the best genome's raw fitness, size, filter and first working
     generation."""
     import neat
-
     from neat_peer import check_agreement, evaluator, neat_config, neat_module
 
     config = neat_config(params.population, task.n_inputs, task.n_outputs)
     evaluate = evaluator(task, params.evaluation_steps)
-    print(f"auditory-lowpass, {args.generations} generations, neat-python {neat.__version__}, "
-          f"pop_size {params.population}")
+    print(
+        f"auditory-lowpass, {args.generations} generations, neat-python {neat.__version__}, "
+        f"pop_size {params.population}"
+    )
     print(f"{'seed':>4}  {'F (raw)':>8}  {'hidden':>6}  {'synapses':>8}  {'filter':>6}  {'first':>5}")
     fitness, firsts, working = [], [], 0
     for seed in args.seeds:
@@ -100,16 +112,24 @@ def neat_seeds(task, params, args) -> None:
         working += final
         firsts.append(first)
         fitness.append(population.best_genome.fitness)
-        print(f"{seed:>4}  {fitness[-1]:8.3f}  {len(best.hidden):>6}  {len(best.synapses):>8}  "
-              f"{'yes' if final else 'no':>6}  {first or '-':>5}")
+        print(
+            f"{seed:>4}  {fitness[-1]:8.3f}  {len(best.hidden):>6}  {len(best.synapses):>8}  "
+            f"{'yes' if final else 'no':>6}  {first or '-':>5}"
+        )
     _summary(fitness, firsts, working)
 
 
 def _summary(fitness: list[float], firsts: list[int | None], working: int) -> None:
     found = [f for f in firsts if f]
-    print(f"median best raw fitness {np.median(fitness):.3f}; a working filter in {working} of {len(firsts)} "
-          f"seeds" + (f"; first working in generation {np.median(found):g} (median of the {len(found)} that found one)"
-                      if found else ""))
+    print(
+        f"median best raw fitness {np.median(fitness):.3f}; a working filter in {working} of {len(firsts)} "
+        f"seeds"
+        + (
+            f"; first working in generation {np.median(found):g} (median of the {len(found)} that found one)"
+            if found
+            else ""
+        )
+    )
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 import hinton
-from ens3 import Neuron, NeuroModule, Synapse
+from ens3 import NeuroModule, Neuron, Synapse
 
 #: neat-python's configuration: its usual values, recurrent networks from the empty genome (as ENS³ starts),
 #: tanh only; population and inputs/outputs filled in by :func:`neat_config`
@@ -92,8 +92,9 @@ def neat_config(population: int, n_inputs: int, n_outputs: int):
     with tempfile.NamedTemporaryFile("w", suffix=".ini", delete=False) as fh:
         fh.write(NEAT_CONFIG.format(population=population, inputs=n_inputs, outputs=n_outputs))
     try:
-        return neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet,
-                           neat.DefaultStagnation, fh.name)  # fmt: skip
+        return neat.Config(
+            neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet, neat.DefaultStagnation, fh.name
+        )
     finally:
         Path(fh.name).unlink()
 
@@ -106,14 +107,19 @@ def neat_module(genome, config) -> NeuroModule:
 
     c = config.genome_config
     required = required_for_output(c.input_keys, c.output_keys, genome.connections)
-    links = [key for key, gene in genome.connections.items()
-             if gene.enabled and (key[0] in required or key[1] in required)]  # fmt: skip
+    links = [
+        key for key, gene in genome.connections.items() if gene.enabled and (key[0] in required or key[1] in required)
+    ]
     computed = {b for _, b in links}
     ids = {key: k for k, key in enumerate([*c.input_keys, *c.output_keys])}
     ids |= {key: len(ids) + k for k, key in enumerate(sorted(set(genome.nodes) - set(c.output_keys)))}
     neurons = [Neuron(ids[key], "input") for key in c.input_keys]
-    neurons += [Neuron(ids[key], "output" if key in c.output_keys else "hidden",
-                       bias=2.5 * node.bias if key in computed else 0.0) for key, node in genome.nodes.items()]  # fmt: skip
+    neurons += [
+        Neuron(
+            ids[key], "output" if key in c.output_keys else "hidden", bias=2.5 * node.bias if key in computed else 0.0
+        )
+        for key, node in genome.nodes.items()
+    ]
     synapses = [Synapse(ids[a], ids[b], 2.5 * genome.connections[a, b].weight) for a, b in links]
     return NeuroModule(tuple(sorted(neurons, key=lambda n: n.id)), tuple(synapses))
 

@@ -38,13 +38,18 @@ def main() -> None:
         run.run(args.generations)
         b = run.best
         rows.append((float(b.raw_fitness[0]), int(b.n_hidden[0]), int(b.n_synapses[0]), seed, run))
-        print(f"seed {seed}: F = {b.raw_fitness[0]:.4f} (system {b.system_fitness[0]:.4f}), {int(b.n_hidden[0])} hidden, "
-              f"{int(b.n_synapses[0])} synapses, found in generation {run.best_generation}; "
-              f"{time.perf_counter() - start:.1f} s", flush=True)
+        print(
+            f"seed {seed}: F = {b.raw_fitness[0]:.4f} (system {b.system_fitness[0]:.4f}), {int(b.n_hidden[0])} hidden, "
+            f"{int(b.n_synapses[0])} synapses, found in generation {run.best_generation}; "
+            f"{time.perf_counter() - start:.1f} s",
+            flush=True,
+        )
     rows.sort(key=lambda r: r[0])
     median = rows[(len(rows) - 1) // 2]  # the middle seed (of an even number, the lower of the two middle ones)
-    print(f"{args.task} after {args.generations} generations: median seed {median[3]}, F = {median[0]:.4f} "
-          f"({median[1]} hidden, {median[2]} synapses; the mean of all seeds {np.mean([r[0] for r in rows]):.4f})")
+    print(
+        f"{args.task} after {args.generations} generations: median seed {median[3]}, F = {median[0]:.4f} "
+        f"({median[1]} hidden, {median[2]} synapses; the mean of all seeds {np.mean([r[0] for r in rows]):.4f})"
+    )
     if args.save:
         median[4].best_module().with_(name=args.task).save(args.save)
         print(f"saved seed {median[3]}'s best network to {args.save}")

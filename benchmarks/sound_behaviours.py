@@ -24,12 +24,19 @@ SOURCE = (0.0, 0.0)
 def _arena(start_xy, yaw_deg: float, on=((0.0, 3600.0),), post: bool = True) -> object:
     """Flat ground without walls, a 200 Hz source at the origin on a thin post, the robot at a start pose."""
     obstacles = [{"type": "cylinder", "center": list(SOURCE), "radius": 0.02, "height": 0.3}] if post else []
-    return parse_arena({
-        "format": "ens3.arena/1", "size": [6.0, 6.0], "walls": False, "obstacles": obstacles,
-        "sound_sources": [{"position": list(SOURCE), "frequency_hz": 200.0, "amplitude": 1.0,
-                           "on": [list(i) for i in on]}],
-        "start": {"position": list(start_xy), "yaw_deg": yaw_deg},
-    }, name="source")  # fmt: skip
+    return parse_arena(
+        {
+            "format": "ens3.arena/1",
+            "size": [6.0, 6.0],
+            "walls": False,
+            "obstacles": obstacles,
+            "sound_sources": [
+                {"position": list(SOURCE), "frequency_hz": 200.0, "amplitude": 1.0, "on": [list(i) for i in on]}
+            ],
+            "start": {"position": list(start_xy), "yaw_deg": yaw_deg},
+        },
+        name="source",
+    )
 
 
 def _pose(distance: float, bearing_deg: float) -> tuple[tuple[float, float], float]:
@@ -61,30 +68,53 @@ def detection(robot: str = "amos-wd02", seconds: float = 2.0) -> dict:
                 side += hearing.detected and (hearing.al, hearing.ar) == ((1, -1) if left else (-1, 1))
         rows[f"{distance * 100:.0f} cm"] = correct / len(bearings)
         sides[f"{distance * 100:.0f} cm"] = side / len(bearings)
-    return {"robot": robot, "detection_rate": rows, "side_correct_rate": sides,
-            "book": {"40 cm": 1.0, "60 cm": 0.67, "80 cm": 0.0}}
+    return {
+        "robot": robot,
+        "detection_rate": rows,
+        "side_correct_rate": sides,
+        "book": {"40 cm": 1.0, "60 cm": 0.67, "80 cm": 0.0},
+    }
 
 
 def tropism(robot: str = "amos-wd02", seconds: float = 60.0) -> dict:
     """Sound tropism from 10 start poses (0.5–0.9 m from the source at bearings −135°…+135°): reached (nearest point
     of the body within 20 cm of the source) and stopped there (at rest, ≤ 20 cm at the end)."""
-    poses = [(0.5, 0), (0.6, 45), (0.6, -45), (0.7, 90), (0.7, -90), (0.8, 20), (0.8, -20), (0.9, 0), (0.6, 135),
-             (0.6, -135)]
+    poses = [
+        (0.5, 0),
+        (0.6, 45),
+        (0.6, -45),
+        (0.7, 90),
+        (0.7, -90),
+        (0.8, 20),
+        (0.8, -20),
+        (0.9, 0),
+        (0.6, 135),
+        (0.6, -135),
+    ]
     runs = []
     for k, (distance, bearing) in enumerate(poses):
         xy, yaw = _pose(distance, bearing)
         res = simulate(robot, "sound-tropism", _arena(xy, yaw), seconds=seconds, seed=k)
         s = res.summary()
         reach = np.flatnonzero(res.source_distance <= 0.2)
-        runs.append({"start_distance_m": distance, "bearing_deg": bearing,
-                     "min_distance_m": round(s["min_source_distance_m"], 3),
-                     "final_distance_m": round(s["final_source_distance_m"], 3),
-                     "reached_s": round(reach[0] / 75.0, 1) if len(reach) else None,
-                     "stopped_within_20cm": bool(s["stopped"] and s["final_source_distance_m"] <= 0.2),
-                     "collisions": s["collisions"]})  # fmt: skip
-    return {"robot": robot, "seconds": seconds, "runs": runs,
-            "reached": sum(r["reached_s"] is not None for r in runs),
-            "stopped_within_20cm": sum(r["stopped_within_20cm"] for r in runs)}
+        runs.append(
+            {
+                "start_distance_m": distance,
+                "bearing_deg": bearing,
+                "min_distance_m": round(s["min_source_distance_m"], 3),
+                "final_distance_m": round(s["final_source_distance_m"], 3),
+                "reached_s": round(reach[0] / 75.0, 1) if len(reach) else None,
+                "stopped_within_20cm": bool(s["stopped"] and s["final_source_distance_m"] <= 0.2),
+                "collisions": s["collisions"],
+            }
+        )
+    return {
+        "robot": robot,
+        "seconds": seconds,
+        "runs": runs,
+        "reached": sum(r["reached_s"] is not None for r in runs),
+        "stopped_within_20cm": sum(r["stopped_within_20cm"] for r in runs),
+    }
 
 
 def fusion(robot: str = "amos-wd02", seconds: float = 120.0, seeds=(0, 1, 2)) -> dict:
@@ -94,9 +124,16 @@ def fusion(robot: str = "amos-wd02", seconds: float = 120.0, seeds=(0, 1, 2)) ->
         res = simulate(robot, "behavior-fusion", "fusion", seconds=seconds, seed=seed)
         s = res.summary()
         reach = np.flatnonzero(res.source_distance <= 0.2)
-        runs.append({"seed": seed, "collisions": s["collisions"], "path_length_m": round(s["path_length_m"], 2),
-                     "reached_s": round(reach[0] / 75.0, 1) if len(reach) else None,
-                     "final_distance_m": round(s["final_source_distance_m"], 3), "stopped": s["stopped"]})
+        runs.append(
+            {
+                "seed": seed,
+                "collisions": s["collisions"],
+                "path_length_m": round(s["path_length_m"], 2),
+                "reached_s": round(reach[0] / 75.0, 1) if len(reach) else None,
+                "final_distance_m": round(s["final_source_distance_m"], 3),
+                "stopped": s["stopped"],
+            }
+        )
     return {"robot": robot, "seconds": seconds, "runs": runs}
 
 
@@ -115,8 +152,10 @@ def main() -> None:
         print(f"## {name} ({result['robot']})")
         if name == "detection":
             for key, rate in result["detection_rate"].items():
-                print(f"  {key}: {rate:.0%} (book {result['book'][key]:.0%}), "
-                      f"of them on the right side {result['side_correct_rate'][key]:.0%}")
+                print(
+                    f"  {key}: {rate:.0%} (book {result['book'][key]:.0%}), "
+                    f"of them on the right side {result['side_correct_rate'][key]:.0%}"
+                )
             continue
         for run in result["runs"]:
             print("  " + ", ".join(f"{k} {v}" for k, v in run.items()))

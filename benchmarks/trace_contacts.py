@@ -28,8 +28,9 @@ def mode(outputs) -> str:
     """What the preprocessing's outputs O1 (right), O2 (left) command: both off forward, both on back, else a turn
     away from the side whose output is on."""
     right, left = (float(v) > 0.0 for v in outputs[:2])
-    return {(False, False): "forward", (True, True): "back", (True, False): "turn-left"}.get((right, left),
-                                                                                            "turn-right")
+    return {(False, False): "forward", (True, True): "back", (True, False): "turn-left"}.get(
+        (right, left), "turn-right"
+    )
 
 
 def trace(robot: str, arena: str, seed: int = 0, seconds: float = 60.0, every: float = 0.0):
@@ -45,15 +46,20 @@ def trace(robot: str, arena: str, seed: int = 0, seconds: float = 60.0, every: f
         period = int(round(every * r.rate_hz)) if every > 0 else 0
         for step in range(int(round(seconds * r.rate_hz))):
             sensors = ctrl.step()
-            now = {f"{names.get(cp[3], 'trunk')}@{place[cp[2]]}"
-                   for cp in p.getContactPoints(bodyA=r.body, physicsClientId=c) if cp[2] in place}
+            now = {
+                f"{names.get(cp[3], 'trunk')}@{place[cp[2]]}"
+                for cp in p.getContactPoints(bodyA=r.body, physicsClientId=c)
+                if cp[2] in place
+            }
             new = now - touching
             touching = now
             if new or (period and step % period == 0):
                 x, y = r.base_position()[:2]
                 ir = " ".join(f"{v:+.1f}" for v in sensors[: len(r.ir.mounts)])
-                yield (f"{r.time:6.2f} s  x {x:+.2f} y {y:+.2f} yaw {math.degrees(r.base_yaw()):+5.0f}  "
-                       f"{mode(ctrl.ir_outputs):10s} ir {ir}  " + (" ".join(sorted(new)) if new else "-"))
+                yield (
+                    f"{r.time:6.2f} s  x {x:+.2f} y {y:+.2f} yaw {math.degrees(r.base_yaw()):+5.0f}  "
+                    f"{mode(ctrl.ir_outputs):10s} ir {ir}  " + (" ".join(sorted(new)) if new else "-")
+                )
 
 
 def main() -> None:

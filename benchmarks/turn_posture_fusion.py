@@ -24,11 +24,20 @@ import numpy as np
 sys.path[:0] = [str(Path(__file__).resolve().parents[1]), str(Path(__file__).resolve().parent)]
 
 from batteries import use_module  # noqa: E402
+
 from tasks.make_controllers import wd02 as build_wd02  # noqa: E402
 
 #: start poses (x, y, yaw in degrees) in free floor of the `fusion` arena; the first is the arena's own
-STARTS = ((-0.9, -0.9, 45), (-1.0, 0.0, 0), (0.0, -1.0, 90), (1.0, -1.1, 135), (-0.5, 1.1, -45), (0.2, 0.1, 180),
-          (-1.1, -0.9, 0), (-0.9, 0.3, -90))
+STARTS = (
+    (-0.9, -0.9, 45),
+    (-1.0, 0.0, 0),
+    (0.0, -1.0, 90),
+    (1.0, -1.1, 135),
+    (-0.5, 1.1, -45),
+    (0.2, 0.1, 180),
+    (-1.1, -0.9, 0),
+    (-0.9, 0.3, -90),
+)
 
 
 def run(module, arena, seed: int) -> dict:
@@ -41,8 +50,14 @@ def run(module, arena, seed: int) -> dict:
         undo()
     s = res.summary()
     reach = np.flatnonzero(res.source_distance <= 0.2)
-    return {"seed": seed, "collisions": s["collisions"], "reached_s": round(reach[0] / 75.0, 1) if len(reach) else None,
-            "final_distance_m": round(s["final_source_distance_m"], 3), "stopped": s["stopped"], "fell": s["fell"]}
+    return {
+        "seed": seed,
+        "collisions": s["collisions"],
+        "reached_s": round(reach[0] / 75.0, 1) if len(reach) else None,
+        "final_distance_m": round(s["final_source_distance_m"], 3),
+        "stopped": s["stopped"],
+        "fell": s["fell"],
+    }
 
 
 def main() -> None:
@@ -67,17 +82,27 @@ def main() -> None:
         seeds = range(int(a), int(b) + 1) if b else [int(s) for s in args.seeds.split(",")]
         runs = [run(module, "fusion", seed) for seed in seeds]
     contacts = [r["collisions"] for r in runs]
-    summary = {"shift": shift, "runs": runs, "stopped": sum(r["stopped"] for r in runs), "n": len(runs),
-               "contacts_median": statistics.median(contacts), "contacts_mean": round(statistics.mean(contacts), 1)}
+    summary = {
+        "shift": shift,
+        "runs": runs,
+        "stopped": sum(r["stopped"] for r in runs),
+        "n": len(runs),
+        "contacts_median": statistics.median(contacts),
+        "contacts_mean": round(statistics.mean(contacts), 1),
+    }
     if args.json:
         print(json.dumps(summary))
         return
     for r in runs:
-        print(f"  {r.get('start', r['seed'])}: {r['collisions']} contact events, reached "
-              f"{r['reached_s'] if r['reached_s'] is not None else '-'} s, final {r['final_distance_m']:.3f} m, "
-              f"{'stopped' if r['stopped'] else 'not stopped'}{', fell' if r['fell'] else ''}")
-    print(f"shift {shift}: stopped {summary['stopped']} of {summary['n']}, contact events median "
-          f"{summary['contacts_median']}, mean {summary['contacts_mean']}")
+        print(
+            f"  {r.get('start', r['seed'])}: {r['collisions']} contact events, reached "
+            f"{r['reached_s'] if r['reached_s'] is not None else '-'} s, final {r['final_distance_m']:.3f} m, "
+            f"{'stopped' if r['stopped'] else 'not stopped'}{', fell' if r['fell'] else ''}"
+        )
+    print(
+        f"shift {shift}: stopped {summary['stopped']} of {summary['n']}, contact events median "
+        f"{summary['contacts_median']}, mean {summary['contacts_mean']}"
+    )
 
 
 if __name__ == "__main__":

@@ -44,13 +44,16 @@ from batteries import escape_lines, parse_seeds, parse_tests, run_battery, use_m
 
 TESTS = ("obstacles", "fusion", "fusion-random", "tropism", "escape")
 TROPISM_POSES = tuple((d, b) for d in (0.45, 0.55, 0.65) for b in (0, 30, -30, 60, -60, 90, -90, 120, -120, 150, -150))
-ESCAPES = tuple([("deadlock", True, s) for s in range(16)] + [("corner", True, s) for s in range(8)]
-                + [(a, False, s) for a in ("deadlock", "corner") for s in range(8)])
+ESCAPES = tuple(
+    [("deadlock", True, s) for s in range(16)]
+    + [("corner", True, s) for s in range(8)]
+    + [(a, False, s) for a in ("deadlock", "corner") for s in range(8)]
+)
 
 
 def apply_variant(variant: dict) -> None:
     """Make this process run the variant: patch the controllers' tail command and the library's WD02 module."""
-    import yars_compat.controllers as controllers
+    from yars_compat import controllers
 
     if variant.get("tail") is not None:
         reset, tilt = controllers.ComposedController.reset, float(variant["tail"])
@@ -62,22 +65,32 @@ def apply_variant(variant: dict) -> None:
 
         controllers.ComposedController.reset = reset_holding_the_tail
     if variant.get("head_tilt") is not None:
-        import yars_compat.sensors as sensors
+        from yars_compat import sensors
 
         sensors.IR_MOUNTS["amos-wd02"] = tuple(
-            sensors._head(name, sensors._WD02_HEAD_FRONT, sensors._WD02_HALF_WIDTH, side,
-                          sensors.WD02_HEAD_ANGLE_DEG, 0.10, 0.80, float(variant["head_tilt"]))
-            for name, side in (("ir_head_r", -1), ("ir_head_l", 1)))  # as yars_compat.sensors builds them
+            sensors._head(
+                name,
+                sensors._WD02_HEAD_FRONT,
+                sensors._WD02_HALF_WIDTH,
+                side,
+                sensors.WD02_HEAD_ANGLE_DEG,
+                0.10,
+                0.80,
+                float(variant["head_tilt"]),
+            )
+            for name, side in (("ir_head_r", -1), ("ir_head_l", 1))
+        )  # as yars_compat.sensors builds them
     if variant.get("fold_back"):
-        import yars_compat.sensors as sensors
+        from yars_compat import sensors
 
         def read_folding_back(self, rng, frames=None):
             # as IRSensors.read, but nearer than the minimum range the reading falls again, linearly to -1 at 0 m,
             # as a Sharp triangulation sensor's output voltage does below the distance of its peak
             d = self.distances(frames)
             measured = d + rng.standard_normal(len(self.mounts)) * self._sigma
-            reading = np.where(measured < self._lo, -1.0 + 2.0 * measured / self._lo,
-                               1.0 - 2.0 * (measured - self._lo) / self._span)
+            reading = np.where(
+                measured < self._lo, -1.0 + 2.0 * measured / self._lo, 1.0 - 2.0 * (measured - self._lo) / self._span
+            )
             reading = np.where(np.isfinite(d) & (measured <= self._hi), reading, -1.0)
             return np.minimum(np.maximum(reading, -1.0), 1.0)
 
@@ -136,6 +149,7 @@ def run(job: tuple) -> dict:
     """One run of the battery: (test, argument) -> its measurements."""
     import behaviours
     import sound_behaviours
+
     from yars_compat.controllers import simulate
 
     test, arg = job
@@ -149,34 +163,54 @@ def run(job: tuple) -> dict:
         distance, bearing = TROPISM_POSES[arg]
         xy, yaw = sound_behaviours._pose(distance, bearing)
         s = simulate("amos-wd02", "sound-tropism", sound_behaviours._arena(xy, yaw), seconds=60.0, seed=arg).summary()
-        return {"pose": [distance, bearing], "stopped": s["stopped"], "final_m": s["final_source_distance_m"],
-                "min_m": s["min_source_distance_m"], "collisions": s["collisions"]}
+        return {
+            "pose": [distance, bearing],
+            "stopped": s["stopped"],
+            "final_m": s["final_source_distance_m"],
+            "min_m": s["min_source_distance_m"],
+            "collisions": s["collisions"],
+        }
     arena, inside, seed = arg
     e = behaviours.escape("amos-wd02", arena, max_seconds=60.0, seed=seed, inside=inside)
-    return {"arena": arena, "inside": inside, "seed": seed, "trapped": e["trapped"], "escape_s": e["escape_s"],
-            "collisions": e["collisions"]}
+    return {
+        "arena": arena,
+        "inside": inside,
+        "seed": seed,
+        "trapped": e["trapped"],
+        "escape_s": e["escape_s"],
+        "collisions": e["collisions"],
+    }
 
 
 def jobs_for(test: str, seeds) -> list[tuple]:
-    return {"obstacles": [(test, s) for s in seeds], "fusion": [(test, s) for s in seeds],
-            "fusion-random": [(test, p) for p in random_fusion_starts()],
-            "tropism": [(test, k) for k in range(len(TROPISM_POSES))],
-            "escape": [(test, e) for e in ESCAPES]}[test]
+    return {
+        "obstacles": [(test, s) for s in seeds],
+        "fusion": [(test, s) for s in seeds],
+        "fusion-random": [(test, p) for p in random_fusion_starts()],
+        "tropism": [(test, k) for k in range(len(TROPISM_POSES))],
+        "escape": [(test, e) for e in ESCAPES],
+    }[test]
 
 
 def summarise(test: str, rows: list[dict]) -> str:
     if test == "obstacles":
         c, over = [r["contact_s"] for r in rows], sum(r["falls"] > 0 for r in rows)
-        return (f"obstacles, {len(rows)} seeds: in contact median {statistics.median(c):.1f} s, mean "
-                f"{statistics.mean(c):.1f} s; over 30 s: {sum(x > 30 for x in c)}; turned over: {over}")
+        return (
+            f"obstacles, {len(rows)} seeds: in contact median {statistics.median(c):.1f} s, mean "
+            f"{statistics.mean(c):.1f} s; over 30 s: {sum(x > 30 for x in c)}; turned over: {over}"
+        )
     if test in ("fusion", "fusion-random"):
         c = [r["collisions"] for r in rows]
-        return (f"{test}, {len(rows)} runs: stopped at the source {sum(r['stopped'] for r in rows)}; contact events "
-                f"median {statistics.median(c)}, mean {statistics.mean(c):.1f}; fell {sum(r['fell'] for r in rows)}")
+        return (
+            f"{test}, {len(rows)} runs: stopped at the source {sum(r['stopped'] for r in rows)}; contact events "
+            f"median {statistics.median(c)}, mean {statistics.mean(c):.1f}; fell {sum(r['fell'] for r in rows)}"
+        )
     if test == "tropism":
         within, stopped = sum(r["stopped"] and r["final_m"] <= 0.2 for r in rows), sum(r["stopped"] for r in rows)
-        return (f"tropism, {len(rows)} poses: stopped within 20 cm {within}; stopped {stopped}; "
-                f"reached 20 cm {sum(r['min_m'] <= 0.2 for r in rows)}")
+        return (
+            f"tropism, {len(rows)} poses: stopped within 20 cm {within}; stopped {stopped}; "
+            f"reached 20 cm {sum(r['min_m'] <= 0.2 for r in rows)}"
+        )
     traps = [(arena, inside) for arena in ("deadlock", "corner") for inside in (True, False)]
     return "\n".join(escape_lines(rows, traps, 60.0))
 
@@ -187,20 +221,29 @@ def main() -> None:
     ap.add_argument("--backbone", type=float, help="the modular controller's backbone weight (0.2; 0: held still)")
     ap.add_argument("--turn-posture", help="tasks/make_controllers.py's turn_posture, as JSON {motor: shift}")
     ap.add_argument("--head-tilt", type=float, help="the head IR sensors' upward tilt in degrees (shipped 6)")
-    ap.add_argument("--fold-back", action="store_true",
-                    help="IR readings fall again nearer than the minimum range (a Sharp sensor's voltage curve)")
+    ap.add_argument(
+        "--fold-back",
+        action="store_true",
+        help="IR readings fall again nearer than the minimum range (a Sharp sensor's voltage curve)",
+    )
     ap.add_argument("--only", default=",".join(TESTS), help=f"comma-separated, of {', '.join(TESTS)}")
     ap.add_argument("--seeds", default="0-23", help="sensor seeds of obstacles and fusion: a-b or a,b,c")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     tests, seeds = parse_tests(ap, args.only, TESTS), parse_seeds(args.seeds)
-    variant = {"tail": args.tail, "backbone": args.backbone, "head_tilt": args.head_tilt,
-               "fold_back": args.fold_back or None,
-               "turn_posture": None if args.turn_posture is None
-               else {int(k): float(v) for k, v in json.loads(args.turn_posture).items()}}
+    variant = {
+        "tail": args.tail,
+        "backbone": args.backbone,
+        "head_tilt": args.head_tilt,
+        "fold_back": args.fold_back or None,
+        "turn_posture": None
+        if args.turn_posture is None
+        else {int(k): float(v) for k, v in json.loads(args.turn_posture).items()},
+    }
     jobs = [job for test in tests for job in jobs_for(test, seeds)]
     run_battery("AMOS-WD02", tests, jobs, variant, apply_variant, run, summarise, args.jobs, args.json)
+
 
 if __name__ == "__main__":
     main()

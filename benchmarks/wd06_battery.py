@@ -45,7 +45,7 @@ PINNED_STEPS = 1500
 
 def apply_variant(variant: dict) -> None:
     """Make this process run the variant: patch the WD06 sensor mounts and the library's WD06 module."""
-    import yars_compat.sensors as sensors
+    from yars_compat import sensors
 
     head = variant.get("head_angle")
     front, middle = variant.get("leg_angles") or (None, None)
@@ -58,9 +58,14 @@ def apply_variant(variant: dict) -> None:
             return sensors._head(name, sensors._WD06_HEAD_FRONT, sensors._WD06_HALF_WIDTH, side, deg, 0.20, 1.50)
 
         leg = sensors._leg
-        sensors.IR_MOUNTS["amos-wd06"] = (head_mount("ir_head_r", -1), leg("ir_front_r", "fr", -1, f),
-                                          leg("ir_middle_r", "mr", -1, m), head_mount("ir_head_l", 1),
-                                          leg("ir_front_l", "fl", 1, f), leg("ir_middle_l", "ml", 1, m))
+        sensors.IR_MOUNTS["amos-wd06"] = (
+            head_mount("ir_head_r", -1),
+            leg("ir_front_r", "fr", -1, f),
+            leg("ir_middle_r", "mr", -1, m),
+            head_mount("ir_head_l", 1),
+            leg("ir_front_l", "fl", 1, f),
+            leg("ir_middle_l", "ml", 1, m),
+        )
     build = {k: float(variant[k]) for k in ("thoracic_gain", "basal", "distal") if variant.get(k) is not None}
     if build:
         from tasks.make_controllers import wd06
@@ -87,8 +92,11 @@ def run(job: tuple) -> dict:
 def escapes(seeds=None) -> list[tuple]:
     """The escape runs (arena, started inside, seed): ``seeds`` for each trap, or by default 0–7 from inside the
     dead end and 0–3 for the others."""
-    return [(arena, inside, s) for arena, inside in TRAPS
-            for s in (seeds if seeds is not None else range(8 if (arena, inside) == ("deadlock", True) else 4))]
+    return [
+        (arena, inside, s)
+        for arena, inside in TRAPS
+        for s in (seeds if seeds is not None else range(8 if (arena, inside) == ("deadlock", True) else 4))
+    ]
 
 
 def jobs_for(test: str, seeds, escape_seconds: float = 150.0, escape_seeds=None) -> list[tuple]:
@@ -99,13 +107,17 @@ def jobs_for(test: str, seeds, escape_seconds: float = 150.0, escape_seeds=None)
 def summarise(test: str, rows: list[dict], escape_seconds: float = 150.0) -> str:
     if test == "chair":
         events = [r["leg_events"] for r in rows]
-        return (f"chair, {len(rows)} seeds: leg contact events median {statistics.median(events):g}, most "
-                f"{max(events)}; runs without {sum(e == 0 for e in events)}; "
-                f"head pinned {sum(r['pinned'] for r in rows)}")
+        return (
+            f"chair, {len(rows)} seeds: leg contact events median {statistics.median(events):g}, most "
+            f"{max(events)}; runs without {sum(e == 0 for e in events)}; "
+            f"head pinned {sum(r['pinned'] for r in rows)}"
+        )
     if test == "obstacles":
         c = [r["collisions"] for r in rows]
-        return (f"obstacles, {len(rows)} seeds: contact events {sum(c)} in all, most {max(c)}; "
-                f"turned over {sum(r['falls'] > 0 for r in rows)}")
+        return (
+            f"obstacles, {len(rows)} seeds: contact events {sum(c)} in all, most {max(c)}; "
+            f"turned over {sum(r['falls'] > 0 for r in rows)}"
+        )
     return "\n".join(escape_lines(rows, TRAPS, escape_seconds))
 
 
@@ -124,13 +136,27 @@ def main() -> None:
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     tests, seeds = parse_tests(ap, args.only, TESTS), parse_seeds(args.seeds)
-    variant = {"thoracic_gain": args.thoracic_gain, "basal": args.basal, "distal": args.distal,
-               "head_angle": args.head_angle,
-               "leg_angles": None if args.leg_angles is None else [float(v) for v in args.leg_angles.split(",")]}
+    variant = {
+        "thoracic_gain": args.thoracic_gain,
+        "basal": args.basal,
+        "distal": args.distal,
+        "head_angle": args.head_angle,
+        "leg_angles": None if args.leg_angles is None else [float(v) for v in args.leg_angles.split(",")],
+    }
     escape_seeds = None if args.escape_seeds is None else parse_seeds(args.escape_seeds)
     jobs = [job for test in tests for job in jobs_for(test, seeds, args.escape_seconds, escape_seeds)]
-    run_battery("AMOS-WD06", tests, jobs, variant, apply_variant, run,
-                lambda test, rows: summarise(test, rows, args.escape_seconds), args.jobs, args.json)
+    run_battery(
+        "AMOS-WD06",
+        tests,
+        jobs,
+        variant,
+        apply_variant,
+        run,
+        lambda test, rows: summarise(test, rows, args.escape_seconds),
+        args.jobs,
+        args.json,
+    )
+
 
 if __name__ == "__main__":
     main()

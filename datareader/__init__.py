@@ -11,4 +11,4 @@ from datareader.buffer import SignalBuffer
 from datareader.io import load, save
 from datareader.transform import concatenate, map_to_unit, mix, quantize, resample
 
-__all__ = ["SignalBuffer", "load", "save", "map_to_unit", "resample", "quantize", "concatenate", "mix", "synth"]
+__all__ = ["SignalBuffer", "concatenate", "load", "map_to_unit", "mix", "quantize", "resample", "save", "synth"]

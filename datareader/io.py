@@ -84,12 +84,16 @@ def load(
         targets = _numeric_columns(path, targets, "targets")
     if n_inputs is not None:
         if data.shape[1] < n_inputs:
-            raise SignalError(f"{path}: has {data.shape[1]} column(s) but n_inputs={n_inputs}; "
-                              "give at most as many inputs as the file has columns")
+            raise SignalError(
+                f"{path}: has {data.shape[1]} column(s) but n_inputs={n_inputs}; "
+                "give at most as many inputs as the file has columns"
+            )
         if data.shape[1] > n_inputs:
             if targets is not None:
-                raise SignalError(f"{path}: has a 'targets' dataset and {data.shape[1]} input columns, more than "
-                                  f"n_inputs={n_inputs}; either drop n_inputs or the extra columns")
+                raise SignalError(
+                    f"{path}: has a 'targets' dataset and {data.shape[1]} input columns, more than "
+                    f"n_inputs={n_inputs}; either drop n_inputs or the extra columns"
+                )
             data, targets = data[:, :n_inputs], data[:, n_inputs:]
     return _buffer(path, data, targets, file_rate if rate_hz is None else rate_hz, description, labels)
 
@@ -128,8 +132,9 @@ def _read_npy(path: Path) -> np.ndarray:
     try:
         return np.load(path, allow_pickle=False)
     except (ValueError, OSError, EOFError) as exc:
-        raise SignalError(f"{path}: not a readable .npy array ({exc}); save it with numpy.save, without pickles") \
-            from None
+        raise SignalError(
+            f"{path}: not a readable .npy array ({exc}); save it with numpy.save, without pickles"
+        ) from None
 
 
 def _read_csv(path: Path) -> tuple[np.ndarray, list[str]]:
@@ -161,13 +166,17 @@ def _csv_cell_error(path: Path, rows: list[tuple[int, str]]) -> SignalError:
         cells = line.split(",")
         for column, cell in enumerate(cells, 1):
             if not _is_number(cell.strip()):
-                return SignalError(f"{path}: line {number}, column {column}: {cell.strip()!r} is not a number; "
-                                   "every cell after the optional header row must be numeric")
+                return SignalError(
+                    f"{path}: line {number}, column {column}: {cell.strip()!r} is not a number; "
+                    "every cell after the optional header row must be numeric"
+                )
         if width is None:
             width = (number, len(cells))
         elif len(cells) != width[1]:
-            return SignalError(f"{path}: line {number} has {len(cells)} values but line {width[0]} has {width[1]}; "
-                               "give every row the same number of columns")
+            return SignalError(
+                f"{path}: line {number} has {len(cells)} values but line {width[0]} has {width[1]}; "
+                "give every row the same number of columns"
+            )
     return SignalError(f"{path}: is not a readable CSV file of numbers")
 
 
@@ -226,9 +235,11 @@ def _read_h5(
             elif len(candidates) == 1:
                 name = candidates[0]
             else:
-                raise SignalError(f"{path}: has no dataset 'inputs' and {len(candidates)} datasets to choose from "
-                                  f"({_listing(candidates)}; 'targets' and 'labels/…' do not count); store the "
-                                  f"inputs as 'inputs' (or, in Python, name them: datareader.load(path, dataset=NAME))")
+                raise SignalError(
+                    f"{path}: has no dataset 'inputs' and {len(candidates)} datasets to choose from "
+                    f"({_listing(candidates)}; 'targets' and 'labels/…' do not count); store the "
+                    f"inputs as 'inputs' (or, in Python, name them: datareader.load(path, dataset=NAME))"
+                )
             node = file[name]
             inputs = node[()]
             targets = file["targets"][()] if name != "targets" and "targets" in found else None
@@ -273,8 +284,10 @@ def _write_wav(buffer: SignalBuffer, path: Path) -> None:
     if buffer.rate_hz is None:
         raise SignalError(f"{path}: a WAV file needs a sample rate but the buffer has none; set rate_hz first")
     if buffer.rate_hz != round(buffer.rate_hz):
-        raise SignalError(f"{path}: WAV stores a whole number of Hz but the buffer's rate is {buffer.rate_hz}; "
-                          "resample it or save as .h5")
+        raise SignalError(
+            f"{path}: WAV stores a whole number of Hz but the buffer's rate is {buffer.rate_hz}; "
+            "resample it or save as .h5"
+        )
     data = buffer.inputs.astype(np.float32)
     wavfile.write(path, int(buffer.rate_hz), data[:, 0] if data.shape[1] == 1 else data)
 
@@ -290,8 +303,10 @@ def _write_h5(buffer: SignalBuffer, path: Path) -> None:
             group = file.create_group("labels")
             for name, value in buffer.labels.items():
                 if value.dtype.kind not in "biuf":
-                    raise SignalError(f"{path}: label {name!r} holds {value.dtype} values; only numeric and "
-                                      "boolean labels can be saved")
+                    raise SignalError(
+                        f"{path}: label {name!r} holds {value.dtype} values; only numeric and "
+                        "boolean labels can be saved"
+                    )
                 group.create_dataset(name, data=value)
         if buffer.rate_hz is not None:
             file.attrs["rate_hz"] = buffer.rate_hz

@@ -42,8 +42,12 @@ def tone(
     _frequency(frequency_hz, rate)
     amplitude = _amplitude(amplitude)
     inputs = amplitude * _wave(frequency_hz * np.arange(n) / rate + phase / (2 * np.pi), waveform)
-    return SignalBuffer(inputs, rate_hz=rate, description=f"{frequency_hz:g} Hz {waveform}, amplitude {amplitude:g}",
-                        labels={"frequency_hz": np.full(n, float(frequency_hz))})
+    return SignalBuffer(
+        inputs,
+        rate_hz=rate,
+        description=f"{frequency_hz:g} Hz {waveform}, amplitude {amplitude:g}",
+        labels={"frequency_hz": np.full(n, float(frequency_hz))},
+    )
 
 
 def mixture(
@@ -61,8 +65,9 @@ def mixture(
     freqs = np.asarray(frequencies_hz, dtype=np.float64).reshape(-1)
     amps = np.asarray(amplitudes, dtype=np.float64).reshape(-1)
     if freqs.size == 0 or freqs.size != amps.size:
-        raise SignalError(f"mixture needs one amplitude per frequency, got {freqs.size} frequencies and "
-                          f"{amps.size} amplitudes")
+        raise SignalError(
+            f"mixture needs one amplitude per frequency, got {freqs.size} frequencies and {amps.size} amplitudes"
+        )
     for f in freqs:
         _frequency(f, rate)
     if not np.all(np.isfinite(amps)):
@@ -71,8 +76,12 @@ def mixture(
     t = np.arange(n) / rate
     components = scale * amps * np.sin(2 * np.pi * freqs * t[:, None])
     names = " + ".join(f"{a:g}x{f:g} Hz" for a, f in zip(amps, freqs))
-    return SignalBuffer(components.sum(axis=1), rate_hz=rate, description=f"sine mixture {names}, scaled {scale:g}",
-                        labels={"components": components})
+    return SignalBuffer(
+        components.sum(axis=1),
+        rate_hz=rate,
+        description=f"sine mixture {names}, scaled {scale:g}",
+        labels={"components": components},
+    )
 
 
 def alternating(
@@ -99,8 +108,12 @@ def alternating(
     frequency = freqs[(np.arange(n) // segment_n) % freqs.size]
     inputs = _amplitude(amplitude) * _wave(_cycles(frequency, rate), waveform)
     listed = "/".join(f"{f:g}" for f in freqs)
-    return SignalBuffer(inputs, rate_hz=rate, description=f"{listed} Hz {waveform} alternating every {segment_s:g} s",
-                        labels={"frequency_hz": frequency})
+    return SignalBuffer(
+        inputs,
+        rate_hz=rate,
+        description=f"{listed} Hz {waveform} alternating every {segment_s:g} s",
+        labels={"frequency_hz": frequency},
+    )
 
 
 def sweep(
@@ -135,8 +148,12 @@ def sweep(
         cycles = _cycles(frequency, rate)
         kind = f"{steps}-step sweep"
     inputs = _amplitude(amplitude) * _wave(cycles, waveform)
-    return SignalBuffer(inputs, rate_hz=rate, description=f"{start_hz:g}-{stop_hz:g} Hz {waveform} {kind}",
-                        labels={"frequency_hz": frequency})
+    return SignalBuffer(
+        inputs,
+        rate_hz=rate,
+        description=f"{start_hz:g}-{stop_hz:g} Hz {waveform} {kind}",
+        labels={"frequency_hz": frequency},
+    )
 
 
 def vary_amplitude(
@@ -174,9 +191,13 @@ def vary_amplitude(
         envelope[ramp] = levels[k - 1] + (levels[k] - levels[k - 1]) * weight
     labels = {name: value.copy() for name, value in buffer.labels.items()}
     labels["amplitude"] = envelope * labels["amplitude"] if "amplitude" in labels else envelope
-    return SignalBuffer(buffer.inputs * envelope[:, None], buffer.targets, rate_hz=buffer.rate_hz,
-                        description=f"{buffer.description}; amplitude varied in [{low:g}, {high:g}] (seed {seed})",
-                        labels=labels)
+    return SignalBuffer(
+        buffer.inputs * envelope[:, None],
+        buffer.targets,
+        rate_hz=buffer.rate_hz,
+        description=f"{buffer.description}; amplitude varied in [{low:g}, {high:g}] (seed {seed})",
+        labels=labels,
+    )
 
 
 def white_noise(
@@ -194,8 +215,12 @@ def white_noise(
     n, rate = _samples(duration_s, rate_hz)
     amplitude = _amplitude(amplitude)
     inputs = _rng(seed).uniform(-amplitude, amplitude, size=(n, _channels(channels)))
-    return SignalBuffer(inputs, rate_hz=rate, description=f"white noise, amplitude {amplitude:g} (seed {seed})",
-                        labels={"amplitude": np.full(n, amplitude)})
+    return SignalBuffer(
+        inputs,
+        rate_hz=rate,
+        description=f"white noise, amplitude {amplitude:g} (seed {seed})",
+        labels={"amplitude": np.full(n, amplitude)},
+    )
 
 
 def motor_noise(
@@ -223,22 +248,27 @@ def motor_noise(
     n, rate = _samples(duration_s, rate_hz)
     amplitude = _amplitude(amplitude)
     if not 0 < low_cut_hz < rate / 2:
-        raise SignalError(f"low_cut_hz must lie between 0 and the Nyquist frequency {rate / 2:g} Hz, "
-                          f"got {low_cut_hz!r}")
+        raise SignalError(
+            f"low_cut_hz must lie between 0 and the Nyquist frequency {rate / 2:g} Hz, got {low_cut_hz!r}"
+        )
     if not gait_hz > 0:
         raise SignalError(f"gait_hz must be positive, got {gait_hz!r}")
     if not 0.0 <= floor <= 1.0:
         raise SignalError(f"floor must lie in [0, 1], got {floor!r}")
     rng = _rng(seed)
-    carrier = sosfilt(butter(4, low_cut_hz, "highpass", fs=rate, output="sos"),
-                      rng.standard_normal((n, _channels(channels))), axis=0)
+    carrier = sosfilt(
+        butter(4, low_cut_hz, "highpass", fs=rate, output="sos"), rng.standard_normal((n, _channels(channels))), axis=0
+    )
     peak = np.max(np.abs(carrier))
     carrier = carrier / peak if peak > 0 else carrier
     t = np.arange(n) / rate
     envelope = amplitude * (floor + (1 - floor) * np.sin(2 * np.pi * gait_hz * t + rng.uniform(0, np.pi)) ** 2)
-    return SignalBuffer(carrier * envelope[:, None], rate_hz=rate,
-                        description=f"motor noise above {low_cut_hz:g} Hz pulsing at 2 x {gait_hz:g} Hz (seed {seed})",
-                        labels={"envelope": envelope})
+    return SignalBuffer(
+        carrier * envelope[:, None],
+        rate_hz=rate,
+        description=f"motor noise above {low_cut_hz:g} Hz pulsing at 2 x {gait_hz:g} Hz (seed {seed})",
+        labels={"envelope": envelope},
+    )
 
 
 def whisker_bursts(
@@ -280,8 +310,10 @@ def whisker_bursts(
         raise SignalError(f"touch_s must be (shortest, longest) with 0 < shortest <= longest, got {touch_s!r}")
     mean_gap = 1.0 / touches_per_s - 0.5 * (short + long_) if touches_per_s > 0 else -1.0
     if mean_gap <= 0:
-        raise SignalError(f"touches_per_s={touches_per_s!r} leaves no silence between touches of "
-                          f"{short:g}-{long_:g} s; lower it below {2 / (short + long_):g}")
+        raise SignalError(
+            f"touches_per_s={touches_per_s!r} leaves no silence between touches of "
+            f"{short:g}-{long_:g} s; lower it below {2 / (short + long_):g}"
+        )
     rng = _rng(seed)
     impulses = np.zeros(n)
     touch = np.zeros(n, dtype=bool)
@@ -305,8 +337,12 @@ def whisker_bursts(
     if peak > 0:
         signal *= amplitude / peak
     listed = " and ".join(f"{f:g}" for f in freqs)
-    return SignalBuffer(signal, rate_hz=rate, description=f"whisker bursts ringing at {listed} Hz (seed {seed})",
-                        labels={"touch": touch})
+    return SignalBuffer(
+        signal,
+        rate_hz=rate,
+        description=f"whisker bursts ringing at {listed} Hz (seed {seed})",
+        labels={"touch": touch},
+    )
 
 
 def stereo(
@@ -344,8 +380,9 @@ def stereo(
     quarter = 1.0 / (4.0 * frequency_hz)
     delay = _per_segment(quarter if delays_s is None else delays_s, k, "delays_s")
     if np.any(delay < 0) or np.any(delay > quarter * (1 + 1e-12)):
-        raise SignalError(f"delays_s must lie in [0, {quarter:g}] s (a quarter period of {frequency_hz:g} Hz), "
-                          f"got {delays_s!r}")
+        raise SignalError(
+            f"delays_s must lie in [0, {quarter:g}] s (a quarter period of {frequency_hz:g} Hz), got {delays_s!r}"
+        )
     ratio = _per_segment(level_ratio, k, "level_ratio")
     if np.any(ratio < 0) or np.any(ratio > 1):
         raise SignalError(f"level_ratio must lie in [0, 1] (the far microphone is not louder), got {level_ratio!r}")
@@ -365,8 +402,11 @@ def stereo(
         np.column_stack([right, left]),
         rate_hz=rate,
         description=f"stereo {frequency_hz:g} Hz {waveform} (right, left), sides {tuple(int(s) for s in side_seq)}",
-        labels={"side": side, "delay_s": np.where(silent, 0.0, delay[segment]),
-                "amplitude": np.where(silent, 0.0, level[segment])},
+        labels={
+            "side": side,
+            "delay_s": np.where(silent, 0.0, delay[segment]),
+            "amplitude": np.where(silent, 0.0, level[segment]),
+        },
     )
 
 
@@ -417,8 +457,10 @@ def _samples(duration_s: float, rate_hz: float, name: str = "duration_s") -> tup
 
 def _frequency(frequency_hz: float, rate: float, name: str = "frequency") -> None:
     if not 0 <= frequency_hz <= rate / 2:
-        raise SignalError(f"{name} {frequency_hz!r} Hz must lie between 0 and the Nyquist frequency {rate / 2:g} Hz "
-                          f"of {rate:g} Hz sampling; raise rate_hz or lower the frequency")
+        raise SignalError(
+            f"{name} {frequency_hz!r} Hz must lie between 0 and the Nyquist frequency {rate / 2:g} Hz "
+            f"of {rate:g} Hz sampling; raise rate_hz or lower the frequency"
+        )
 
 
 def _amplitude(amplitude: float) -> float:

@@ -108,8 +108,10 @@ def concatenate(buffers: Sequence[SignalBuffer]) -> SignalBuffer:
     for index, other in enumerate(buffers[1:], 1):
         _check_compatible(first, other, index, "concatenate")
         if other.n_targets != first.n_targets:
-            raise SignalError(f"concatenate: buffer {index} has {other.n_targets} target column(s) but buffer 0 has "
-                              f"{first.n_targets}; give all buffers targets of the same width, or none")
+            raise SignalError(
+                f"concatenate: buffer {index} has {other.n_targets} target column(s) but buffer 0 has "
+                f"{first.n_targets}; give all buffers targets of the same width, or none"
+            )
     common = [name for name in first.labels if all(name in other.labels for other in buffers[1:])]
     return SignalBuffer(
         np.concatenate([b.inputs for b in buffers]),
@@ -138,12 +140,16 @@ def mix(*buffers: SignalBuffer, gains: Sequence[float] | None = None) -> SignalB
     for index, other in enumerate(buffers[1:], 1):
         _check_compatible(first, other, index, "mix")
         if len(other) != len(first):
-            raise SignalError(f"mix: buffer {index} has {len(other)} samples but buffer 0 has {len(first)}; "
-                              "give buffers of equal length")
+            raise SignalError(
+                f"mix: buffer {index} has {len(other)} samples but buffer 0 has {len(first)}; "
+                "give buffers of equal length"
+            )
     with_targets = [b for b in buffers if b.targets is not None]
     if len(with_targets) > 1:
-        raise SignalError(f"mix: {len(with_targets)} buffers carry targets; mixing cannot combine targets, keep "
-                          "them on one buffer (build them from the merged labels)")
+        raise SignalError(
+            f"mix: {len(with_targets)} buffers carry targets; mixing cannot combine targets, keep "
+            "them on one buffer (build them from the merged labels)"
+        )
     return SignalBuffer(
         sum(g * b.inputs for g, b in zip(gains, buffers)),
         with_targets[0].targets if with_targets else None,
@@ -167,11 +173,15 @@ def _merge_labels(buffers: Sequence[SignalBuffer]) -> dict[str, np.ndarray]:
 
 def _check_compatible(first: SignalBuffer, other: SignalBuffer, index: int, what: str) -> None:
     if other.rate_hz != first.rate_hz:
-        raise SignalError(f"{what}: buffer {index} is sampled at {other.rate_hz} Hz but buffer 0 at "
-                          f"{first.rate_hz} Hz; resample them to one rate first")
+        raise SignalError(
+            f"{what}: buffer {index} is sampled at {other.rate_hz} Hz but buffer 0 at "
+            f"{first.rate_hz} Hz; resample them to one rate first"
+        )
     if other.n_inputs != first.n_inputs:
-        raise SignalError(f"{what}: buffer {index} has {other.n_inputs} input column(s) but buffer 0 has "
-                          f"{first.n_inputs}; give all buffers the same channels")
+        raise SignalError(
+            f"{what}: buffer {index} has {other.n_inputs} input column(s) but buffer 0 has "
+            f"{first.n_inputs}; give all buffers the same channels"
+        )
 
 
 def _per_column(value, n_columns: int, name: str) -> np.ndarray:
@@ -179,8 +189,9 @@ def _per_column(value, n_columns: int, name: str) -> np.ndarray:
     if array.size == 1:
         array = np.full(n_columns, array[0])
     if array.size != n_columns:
-        raise SignalError(f"{name} has {array.size} values but the buffer has {n_columns} columns; "
-                          "give one value or one per column")
+        raise SignalError(
+            f"{name} has {array.size} values but the buffer has {n_columns} columns; give one value or one per column"
+        )
     if not np.all(np.isfinite(array)):
         raise SignalError(f"{name} must be finite, got {value!r}")
     return array

@@ -20,15 +20,24 @@ def examples() -> dict[str, tuple[SignalBuffer, str]]:
         "mixture": (synth.mixture([100.0, 1000.0], [1.0, 0.5], 0.02, 48000.0), "sine mixture"),
         "square": (synth.tone(200.0, 0.02, 48000.0, waveform="square"), ""),
         "triangle": (synth.tone(200.0, 0.02, 48000.0, waveform="triangle"), ""),
-        "alternating": (synth.alternating((100.0, 1000.0), segment_s=0.02, duration_s=0.1, rate_hz=48000.0), "Fig. 5.1a"),
+        "alternating": (
+            synth.alternating((100.0, 1000.0), segment_s=0.02, duration_s=0.1, rate_hz=48000.0),
+            "Fig. 5.1a",
+        ),
         "sweep": (synth.sweep(100.0, 1000.0, duration_s=0.2, rate_hz=48000.0, steps=10), "Fig. 5.3a"),
-        "vary-amplitude": (synth.vary_amplitude(synth.alternating((100.0, 1000.0), segment_s=0.02, duration_s=0.2,
-                                                                   rate_hz=48000.0), seed=1), "Fig. 5.1b"),  # fmt: skip
+        "vary-amplitude": (
+            synth.vary_amplitude(
+                synth.alternating((100.0, 1000.0), segment_s=0.02, duration_s=0.2, rate_hz=48000.0), seed=1
+            ),
+            "Fig. 5.1b",
+        ),
         "motor-noise": (synth.motor_noise(2.5, 2000.0, seed=1), "§6.1.2"),
         "white-noise": (synth.white_noise(0.02, 48000.0, seed=1), ""),
         "whisker-bursts": (synth.whisker_bursts(0.3, seed=2, touches_per_s=6.0), "Fig. 5.15"),
-        "stereo": (synth.stereo(200.0, 2000.0, segment_s=0.0375, sides=(1, -1, -1, 1),
-                                level_ratio=(0.8, 0.0, 0.8, 0.5)), "Fig. 4.6, 5.10b"),  # fmt: skip
+        "stereo": (
+            synth.stereo(200.0, 2000.0, segment_s=0.0375, sides=(1, -1, -1, 1), level_ratio=(0.8, 0.0, 0.8, 0.5)),
+            "Fig. 4.6, 5.10b",
+        ),
     }
 
 

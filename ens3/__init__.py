@@ -6,11 +6,11 @@ The public surface: :class:`NeuroModule` (with :class:`Neuron`, :class:`Synapse`
 """
 
 from ens3.errors import Ens3Error
-from ens3.neuromodule import FORMAT, Neuron, NeuroModule, Synapse
+from ens3.neuromodule import FORMAT, NeuroModule, Neuron, Synapse
 
 __version__ = "0.1.0"
 
-__all__ = ["FORMAT", "Ens3Error", "Evolution", "Neuron", "NeuroModule", "Synapse", "__version__"]
+__all__ = ["FORMAT", "Ens3Error", "Evolution", "NeuroModule", "Neuron", "Synapse", "__version__"]
 
 
 def __getattr__(name: str):

@@ -16,6 +16,7 @@ is abandoned (the run's last checkpoint is untouched).
 
 from __future__ import annotations
 
+import itertools
 import multiprocessing as mp
 import signal
 import time
@@ -60,20 +61,23 @@ def split(task: Any, population: Population, seeds: np.ndarray, steps: int, work
     else:
         bounds = np.linspace(0, n, min(workers, n) + 1).round().astype(np.int64)
     jobs = []
-    for a, b in zip(bounds[:-1], bounds[1:]):
+    for a, b in itertools.pairwise(bounds):
         index = np.arange(a, b)
         jobs.append(Job(len(jobs), index, population.take(index), seeds[a:b], steps))
     return jobs
 
 
-def failure_message(job: Job, attempts: int, max_retries: int, what: str = "worker",
-                    timeout: float | None = None) -> str:
+def failure_message(
+    job: Job, attempts: int, max_retries: int, what: str = "worker", timeout: float | None = None
+) -> str:
     ids = ", ".join(str(i) for i in job.population.ids[:5]) + (" …" if len(job.population) > 5 else "")
     times = "once" if attempts == 1 else f"{attempts} times"
     how = "died" if timeout is None else f"hung (no answer within batch_timeout = {timeout:g} s, then killed)"
-    return (f"a {what} {how} {times} while evaluating individual(s) {ids}; giving up after "
-            f"max_retries = {max_retries} (raise it with --max-retries, or look for what kills or stalls the "
-            f"workers: memory, a simulator crash or deadlock)")  # fmt: skip
+    return (
+        f"a {what} {how} {times} while evaluating individual(s) {ids}; giving up after "
+        f"max_retries = {max_retries} (raise it with --max-retries, or look for what kills or stalls the "
+        f"workers: memory, a simulator crash or deadlock)"
+    )
 
 
 class Backend:
@@ -81,8 +85,9 @@ class Backend:
 
     name = "backend"
 
-    def __init__(self, workers: int = 1, max_retries: int = DEFAULT_MAX_RETRIES,
-                 batch_timeout: float | None = None) -> None:
+    def __init__(
+        self, workers: int = 1, max_retries: int = DEFAULT_MAX_RETRIES, batch_timeout: float | None = None
+    ) -> None:
         if workers < 1:
             raise ParameterError(f"workers must be at least 1, got {workers}")
         if max_retries < 0:
@@ -103,8 +108,11 @@ class Backend:
         """One more lost attempt at ``job``; raises :class:`EvaluationFailed` once it has had ``max_retries``."""
         attempts[job.number] += 1
         if attempts[job.number] > self.max_retries:
-            raise EvaluationFailed(failure_message(job, attempts[job.number], self.max_retries, what,
-                                                   timeout=self.batch_timeout if hung else None))
+            raise EvaluationFailed(
+                failure_message(
+                    job, attempts[job.number], self.max_retries, what, timeout=self.batch_timeout if hung else None
+                )
+            )
 
     def _overdue(self, sent: dict[Any, float]) -> list[Any]:
         """The keys of ``sent`` whose batch has had its batch_timeout."""
@@ -113,8 +121,9 @@ class Backend:
         now = time.monotonic()
         return [key for key, at in sent.items() if now - at >= self.batch_timeout]
 
-    def evaluate(self, task: Any, population: Population, seeds: np.ndarray, steps: int,
-                 done: Done | None = None) -> Outcome:
+    def evaluate(
+        self, task: Any, population: Population, seeds: np.ndarray, steps: int, done: Done | None = None
+    ) -> Outcome:
         """Raw fitness and penalised flags of ``population`` (individual k with episode seed ``seeds[k]``,
         ``steps`` the evaluation_steps parameter); ``done(n)`` after each n more individuals."""
         raise NotImplementedError
@@ -141,8 +150,9 @@ class SerialBackend(Backend):
         super().__init__(1, max_retries)
         self._state: WorkerState | None = None
 
-    def evaluate(self, task: Any, population: Population, seeds: np.ndarray, steps: int,
-                 done: Done | None = None) -> Outcome:
+    def evaluate(
+        self, task: Any, population: Population, seeds: np.ndarray, steps: int, done: Done | None = None
+    ) -> Outcome:
         if self._state is None or self._state.task is not task:
             self.close()
             self._state = WorkerState(task)
@@ -173,7 +183,7 @@ def _worker_main(conn: Connection, task: Any) -> None:  # pragma: no cover - run
             try:
                 outcome = state.evaluate(population, seeds, steps)
                 conn.send(("ok", number, outcome.fitness, outcome.penalised))
-            except Exception:
+            except Exception:  # noqa: BLE001 - reported to the parent, which stops the run with it
                 conn.send(("error", number, traceback.format_exc()))
     finally:
         state.close()
@@ -212,8 +222,13 @@ class ProcessBackend(Backend):
 
     name = "process"
 
-    def __init__(self, workers: int = 2, max_retries: int = DEFAULT_MAX_RETRIES, start_method: str = "spawn",
-                 batch_timeout: float | None = None) -> None:
+    def __init__(
+        self,
+        workers: int = 2,
+        max_retries: int = DEFAULT_MAX_RETRIES,
+        start_method: str = "spawn",
+        batch_timeout: float | None = None,
+    ) -> None:
         super().__init__(workers, max_retries, batch_timeout)
         self._context = mp.get_context(start_method)
         self._task: Any = None
@@ -236,8 +251,9 @@ class ProcessBackend(Backend):
         while len(self._workers) < self.workers:
             self._workers.append(_Worker(self._context, task))
 
-    def evaluate(self, task: Any, population: Population, seeds: np.ndarray, steps: int,
-                 done: Done | None = None) -> Outcome:
+    def evaluate(
+        self, task: Any, population: Population, seeds: np.ndarray, steps: int, done: Done | None = None
+    ) -> Outcome:
         self._ensure(task)
         jobs = split(task, population, seeds, steps, self.workers)
         outcome = Outcome.empty(len(population))
@@ -274,7 +290,9 @@ class ProcessBackend(Backend):
             while queue or busy:
                 dispatch()
                 finished = 0
-                handles = {self._workers[k].conn: k for k in busy} | {self._workers[k].process.sentinel: k for k in busy}
+                handles = {self._workers[k].conn: k for k in busy} | {
+                    self._workers[k].process.sentinel: k for k in busy
+                }
                 for handle in wait(list(handles), self._deadline_wait(sent)):
                     k = handles[handle]
                     if k not in busy:
@@ -316,8 +334,14 @@ class ProcessBackend(Backend):
         self._task = None
 
 
-def make_backend(name: str, workers: int | None = None, *, ray_address: str | None = None,
-                 max_retries: int = DEFAULT_MAX_RETRIES, batch_timeout: float | None = None) -> Backend:
+def make_backend(
+    name: str,
+    workers: int | None = None,
+    *,
+    ray_address: str | None = None,
+    max_retries: int = DEFAULT_MAX_RETRIES,
+    batch_timeout: float | None = None,
+) -> Backend:
     """The backend called ``name`` with ``workers`` workers (default: 1 for serial, 2 otherwise); a worker that
     gives no answer within ``batch_timeout`` seconds (default: no limit) is killed and replaced (process and ray;
     the serial backend is this process and cannot be watched)."""

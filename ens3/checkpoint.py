@@ -38,10 +38,21 @@ CHECKPOINT_NAME = "checkpoint.h5"
 
 #: the history's columns, one value per completed generation (the run loop's measures: docs/engine.md)
 HISTORY_COLUMNS = (
-    "best_system", "mean_system", "median_system", "best_raw", "mean_raw", "median_raw",
-    "best_hidden", "best_synapses", "population", "parents", "penalised", "evaluations_per_s", "evaluation_s",
+    "best_system",
+    "mean_system",
+    "median_system",
+    "best_raw",
+    "mean_raw",
+    "median_raw",
+    "best_hidden",
+    "best_synapses",
+    "population",
+    "parents",
+    "penalised",
+    "evaluations_per_s",
+    "evaluation_s",
     "wall_s",
-)  # fmt: skip
+)
 #: the columns that measure the clock: the only ones a resumed run may differ in
 CLOCK_COLUMNS = ("evaluations_per_s", "evaluation_s", "wall_s")
 #: the int64 columns (the others are float64)
@@ -116,8 +127,10 @@ class Checkpoint:
                 if candidate is not None and number in candidate.ids:
                     k = int(np.flatnonzero(candidate.ids == number)[0])
                     return candidate.to_module(k, name=f"{name}-id{number}", meta=meta)
-            raise Ens3Error(f"--individual id:{number}: no individual with id {number} in the checkpoint "
-                            f"(the current parents and the best ever are kept)")  # fmt: skip
+            raise Ens3Error(
+                f"--individual id:{number}: no individual with id {number} in the checkpoint "
+                f"(the current parents and the best ever are kept)"
+            )
         raise Ens3Error(f"--individual {individual!r}: use best, rank:K or id:N")
 
 
@@ -157,8 +170,9 @@ def save_checkpoint(path: str | os.PathLike[str], checkpoint: Checkpoint) -> Non
     object destructors, where h5py can only print tracebacks, and has been seen to crash the process."""
     _check(checkpoint)
     now = datetime.now().astimezone().isoformat(timespec="seconds")
-    with h5py.File(f"ens3-checkpoint-{id(checkpoint)}", "w", driver="core", backing_store=False, track_order=True,
-                   locking=False) as f:  # fmt: skip
+    with h5py.File(
+        f"ens3-checkpoint-{id(checkpoint)}", "w", driver="core", backing_store=False, track_order=True, locking=False
+    ) as f:
         _write(f, checkpoint, created=checkpoint.created or now, updated=now)
         f.flush()
         image = f.id.get_file_image()
@@ -191,12 +205,18 @@ def _check(c: Checkpoint) -> None:
 def _write(f: h5py.File, c: Checkpoint, *, created: str, updated: str) -> None:
     seed = int(c.seed)
     root = {
-        "schema": SCHEMA, "version": np.int64(VERSION), "ens3_version": str(c.ens3_version), "task": str(c.task),
+        "schema": SCHEMA,
+        "version": np.int64(VERSION),
+        "ens3_version": str(c.ens3_version),
+        "task": str(c.task),
         "seed": np.int64(seed) if _INT64.min <= seed <= _INT64.max else str(seed),
-        "generation": np.int64(c.generation), "next_id": np.int64(c.next_id),
-        "best_generation": np.int64(c.best_generation), "created": created, "updated": updated,
+        "generation": np.int64(c.generation),
+        "next_id": np.int64(c.next_id),
+        "best_generation": np.int64(c.best_generation),
+        "created": created,
+        "updated": updated,
         "task_config": str(c.task_config),
-    }  # fmt: skip
+    }
     if c.network_rate_hz is not None:
         root["network_rate_hz"] = np.float64(c.network_rate_hz)
     if c.target_generations is not None:
@@ -228,7 +248,7 @@ def _put_dataset(group: h5py.Group, name: str, data: np.ndarray) -> None:
         dataset.write(h5py.h5s.ALL, h5py.h5s.ALL, np.ascontiguousarray(data))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _h5_type(dtype: np.dtype) -> h5py.h5t.TypeID:
     """HDF5's type for ``dtype``, made once: a checkpoint has five dtypes and ~100 objects (saves ~5 µs each)."""
     return h5py.h5t.py_create(dtype, logical=True)
@@ -501,8 +521,10 @@ def _read_population(g: h5py.Group) -> Population:
         if ds.shape[0] != size[1]:
             raise _Damaged(f"'{size[0]}' has {size[1]} individuals but '{where}' has {ds.shape[0]}")
         if ds.shape[1:] != (capacity,) * (ndim - 1):
-            raise _Damaged(f"'{where}' has shape {ds.shape}, expected {(size[1], *(capacity,) * (ndim - 1))} "
-                           f"({capacity} slots, one per label)")  # fmt: skip
+            raise _Damaged(
+                f"'{where}' has shape {ds.shape}, expected {(size[1], *(capacity,) * (ndim - 1))} "
+                f"({capacity} slots, one per label)"
+            )
         if not _compatible(ds.dtype, dtype):
             raise _Damaged(f"'{where}' holds {ds.dtype}, expected {dtype}")
         arrays[name] = np.ascontiguousarray(ds[()], dtype=dtype)

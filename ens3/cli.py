@@ -30,15 +30,34 @@ def main() -> None:
 
 @main.command()
 @click.argument("network")
-@click.option("--inputs", "inputs_path", required=True, type=click.Path(dir_okay=False, path_type=Path),
-              help="Input buffer: .npy, .csv, .wav or .h5, shape (T,) or (T, n_inputs).")
-@click.option("--out", "out_path", type=click.Path(dir_okay=False, path_type=Path),
-              help="Write every neuron's signal, float64 (T, n_neurons) in the network's neuron order, as .npy.")
-@click.option("--plot", "plot_path", type=click.Path(dir_okay=False, path_type=Path),
-              help="Draw every neuron's signal, stacked, as a PNG.")
-@click.option("--rate", "rate_hz", type=float,
-              help="Sample rate in Hz: needed for the rate a .npy or .csv file does not carry; given, it also "
-                   "overrides a .wav's or .h5's own rate.")
+@click.option(
+    "--inputs",
+    "inputs_path",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Input buffer: .npy, .csv, .wav or .h5, shape (T,) or (T, n_inputs).",
+)
+@click.option(
+    "--out",
+    "out_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Write every neuron's signal, float64 (T, n_neurons) in the network's neuron order, as .npy.",
+)
+@click.option(
+    "--plot",
+    "plot_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Draw every neuron's signal, stacked, as a PNG.",
+)
+@click.option(
+    "--rate",
+    "rate_hz",
+    type=float,
+    help=(
+        "Sample rate in Hz: needed for the rate a .npy or .csv file does not carry; given, it also "
+        "overrides a .wav's or .h5's own rate."
+    ),
+)
 def run(network: str, inputs_path: Path, out_path: Path | None, plot_path: Path | None, rate_hz: float | None) -> None:
     """Execute NETWORK (a network file, a library module name, or a run: its best network) over an input buffer.
 
@@ -55,8 +74,10 @@ def run(network: str, inputs_path: Path, out_path: Path | None, plot_path: Path 
     module = resolve_network(network)
     if module.n_inputs == 0:
         name = module.name or network
-        raise UserError(f"network {name!r} has no input neurons, so there is no input file to run it over; run it "
-                        f"autonomously with `ens3 analyze traces {network}` (1000 steps, or --duration SECONDS)")
+        raise UserError(
+            f"network {name!r} has no input neurons, so there is no input file to run it over; run it "
+            f"autonomously with `ens3 analyze traces {network}` (1000 steps, or --duration SECONDS)"
+        )
     check_writable(out_path)
     check_figure(plot_path)
     buffer = datareader.load(inputs_path, rate_hz=rate_hz)
@@ -80,19 +101,33 @@ def run(network: str, inputs_path: Path, out_path: Path | None, plot_path: Path 
 
 
 @main.command()
-@click.option("--json", "as_json", is_flag=True,
-              help="One JSON object: name -> {figure, inputs, outputs, hidden, synapses, description}.")
+@click.option(
+    "--json",
+    "as_json",
+    is_flag=True,
+    help="One JSON object: name -> {figure, inputs, outputs, hidden, synapses, description}.",
+)
 def modules(as_json: bool) -> None:
     """List the book's neuro-modules shipped with ens3 (usable wherever a network file is)."""
     from tasks import load_module, module_names
 
     entries = {name: load_module(name) for name in module_names()}
     if as_json:
-        click.echo(json.dumps({
-            name: {"figure": m.meta.get("figure"), "inputs": m.n_inputs, "outputs": m.n_outputs,
-                   "hidden": len(m.hidden), "synapses": len(m.synapses), "description": m.meta.get("description", "")}
-            for name, m in entries.items()
-        }))  # fmt: skip
+        click.echo(
+            json.dumps(
+                {
+                    name: {
+                        "figure": m.meta.get("figure"),
+                        "inputs": m.n_inputs,
+                        "outputs": m.n_outputs,
+                        "hidden": len(m.hidden),
+                        "synapses": len(m.synapses),
+                        "description": m.meta.get("description", ""),
+                    }
+                    for name, m in entries.items()
+                }
+            )
+        )
         return
     width = max(map(len, entries))
     for name, m in entries.items():
@@ -107,24 +142,45 @@ def _backend_options(command: Any) -> Any:
     """--backend, --workers, --ray-address, --max-retries, --batch-timeout: how a run is evaluated (never what it
     computes)."""
     options = [
-        click.option("--backend", type=click.Choice(["serial", "process", "ray"]),
-                     help="Who evaluates: this process (serial, the default), worker processes, or Ray actors."),
+        click.option(
+            "--backend",
+            type=click.Choice(["serial", "process", "ray"]),
+            help="Who evaluates: this process (serial, the default), worker processes, or Ray actors.",
+        ),
         click.option("--workers", type=click.IntRange(min=1), help="Worker processes or Ray actors (default 2)."),
-        click.option("--ray-address", metavar="HOST:PORT",
-                     help="With --backend ray: an existing Ray cluster (ray start --head prints it); default: local."),
-        click.option("--max-retries", type=click.IntRange(min=0),
-                     help="Times a batch is sent again after its worker died before the run stops (default 3)."),
-        click.option("--batch-timeout", type=click.FloatRange(min=0, min_open=True), metavar="SECONDS",
-                     help="process and ray: seconds a worker may take over one batch; one that takes longer counts "
-                          "as hung: it is killed and the batch sent again (default: no limit)."),
+        click.option(
+            "--ray-address",
+            metavar="HOST:PORT",
+            help="With --backend ray: an existing Ray cluster (ray start --head prints it); default: local.",
+        ),
+        click.option(
+            "--max-retries",
+            type=click.IntRange(min=0),
+            help="Times a batch is sent again after its worker died before the run stops (default 3).",
+        ),
+        click.option(
+            "--batch-timeout",
+            type=click.FloatRange(min=0, min_open=True),
+            metavar="SECONDS",
+            help=(
+                "process and ray: seconds a worker may take over one batch; one that takes longer counts "
+                "as hung: it is killed and the batch sent again (default: no limit)."
+            ),
+        ),
     ]
     for option in reversed(options):
         command = option(command)
     return command
 
 
-def _make_backend(backend: str | None, workers: int | None, ray_address: str | None, max_retries: int | None,
-                  batch_timeout: float | None, config: Any = None) -> Any:
+def _make_backend(
+    backend: str | None,
+    workers: int | None,
+    ray_address: str | None,
+    max_retries: int | None,
+    batch_timeout: float | None,
+    config: Any = None,
+) -> Any:
     """The backend the options ask for, over the run configuration's backend keys."""
     from ens3.backends import DEFAULT_MAX_RETRIES, make_backend
 
@@ -154,10 +210,16 @@ def _a_number(ctx: click.Context, param: click.Parameter, value: float | None) -
 
 def _checkpoint_interval_option(default: str) -> Any:
     return click.option(
-        "--checkpoint-interval", type=click.FloatRange(min=0), callback=_a_number, metavar="SECONDS",
-        help=f"Write the checkpoint at most this often (default {default}; 0: after every generation). The last "
-             "generation is always written when the run ends or is stopped; a resume from any checkpoint gives the "
-             "same run.")  # fmt: skip
+        "--checkpoint-interval",
+        type=click.FloatRange(min=0),
+        callback=_a_number,
+        metavar="SECONDS",
+        help=(
+            f"Write the checkpoint at most this often (default {default}; 0: after every generation). The last "
+            "generation is always written when the run ends or is stopped; a resume from any checkpoint gives the "
+            "same run."
+        ),
+    )
 
 
 @main.command()
@@ -170,10 +232,21 @@ def _checkpoint_interval_option(default: str) -> Any:
 @_backend_options
 @_checkpoint_interval_option("0, or the run configuration's checkpoint_interval")
 @click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings.")
-def evolve(source: str, generations: int | None, seed: int | None, population: int | None, out: str | None,
-           sets: tuple[str, ...], backend: str | None, workers: int | None, ray_address: str | None,
-           max_retries: int | None, batch_timeout: float | None, checkpoint_interval: float | None,
-           quiet: bool) -> None:
+def evolve(
+    source: str,
+    generations: int | None,
+    seed: int | None,
+    population: int | None,
+    out: str | None,
+    sets: tuple[str, ...],
+    backend: str | None,
+    workers: int | None,
+    ray_address: str | None,
+    max_retries: int | None,
+    batch_timeout: float | None,
+    checkpoint_interval: float | None,
+    quiet: bool,
+) -> None:
     """Evolve networks for a task (SOURCE: a task name or a run configuration .toml).
 
     The run directory gets checkpoint.h5 after every generation (or every --checkpoint-interval
@@ -203,8 +276,9 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
     generations = generations or config.generations
     checkpoint_interval = config.checkpoint_interval if checkpoint_interval is None else checkpoint_interval
     evaluator = _make_backend(backend, workers, ray_address, max_retries, batch_timeout, config)
-    run = Evolution(config.task, params, config.seed if seed is None else seed, task_config=config.text,
-                    backend=evaluator)
+    run = Evolution(
+        config.task, params, config.seed if seed is None else seed, task_config=config.text, backend=evaluator
+    )
     run.target_generations = generations
     directory = RunDirectory(new_run_directory(out, config.task.name))
     created = not directory.path.exists()
@@ -216,8 +290,9 @@ def evolve(source: str, generations: int | None, seed: int | None, population: i
         except OSError as exc:
             raise UserError(f"cannot create the run directory {directory.path}: {exc.strerror or exc}") from None
         if not quiet:
-            click.echo(f"evolving {config.task.name} (seed {run.seed}, {evaluator.describe()}) in {directory.path}",
-                       err=True)
+            click.echo(
+                f"evolving {config.task.name} (seed {run.seed}, {evaluator.describe()}) in {directory.path}", err=True
+            )
         _drive(run, directory, generations, quiet, checkpoint_interval)
     finally:
         if not directory.saved_generation:  # stopped before its first checkpoint: nothing to resume, so that the
@@ -246,16 +321,30 @@ def _remove_unstarted(directory: Any, created: bool) -> None:
 
 @main.command()
 @click.argument("source")
-@click.option("--generations", type=click.IntRange(min=1),
-              help="Continue to this many generations in total (default: the total the run was started or last "
-                   "resumed with; without one, until stopped).")
+@click.option(
+    "--generations",
+    type=click.IntRange(min=1),
+    help=(
+        "Continue to this many generations in total (default: the total the run was started or last "
+        "resumed with; without one, until stopped)."
+    ),
+)
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
 @_backend_options
 @_checkpoint_interval_option("0")
 @click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings.")
-def resume(source: str, generations: int | None, sets: tuple[str, ...], backend: str | None, workers: int | None,
-           ray_address: str | None, max_retries: int | None, batch_timeout: float | None,
-           checkpoint_interval: float | None, quiet: bool) -> None:
+def resume(
+    source: str,
+    generations: int | None,
+    sets: tuple[str, ...],
+    backend: str | None,
+    workers: int | None,
+    ray_address: str | None,
+    max_retries: int | None,
+    batch_timeout: float | None,
+    checkpoint_interval: float | None,
+    quiet: bool,
+) -> None:
     """Continue a run (SOURCE: its directory or checkpoint) exactly where it stopped.
 
     The backend is not part of a run: resume on any (default serial), the result is the same."""
@@ -321,32 +410,46 @@ def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, check
     except KeyboardInterrupt:  # perhaps while a checkpoint was being written: the one before it is on disk
         progress.close()
         saved = directory.saved_generation
-        click.echo(f"stopped at once; the checkpoint of generation {saved} is intact: ens3 resume {directory.source}"
-                   if saved else "stopped at once, before the first checkpoint", err=True)  # fmt: skip
+        click.echo(
+            f"stopped at once; the checkpoint of generation {saved} is intact: ens3 resume {directory.source}"
+            if saved
+            else "stopped at once, before the first checkpoint",
+            err=True,
+        )
         sys.exit(130)
     except DiedOut as exc:
         progress.close()
-        raise UserError(f"{exc}. The checkpoint of generation {run.generation} is intact: continue with elitism, "
-                        f"ens3 resume {directory.source} --set keep_best=1") from None
+        raise UserError(
+            f"{exc}. The checkpoint of generation {run.generation} is intact: continue with elitism, "
+            f"ens3 resume {directory.source} --set keep_best=1"
+        ) from None
     except EvaluationFailed as exc:
         progress.close()
-        kept = (f"The checkpoint of generation {run.generation} is intact: ens3 resume {directory.source}"
-                if run.generation else "No generation was completed.")  # fmt: skip
+        kept = (
+            f"The checkpoint of generation {run.generation} is intact: ens3 resume {directory.source}"
+            if run.generation
+            else "No generation was completed."
+        )
         click.echo(f"error: generation {run.generation + 1} could not be evaluated: {exc}. {kept}", err=True)
         sys.exit(3)
     except WriteFailed as exc:
         progress.close()
         saved = directory.saved_generation
-        kept = (f"The checkpoint of generation {saved} is intact: once the disk has room, ens3 resume {directory.source}"
-                if saved else "No checkpoint was written.")
+        kept = (
+            f"The checkpoint of generation {saved} is intact: once the disk has room, ens3 resume {directory.source}"
+            if saved
+            else "No checkpoint was written."
+        )
         click.echo(f"error: {exc}. {kept}", err=True)
         sys.exit(3)
     progress.close()
     if run.generation and not quiet:  # the result, on stdout (DESIGN.md); progress and notes went to stderr
         best = run.best
-        click.echo(f"generation {run.generation}: best system fitness {best.system_fitness[0]:.4f} "
-                   f"(raw {best.raw_fitness[0]:.4f}, {int(best.n_hidden[0])} hidden, "
-                   f"{_count(int(best.n_synapses[0]), 'synapse')}) in {directory.best}")  # fmt: skip
+        click.echo(
+            f"generation {run.generation}: best system fitness {best.system_fitness[0]:.4f} "
+            f"(raw {best.raw_fitness[0]:.4f}, {int(best.n_hidden[0])} hidden, "
+            f"{_count(int(best.n_synapses[0]), 'synapse')}) in {directory.best}"
+        )
     if stopped:
         click.echo(f"stopped at generation {run.generation}; continue with: ens3 resume {directory.source}", err=True)
 
@@ -362,29 +465,44 @@ def inspect(source: str, as_json: bool) -> None:
     c = load_checkpoint(path)
     best = None
     if c.best is not None:
-        best = {"raw_fitness": float(c.best.raw_fitness[0]), "system_fitness": float(c.best.system_fitness[0]),
-                "hidden": int(c.best.n_hidden[0]), "synapses": int(c.best.n_synapses[0]),
-                "id": int(c.best.ids[0]), "generation": c.best_generation}  # fmt: skip
+        best = {
+            "raw_fitness": float(c.best.raw_fitness[0]),
+            "system_fitness": float(c.best.system_fitness[0]),
+            "hidden": int(c.best.n_hidden[0]),
+            "synapses": int(c.best.n_synapses[0]),
+            "id": int(c.best.ids[0]),
+            "generation": c.best_generation,
+        }
     summary = {
-        "checkpoint": str(path), "task": c.task, "generation": c.generation, "population_size": len(c.population),
-        "seed": c.seed, "params": c.params, "best": best, "target_generations": c.target_generations,
+        "checkpoint": str(path),
+        "task": c.task,
+        "generation": c.generation,
+        "population_size": len(c.population),
+        "seed": c.seed,
+        "params": c.params,
+        "best": best,
+        "target_generations": c.target_generations,
         "history": {column: values.tolist() for column, values in c.history.items()},
         "param_log": [{"generation": g, "key": k, "old": o, "new": n} for g, k, o, n in c.param_log],
-    }  # fmt: skip
+    }
     if as_json:
         click.echo(json.dumps(summary))
         return
     parents = _count(len(c.population), "parent")
     click.echo(f"{path}: task {c.task}, seed {c.seed}, generation {c.generation}, {parents}")
     if best:
-        click.echo(f"best: system fitness {best['system_fitness']:.6g} (raw {best['raw_fitness']:.6g}), "
-                   f"{best['hidden']} hidden, {_count(best['synapses'], 'synapse')}, id {best['id']}, "
-                   f"found in generation {best['generation']}")  # fmt: skip
+        click.echo(
+            f"best: system fitness {best['system_fitness']:.6g} (raw {best['raw_fitness']:.6g}), "
+            f"{best['hidden']} hidden, {_count(best['synapses'], 'synapse')}, id {best['id']}, "
+            f"found in generation {best['generation']}"
+        )
     history = c.history
     for g in range(max(0, c.generation - 5), c.generation):
-        click.echo(f"  generation {g + 1:>5}: best {history['best_system'][g]:.6g}  mean {history['mean_system'][g]:.6g}"
-                   f"  size {history['best_hidden'][g]}h/{history['best_synapses'][g]}s  "
-                   f"population {history['population'][g]}")  # fmt: skip
+        click.echo(
+            f"  generation {g + 1:>5}: best {history['best_system'][g]:.6g}  mean {history['mean_system'][g]:.6g}"
+            f"  size {history['best_hidden'][g]}h/{history['best_synapses'][g]}s  "
+            f"population {history['population'][g]}"
+        )
     for g, key, old, new in c.param_log:
         click.echo(f"  changed after generation {g}: {key} {old} -> {new}")
 
@@ -394,16 +512,40 @@ _EXPORT_FORMATS = ["json", "evosun-xml", "nerd-onn", "c", "python", "dot", "svg"
 
 @main.command()
 @click.argument("source")
-@click.option("--individual", default="best", show_default=True, metavar="best|rank:K|id:N",
-              help="From a checkpoint: the best ever, the K-th best current parent, or the individual with id N; "
-                   "from an ISEE <Evolution> file: the highest SysPerf, the K-th of the last generation, or PIN N.")
-@click.option("--format", "fmt", type=click.Choice(_EXPORT_FORMATS),
-              help="Output format (default: from the -o suffix: .json .xml .onn .c .py .dot .svg .png; else json, "
-                   "or c for a whole controller).")
-@click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False, path_type=Path),
-              help="File to write; for --format c, FILE.c and FILE.h are written side by side.")
-@click.option("--prefix", default="ens3_net", show_default=True, metavar="NAME",
-              help="Names of the C code: NAME_step, NAME_reset, NAME_state, NAME_N_INPUTS … (a C identifier).")
+@click.option(
+    "--individual",
+    default="best",
+    show_default=True,
+    metavar="best|rank:K|id:N",
+    help=(
+        "From a checkpoint: the best ever, the K-th best current parent, or the individual with id N; "
+        "from an ISEE <Evolution> file: the highest SysPerf, the K-th of the last generation, or PIN N."
+    ),
+)
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(_EXPORT_FORMATS),
+    help=(
+        "Output format (default: from the -o suffix: .json .xml .onn .c .py .dot .svg .png; else json, "
+        "or c for a whole controller)."
+    ),
+)
+@click.option(
+    "-o",
+    "--output",
+    "output",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="File to write; for --format c, FILE.c and FILE.h are written side by side.",
+)
+@click.option(
+    "--prefix",
+    default="ens3_net",
+    show_default=True,
+    metavar="NAME",
+    help="Names of the C code: NAME_step, NAME_reset, NAME_state, NAME_N_INPUTS … (a C identifier).",
+)
 def export(source: str, individual: str, fmt: str | None, output: Path, prefix: str) -> None:
     """Write a network (SOURCE: a run directory, checkpoint, network file or module name) in another format,
     or a whole controller (obstacle-avoidance-wd02 …, sound-tropism-…, behavior-fusion-wd02|wd06) as C.
@@ -422,7 +564,8 @@ def export(source: str, individual: str, fmt: str | None, output: Path, prefix: 
     import warnings
 
     from ens3.errors import NetworkError
-    from ens3.formats import LossWarning, controller_c, drawing, export as write_format, format_for_suffix
+    from ens3.formats import LossWarning, controller_c, drawing, format_for_suffix
+    from ens3.formats import export as write_format
     from tasks import is_unknown_name, resolve_network
 
     check_writable(output)
@@ -455,12 +598,25 @@ def export(source: str, individual: str, fmt: str | None, output: Path, prefix: 
 
 @main.command()
 @click.argument("source")
-@click.option("--evaluations", type=click.IntRange(min=1), default=8, show_default=True,
-              help="Evaluations of each candidate, with episode seeds 0…N−1 (the same for every candidate).")
+@click.option(
+    "--evaluations",
+    type=click.IntRange(min=1),
+    default=8,
+    show_default=True,
+    help="Evaluations of each candidate, with episode seeds 0…N−1 (the same for every candidate).",
+)
 @_backend_options
 @click.option("--json", "as_json", is_flag=True, help="One JSON object: the candidates, best mean first.")
-def evaluate(source: str, evaluations: int, backend: str | None, workers: int | None, ray_address: str | None,
-             max_retries: int | None, batch_timeout: float | None, as_json: bool) -> None:
+def evaluate(
+    source: str,
+    evaluations: int,
+    backend: str | None,
+    workers: int | None,
+    ray_address: str | None,
+    max_retries: int | None,
+    batch_timeout: float | None,
+    as_json: bool,
+) -> None:
     """Evaluate a simulator run's best ever and its parents again, on fixed seeds, and rank them.
 
     The best ever is the run's highest single evaluation, among new sensor noise every generation: often the
@@ -480,16 +636,34 @@ def evaluate(source: str, evaluations: int, backend: str | None, workers: int | 
         click.echo(f"error: the candidates could not be evaluated: {exc}", err=True)
         sys.exit(3)
     if as_json:
-        click.echo(json.dumps({
-            "checkpoint": str(path), "task": checkpoint.task, "generation": checkpoint.generation,
-            "evaluations": evaluations, "episode_seeds": list(range(evaluations)),
-            "candidates": [{"id": c.id, "age": c.age, "best_ever": c.best_ever, "recorded_system": c.recorded,
-                            "mean_system": c.mean, "sd_system": c.sd, "system": c.scores.tolist()}
-                           for c in ranked],
-        }))  # fmt: skip
+        click.echo(
+            json.dumps(
+                {
+                    "checkpoint": str(path),
+                    "task": checkpoint.task,
+                    "generation": checkpoint.generation,
+                    "evaluations": evaluations,
+                    "episode_seeds": list(range(evaluations)),
+                    "candidates": [
+                        {
+                            "id": c.id,
+                            "age": c.age,
+                            "best_ever": c.best_ever,
+                            "recorded_system": c.recorded,
+                            "mean_system": c.mean,
+                            "sd_system": c.sd,
+                            "system": c.scores.tolist(),
+                        }
+                        for c in ranked
+                    ],
+                }
+            )
+        )
         return
-    click.echo(f"{path}: task {checkpoint.task}, generation {checkpoint.generation}; the best ever and the parents, "
-               f"{_count(evaluations, 'evaluation')} each (episode seeds 0–{evaluations - 1}), system fitness:")
+    click.echo(
+        f"{path}: task {checkpoint.task}, generation {checkpoint.generation}; the best ever and the parents, "
+        f"{_count(evaluations, 'evaluation')} each (episode seeds 0–{evaluations - 1}), system fitness:"
+    )
     click.echo(f"  {'rank':>4}  {'individual':<22}{'age':>4}  {'recorded':>9}  {'mean':>9}  {'sd':>8}")
     for rank, c in enumerate(ranked, 1):
         name = f"id:{c.id}" + (" (best ever)" if c.best_ever else "")
@@ -506,8 +680,9 @@ def _evaluations_bar(total: int, quiet: bool) -> Iterator[Callable[[int], None] 
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
-    with Progress(BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), console=Console(stderr=True),
-                  transient=True) as bar:  # fmt: skip
+    with Progress(
+        BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), console=Console(stderr=True), transient=True
+    ) as bar:
         task = bar.add_task("evaluations", total=total)
         yield lambda n: bar.advance(task, n)
 
@@ -529,8 +704,9 @@ def tasks(as_json: bool) -> None:
 
 @main.command()
 @click.argument("source")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
-              help="PNG file (default: DIR/history.png).")
+@click.option(
+    "-o", "--output", type=click.Path(dir_okay=False, path_type=Path), help="PNG file (default: DIR/history.png)."
+)
 def plot(source: str, output: Path | None) -> None:
     """Draw a run's fitness and network-size history as a PNG."""
     from ens3.checkpoint import find_checkpoint, load_checkpoint
@@ -542,7 +718,6 @@ def plot(source: str, output: Path | None) -> None:
     check_figure(output)
     plot_history(c.history, output, title=f"{c.task} (seed {c.seed})")
     click.echo(str(output))
-
 
 
 def _save_npy(array: np.ndarray, path: Path) -> None:
@@ -562,7 +737,9 @@ def _print_summary(module: Any, signals: np.ndarray, rate_hz: float | None) -> N
     click.echo(f"  {'neuron':<{width}}  {'role':<6}  {'min':>9}  {'max':>9}  {'mean':>9}  {'last':>9}")
     for k, (label, neuron) in enumerate(zip(labels, module.neurons)):
         s = signals[:, k]
-        click.echo(f"  {label:<{width}}  {neuron.role:<6}  {s.min():9.4f}  {s.max():9.4f}  {s.mean():9.4f}  {s[-1]:9.4f}")
+        click.echo(
+            f"  {label:<{width}}  {neuron.role:<6}  {s.min():9.4f}  {s.max():9.4f}  {s.mean():9.4f}  {s[-1]:9.4f}"
+        )
 
 
 def _register_subcommands() -> None:

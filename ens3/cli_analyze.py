@@ -27,7 +27,6 @@ class _Group(ErrorGroup):
         return f"Kinds: {', '.join(self.list_commands(ctx))}"
 
 
-
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
 def analyze() -> None:
     """Analyse a network (a file, a library module, or a run: its best): characteristic curves and dynamics.
@@ -43,8 +42,9 @@ def analyze() -> None:
 
 
 def _common(f: Any) -> Any:
-    f = click.option("--plot", "plot_path", type=click.Path(dir_okay=False, path_type=Path),
-                     help="Draw the result as a PNG.")(f)  # fmt: skip
+    f = click.option(
+        "--plot", "plot_path", type=click.Path(dir_okay=False, path_type=Path), help="Draw the result as a PNG."
+    )(f)
     f = click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of the table.")(f)
     return click.argument("network")(f)
 
@@ -59,8 +59,13 @@ def _range_options(default_from: float | None, default_to: float | None, default
         return {"required": True} if default is None else {"default": default, "show_default": True}
 
     def decorate(f: Any) -> Any:
-        f = click.option("--steps", type=int, default=default_steps, show_default=True,
-                         help=f"Number of {what} values, both ends included.")(f)  # fmt: skip
+        f = click.option(
+            "--steps",
+            type=int,
+            default=default_steps,
+            show_default=True,
+            help=f"Number of {what} values, both ends included.",
+        )(f)
         f = click.option("--to", "stop", type=float, help=f"Last {what} value.", **bound(default_to))(f)
         return click.option("--from", "start", type=float, help=f"First {what} value.", **bound(default_from))(f)
 
@@ -75,27 +80,65 @@ def _finite(ctx: click.Context, param: click.Parameter, value: float | None) -> 
 
 
 def _parameter_options(f: Any) -> Any:
-    f = click.option("--bias", "biases", multiple=True, metavar="NEURON",
-                     help="A bias to vary (label or id; repeatable: all take the value; '-NEURON' takes minus it).")(f)
-    return click.option("--weight", "weights", multiple=True, metavar="SRC:TGT",
-                        help="A weight to vary, by labels or ids, e.g. O1:O1 (repeatable: all take the value; "
-                             "'-SRC:TGT' takes minus it, write --weight=-O1:O2).")(f)  # fmt: skip
+    f = click.option(
+        "--bias",
+        "biases",
+        multiple=True,
+        metavar="NEURON",
+        help="A bias to vary (label or id; repeatable: all take the value; '-NEURON' takes minus it).",
+    )(f)
+    return click.option(
+        "--weight",
+        "weights",
+        multiple=True,
+        metavar="SRC:TGT",
+        help=(
+            "A weight to vary, by labels or ids, e.g. O1:O1 (repeatable: all take the value; "
+            "'-SRC:TGT' takes minus it, write --weight=-O1:O2)."
+        ),
+    )(f)
 
 
 def _signal_options(f: Any) -> Any:
-    f = click.option("--input-value", type=float, default=0.0, show_default=True, callback=_finite,
-                     help="Constant value of the input neurons that are not driven.")(f)  # fmt: skip
-    f = click.option("--input", "driven", multiple=True, metavar="LABEL|ID",
-                     help="Input neuron(s) the signal drives (default: all).")(f)  # fmt: skip
-    f = click.option("--amplitude", type=float, default=1.0, show_default=True, callback=_finite,
-                     help="Amplitude of synthetic sines and chirps.")(f)  # fmt: skip
-    f = click.option("--rate", "rate_hz", type=float,
-                     help="Update rate in Hz (default: the file's, else the network's own, e.g. 48000 for the "
-                          "auditory modules).")(f)  # fmt: skip
-    f = click.option("--inputs", "inputs_path", type=click.Path(dir_okay=False, path_type=Path),
-                     help="Drive the network with a signal file (.npy, .csv, .wav, .h5), one column per input.")(f)
-    return click.option("--tone", "tones", multiple=True, type=float, metavar="HZ",
-                        help="Drive the network with a unit sine of HZ (repeatable).")(f)  # fmt: skip
+    f = click.option(
+        "--input-value",
+        type=float,
+        default=0.0,
+        show_default=True,
+        callback=_finite,
+        help="Constant value of the input neurons that are not driven.",
+    )(f)
+    f = click.option(
+        "--input", "driven", multiple=True, metavar="LABEL|ID", help="Input neuron(s) the signal drives (default: all)."
+    )(f)
+    f = click.option(
+        "--amplitude",
+        type=float,
+        default=1.0,
+        show_default=True,
+        callback=_finite,
+        help="Amplitude of synthetic sines and chirps.",
+    )(f)
+    f = click.option(
+        "--rate",
+        "rate_hz",
+        type=float,
+        help="Update rate in Hz (default: the file's, else the network's own, e.g. 48000 for the auditory modules).",
+    )(f)
+    f = click.option(
+        "--inputs",
+        "inputs_path",
+        type=click.Path(dir_okay=False, path_type=Path),
+        help="Drive the network with a signal file (.npy, .csv, .wav, .h5), one column per input.",
+    )(f)
+    return click.option(
+        "--tone",
+        "tones",
+        multiple=True,
+        type=float,
+        metavar="HZ",
+        help="Drive the network with a unit sine of HZ (repeatable).",
+    )(f)
 
 
 def _load(network: str) -> Any:
@@ -161,8 +204,9 @@ def _not_with_file(inputs_path: Path | None, option: str, value: Any, why: str) 
         raise UserError(f"{option} {value:g} does not apply to --inputs {inputs_path.name}: {why}; drop one of them")
 
 
-def _file_signal(module: Any, path: Path, *, tones: Sequence[float], rate_hz: float | None, driven: Sequence[str],
-                 input_value: float) -> tuple[np.ndarray, float | None, str]:  # fmt: skip
+def _file_signal(
+    module: Any, path: Path, *, tones: Sequence[float], rate_hz: float | None, driven: Sequence[str], input_value: float
+) -> tuple[np.ndarray, float | None, str]:
     """Inputs (T, n_inputs) from a signal file, and their rate: ``--rate`` if given, else the file's, else the
     network's (as ``ens3 run`` and docs/analysis.md have it)."""
     import datareader
@@ -172,21 +216,32 @@ def _file_signal(module: Any, path: Path, *, tones: Sequence[float], rate_hz: fl
         raise UserError("give either --inputs FILE or --tone HZ, not both")
     name = module.name or "network"
     if module.n_inputs == 0:
-        raise UserError(f"network {name!r} has no input neurons for {path.name} to drive; drop --inputs to run it "
-                        f"autonomously")  # fmt: skip
+        raise UserError(
+            f"network {name!r} has no input neurons for {path.name} to drive; drop --inputs to run it autonomously"
+        )
     positions = driven_inputs(module, driven)
     buffer = datareader.load(path, rate_hz=None if rate_hz is None else _rate(module, rate_hz))
     x = buffer.inputs
     if positions is not None or x.shape[1] != module.n_inputs:
         if x.shape[1] != 1:
-            raise UserError(f"{path} has {x.shape[1]} columns but network {name!r} has {module.n_inputs} input "
-                            f"neuron(s); give one column per input neuron, or one column and --input")  # fmt: skip
+            raise UserError(
+                f"{path} has {x.shape[1]} columns but network {name!r} has {module.n_inputs} input "
+                f"neuron(s); give one column per input neuron, or one column and --input"
+            )
         x = drive(module, x[:, 0], positions, input_value)
     return x, buffer.rate_hz or _rate(module, None, required=False), path.name
 
 
-def _signal(module: Any, *, tones: Sequence[float], rate: float | None, samples: int, amplitude: float,
-            driven: Sequence[str], input_value: float) -> tuple[np.ndarray, str]:
+def _signal(
+    module: Any,
+    *,
+    tones: Sequence[float],
+    rate: float | None,
+    samples: int,
+    amplitude: float,
+    driven: Sequence[str],
+    input_value: float,
+) -> tuple[np.ndarray, str]:
     """Synthetic inputs (T, n_inputs): tones (in equal segments, phase-continuous) or constants."""
     from hinton.analysis import drive, driven_inputs
 
@@ -198,8 +253,9 @@ def _signal(module: Any, *, tones: Sequence[float], rate: float | None, samples:
             raise UserError("--tone needs an update rate; give --rate HZ")
         for f in tones:
             if not (math.isfinite(f) and 0 < f < rate / 2):
-                raise UserError(f"--tone {f:g}: frequencies must lie between 0 and the Nyquist frequency "
-                                 f"{rate / 2:g} Hz")  # fmt: skip
+                raise UserError(
+                    f"--tone {f:g}: frequencies must lie between 0 and the Nyquist frequency {rate / 2:g} Hz"
+                )
         segment = np.minimum(np.arange(samples) * len(tones) // samples, len(tones) - 1)
         freq = np.asarray(tones, dtype=np.float64)[segment]
         s = amplitude * np.sin(2 * np.pi * np.cumsum(freq) / rate)
@@ -225,7 +281,7 @@ def _emit(result: Any, as_json: bool, plot_path: Path | None, kind: str, table: 
 
 
 def _fmt(value: Any, spec: str = "9.4f") -> str:
-    width = spec.split(".")[0]
+    width = spec.split(".", maxsplit=1)[0]
     return "—".rjust(int(width) if width else 1) if value is None else format(value, spec)
 
 
@@ -245,23 +301,61 @@ def _rows(n: int, keep: Sequence[int] = (), limit: int = 24) -> list[int]:
 @_range_options(100.0, 1000.0, 91, "frequency [Hz]")
 @click.option("--log", "log_spaced", is_flag=True, help="Space the frequencies logarithmically.")
 @click.option("--rate", "rate_hz", type=float, help="Update rate in Hz (default: the network's own).")
-@click.option("--threshold", type=float, default=0.5, show_default=True, callback=_finite,
-              help="A frequency passes when its measure reaches this value; the cutoff is the last one passing "
-                   "before the first, going up, that does not.")
-@click.option("--measure", type=click.Choice(["ptp", "max", "amplitude"]), default="ptp", show_default=True,
-              help="What must reach the threshold: peak-to-peak swing, maximum, or half the swing.")
+@click.option(
+    "--threshold",
+    type=float,
+    default=0.5,
+    show_default=True,
+    callback=_finite,
+    help=(
+        "A frequency passes when its measure reaches this value; the cutoff is the last one passing "
+        "before the first, going up, that does not."
+    ),
+)
+@click.option(
+    "--measure",
+    type=click.Choice(["ptp", "max", "amplitude"]),
+    default="ptp",
+    show_default=True,
+    help="What must reach the threshold: peak-to-peak swing, maximum, or half the swing.",
+)
 @click.option("--amplitude", type=float, default=1.0, show_default=True, help="Amplitude of the input sines.")
 @click.option("--input", "driven", multiple=True, metavar="LABEL|ID", help="Input neuron(s) driven (default: all).")
-@click.option("--input-value", type=float, default=0.0, show_default=True, callback=_finite,
-              help="Value of the other inputs.")
-@click.option("--settle", type=float, default=20.0, show_default=True,
-              help="Transient, in periods of the lowest frequency, before the steady state.")
-@click.option("--periods", type=float, default=10.0, show_default=True,
-              help="Steady-state window, in periods of the lowest frequency.")
-def freq_response_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str | None, start: float,
-                      stop: float, steps: int, log_spaced: bool, rate_hz: float | None, threshold: float,
-                      measure: str, amplitude: float, driven: tuple[str, ...], input_value: float, settle: float,
-                      periods: float) -> None:  # fmt: skip
+@click.option(
+    "--input-value", type=float, default=0.0, show_default=True, callback=_finite, help="Value of the other inputs."
+)
+@click.option(
+    "--settle",
+    type=float,
+    default=20.0,
+    show_default=True,
+    help="Transient, in periods of the lowest frequency, before the steady state.",
+)
+@click.option(
+    "--periods",
+    type=float,
+    default=10.0,
+    show_default=True,
+    help="Steady-state window, in periods of the lowest frequency.",
+)
+def freq_response_cmd(
+    network: str,
+    as_json: bool,
+    plot_path: Path | None,
+    neuron: str | None,
+    start: float,
+    stop: float,
+    steps: int,
+    log_spaced: bool,
+    rate_hz: float | None,
+    threshold: float,
+    measure: str,
+    amplitude: float,
+    driven: tuple[str, ...],
+    input_value: float,
+    settle: float,
+    periods: float,
+) -> None:
     """Steady-state response to unit sines over a frequency range, and the cutoff (Fig. 5.2b, 5.5b, 5.9c).
 
     \b
@@ -279,16 +373,27 @@ def freq_response_cmd(network: str, as_json: bool, plot_path: Path | None, neuro
         raise UserError(f"--settle {settle:g}: must be a non-negative number of periods")
     freqs = analysis.frequency_grid(start, stop, steps, rate, log_spaced)
     result = analysis.freq_response(
-        module, freqs, rate_hz=rate, threshold=threshold, measure=measure,
+        module,
+        freqs,
+        rate_hz=rate,
+        threshold=threshold,
+        measure=measure,
         neuron=None if neuron is None else analysis.find_neuron(module, neuron),
-        driven=analysis.driven_inputs(module, driven), amplitude=amplitude, input_value=input_value,
-        settle_periods=settle, periods=periods,
-    )  # fmt: skip
+        driven=analysis.driven_inputs(module, driven),
+        amplitude=amplitude,
+        input_value=input_value,
+        settle_periods=settle,
+        periods=periods,
+    )
 
     def table(s: dict[str, Any]) -> list[str]:
         cut = s["cutoff_hz"]
-        head = [f"{s['network']}: frequency response of {s['neuron']} to sines of amplitude {s['amplitude']:g} "
-                f"at {s['rate_hz']:g} Hz (steady state: {s['window_s']:.3g} s after {s['settle_s']:.3g} s)"]
+        head = [
+            (
+                f"{s['network']}: frequency response of {s['neuron']} to sines of amplitude {s['amplitude']:g} "
+                f"at {s['rate_hz']:g} Hz (steady state: {s['window_s']:.3g} s after {s['settle_s']:.3g} s)"
+            )
+        ]
         if cut is None:
             head.append(f"cutoff: none — the lowest frequency does not reach {s['measure']} >= {s['threshold']:g}")
         else:
@@ -299,8 +404,7 @@ def freq_response_cmd(network: str, as_json: bool, plot_path: Path | None, neuro
         near = [] if cut is None else [int(np.searchsorted(f, cut)) - 1, int(np.searchsorted(f, cut))]
         head.append(f"  {'freq [Hz]':>10}  {'max':>9}  {'min':>9}  {'ptp':>9}")
         for i in (grid[j] for j in _rows(len(f), near)):
-            head.append(f"  {s['frequencies_hz'][i]:10.1f}  {s['max'][i]:9.4f}  {s['min'][i]:9.4f}  "
-                        f"{s['ptp'][i]:9.4f}")
+            head.append(f"  {s['frequencies_hz'][i]:10.1f}  {s['max'][i]:9.4f}  {s['min'][i]:9.4f}  {s['ptp'][i]:9.4f}")
         return head
 
     _emit(result, as_json, plot_path, "freq-response", table)
@@ -313,13 +417,28 @@ def freq_response_cmd(network: str, as_json: bool, plot_path: Path | None, neuro
 @click.option("--bias", "sweep_bias", metavar="NEURON", help="Sweep this neuron's bias instead of an input.")
 @_range_options(-1.0, 1.0, 4000, "swept")
 @click.option("--hold", type=int, default=50, show_default=True, help="Network updates per swept value.")
-@click.option("--input-value", type=float, default=0.0, show_default=True, callback=_finite,
-              help="Value of the inputs not swept.")
-@click.option("--vary", metavar="PARAM=V1,V2,…",
-              help="One loop per value of a weight (SRC:TGT) or bias (NEURON), e.g. O1:O1=2,4,6 (Fig. 3.8).")
-def hysteresis_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str | None, sweep_input: str | None,
-                   sweep_bias: str | None, start: float, stop: float, steps: int, hold: int, input_value: float,
-                   vary: str | None) -> None:  # fmt: skip
+@click.option(
+    "--input-value", type=float, default=0.0, show_default=True, callback=_finite, help="Value of the inputs not swept."
+)
+@click.option(
+    "--vary",
+    metavar="PARAM=V1,V2,…",
+    help="One loop per value of a weight (SRC:TGT) or bias (NEURON), e.g. O1:O1=2,4,6 (Fig. 3.8).",
+)
+def hysteresis_cmd(
+    network: str,
+    as_json: bool,
+    plot_path: Path | None,
+    neuron: str | None,
+    sweep_input: str | None,
+    sweep_bias: str | None,
+    start: float,
+    stop: float,
+    steps: int,
+    hold: int,
+    input_value: float,
+    vary: str | None,
+) -> None:
     """Sweep an input (or a bias) slowly up and down: switching points and loop width (Fig. 3.8, 5.22).
 
     \b
@@ -353,21 +472,33 @@ def hysteresis_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: 
         param = analysis.parse_weight(module, spec) if weight else analysis.parse_bias(module, spec)
         family = ([param], values)
     result = analysis.hysteresis(
-        module, start=start, stop=stop, steps=steps, hold=hold, input_value=input_value, family=family,
+        module,
+        start=start,
+        stop=stop,
+        steps=steps,
+        hold=hold,
+        input_value=input_value,
+        family=family,
         sweep_input=None if sweep_input is None else analysis.find_neuron(module, sweep_input),
         sweep_bias=None if sweep_bias is None else analysis.find_neuron(module, sweep_bias),
         neuron=None if neuron is None else analysis.find_neuron(module, neuron),
-    )  # fmt: skip
+    )
 
     def table(s: dict[str, Any]) -> list[str]:
-        lines = [f"{s['network']}: hysteresis of {s['neuron']}, {s['swept']} swept {s['from']:g} -> {s['to']:g} -> "
-                 f"{s['from']:g} ({s['steps']} values, step {s['step']:.3g}, {s['hold']} updates each)",
-                 f"  {'loop':<24}  {'switch up':>10}  {'switch down':>11}  {'width':>9}  {'low':>8}  {'high':>8}"]
+        lines = [
+            (
+                f"{s['network']}: hysteresis of {s['neuron']}, {s['swept']} swept {s['from']:g} -> {s['to']:g} -> "
+                f"{s['from']:g} ({s['steps']} values, step {s['step']:.3g}, {s['hold']} updates each)"
+            ),
+            f"  {'loop':<24}  {'switch up':>10}  {'switch down':>11}  {'width':>9}  {'low':>8}  {'high':>8}",
+        ]
         for loop in s["loops"]:
             width = "     open" if loop["open"] else _fmt(loop["width"], "9.4f") if loop["hysteresis"] else "  no loop"
-            lines.append(f"  {loop['label']:<24}  {_fmt(loop['switch_up'], '10.4f')}  "
-                         f"{_fmt(loop['switch_down'], '11.4f')}  {width}  {loop['output_low']:8.4f}  "
-                         f"{loop['output_high']:8.4f}")  # fmt: skip
+            lines.append(
+                f"  {loop['label']:<24}  {_fmt(loop['switch_up'], '10.4f')}  "
+                f"{_fmt(loop['switch_down'], '11.4f')}  {width}  {loop['output_low']:8.4f}  "
+                f"{loop['output_high']:8.4f}"
+            )
         if any(loop["open"] for loop in s["loops"]):
             lines.append("  open: switched one way only; the loop is wider than the swept range")
         return lines
@@ -381,18 +512,43 @@ def hysteresis_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: 
 @_parameter_options
 @_range_options(None, None, 51, "parameter")
 @_signal_options
-@click.option("--duration", type=float,
-              help="Run length in seconds for networks without inputs (default 4096 samples).")
-@click.option("--transient", type=float,
-              help="Seconds discarded before the steady state (default: 20 periods of each tone; 0 for a file; "
-                   "a quarter of the run without inputs).")
-@click.option("--show", "show", metavar="V1,V2,…", help="Parameter values whose output-against-input loops are drawn "
-              "(default: first, middle, last).")
-def sweep_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str | None, weights: tuple[str, ...],
-              biases: tuple[str, ...], start: float, stop: float, steps: int, tones: tuple[float, ...],
-              inputs_path: Path | None, rate_hz: float | None, amplitude: float, driven: tuple[str, ...],
-              input_value: float, duration: float | None, transient: float | None,
-              show: str | None) -> None:  # fmt: skip
+@click.option(
+    "--duration", type=float, help="Run length in seconds for networks without inputs (default 4096 samples)."
+)
+@click.option(
+    "--transient",
+    type=float,
+    help=(
+        "Seconds discarded before the steady state (default: 20 periods of each tone; 0 for a file; "
+        "a quarter of the run without inputs)."
+    ),
+)
+@click.option(
+    "--show",
+    "show",
+    metavar="V1,V2,…",
+    help="Parameter values whose output-against-input loops are drawn (default: first, middle, last).",
+)
+def sweep_cmd(
+    network: str,
+    as_json: bool,
+    plot_path: Path | None,
+    neuron: str | None,
+    weights: tuple[str, ...],
+    biases: tuple[str, ...],
+    start: float,
+    stop: float,
+    steps: int,
+    tones: tuple[float, ...],
+    inputs_path: Path | None,
+    rate_hz: float | None,
+    amplitude: float,
+    driven: tuple[str, ...],
+    input_value: float,
+    duration: float | None,
+    transient: float | None,
+    show: str | None,
+) -> None:
     """Step a weight or bias over a range: the steady-state output range for each value and signal (Fig. 5.4).
 
     \b
@@ -410,8 +566,10 @@ def sweep_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str |
     positions = analysis.driven_inputs(module, driven)
     signals = []
     if duration is not None and (tones or inputs_path is not None):
-        raise UserError(f"--duration {duration:g} sets the length of a run without inputs only; a --tone lasts 30 "
-                        f"periods and --inputs its file; drop --duration")  # fmt: skip
+        raise UserError(
+            f"--duration {duration:g} sets the length of a run without inputs only; a --tone lasts 30 "
+            f"periods and --inputs its file; drop --duration"
+        )
     if tones:
         if module.n_inputs == 0:
             raise UserError(f"network {module.name or 'network'!r} has no input neurons to play --tone into")
@@ -419,14 +577,16 @@ def sweep_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str |
             raise UserError("give either --inputs FILE or --tone HZ, not both")
         rate = _rate(module, rate_hz)
         for f in tones:
-            sig = analysis.tone_signal(module, f, rate_hz=rate, amplitude=amplitude, driven=positions,
-                                       input_value=input_value)  # fmt: skip
+            sig = analysis.tone_signal(
+                module, f, rate_hz=rate, amplitude=amplitude, driven=positions, input_value=input_value
+            )
             if transient is not None:
                 sig.transient = min(_samples(transient, rate, 0, "--transient"), len(sig.inputs) - 2)
             signals.append(sig)
     elif inputs_path is not None:
-        x, rate, text = _file_signal(module, inputs_path, tones=(), rate_hz=rate_hz, driven=driven,
-                                     input_value=input_value)  # fmt: skip
+        x, rate, text = _file_signal(
+            module, inputs_path, tones=(), rate_hz=rate_hz, driven=driven, input_value=input_value
+        )
         skip = _samples(transient, rate, 0, "--transient")
         if skip >= len(x) - 1:
             cut = f" of which --transient {transient:g} s discards {skip}" if skip else ""
@@ -440,8 +600,7 @@ def sweep_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str |
             raise UserError("--duration must be longer than --transient")
         signals.append(analysis.Signal("autonomous", np.empty((samples, 0)), rate, skip))
     else:
-        raise UserError(f"network {module.name or 'network'!r} has inputs: give the signal, "
-                         f"--tone HZ or --inputs FILE")
+        raise UserError(f"network {module.name or 'network'!r} has inputs: give the signal, --tone HZ or --inputs FILE")
     if show:
         try:
             shown = [float(v) for v in show.split(",") if v.strip()]
@@ -454,14 +613,21 @@ def sweep_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str |
     result = analysis.parameter_sweep(module, params, values, signals, neuron=neuron_pos, show=shown)
 
     def table(s: dict[str, Any]) -> list[str]:
-        lines = [f"{s['network']}: steady-state output of {s['neuron']} while {s['parameter']} steps "
-                 f"{s['values'][0]:g} -> {s['values'][-1]:g}"]
-        head = f"  {'value':>8}" + "".join(f"  {sig['signal'] + ' min':>14}  {sig['signal'] + ' max':>14}"
-                                          for sig in s["signals"])  # fmt: skip
+        lines = [
+            (
+                f"{s['network']}: steady-state output of {s['neuron']} while {s['parameter']} steps "
+                f"{s['values'][0]:g} -> {s['values'][-1]:g}"
+            )
+        ]
+        head = f"  {'value':>8}" + "".join(
+            f"  {sig['signal'] + ' min':>14}  {sig['signal'] + ' max':>14}" for sig in s["signals"]
+        )
         lines.append(head)
         for i in _rows(len(s["values"]), limit=60):
-            lines.append(f"  {s['values'][i]:8.4g}" + "".join(f"  {sig['min'][i]:14.4f}  {sig['max'][i]:14.4f}"
-                                                             for sig in s["signals"]))  # fmt: skip
+            lines.append(
+                f"  {s['values'][i]:8.4g}"
+                + "".join(f"  {sig['min'][i]:14.4f}  {sig['max'][i]:14.4f}" for sig in s["signals"])
+            )
         return lines
 
     _emit(result, as_json, plot_path, "sweep", table)
@@ -474,11 +640,23 @@ def sweep_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str |
 @_range_options(None, None, 201, "parameter")
 @click.option("--transient", type=int, default=2000, show_default=True, help="Steps discarded before the attractor.")
 @click.option("--keep", type=int, default=500, show_default=True, help="Steps kept as the attractor.")
-@click.option("--input-value", type=float, default=0.0, show_default=True, callback=_finite,
-              help="Constant value of every input.")
-def bifurcation_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str | None,
-                    weights: tuple[str, ...], biases: tuple[str, ...], start: float, stop: float, steps: int,
-                    transient: int, keep: int, input_value: float) -> None:  # fmt: skip
+@click.option(
+    "--input-value", type=float, default=0.0, show_default=True, callback=_finite, help="Constant value of every input."
+)
+def bifurcation_cmd(
+    network: str,
+    as_json: bool,
+    plot_path: Path | None,
+    neuron: str | None,
+    weights: tuple[str, ...],
+    biases: tuple[str, ...],
+    start: float,
+    stop: float,
+    steps: int,
+    transient: int,
+    keep: int,
+    input_value: float,
+) -> None:
     """The attractor of a neuron against a parameter: fixed point, period-k, quasi-periodic, chaotic (Fig. 3.7).
 
     \b
@@ -491,26 +669,37 @@ def bifurcation_cmd(network: str, as_json: bool, plot_path: Path | None, neuron:
     check_figure(plot_path)
     params = _parameters(module, weights, biases)
     values = _values(start, stop, steps)
-    result = analysis.bifurcation(module, params, values, transient=transient, keep=keep, input_value=input_value,
-                                  neuron=None if neuron is None else analysis.find_neuron(module, neuron))  # fmt: skip
+    result = analysis.bifurcation(
+        module,
+        params,
+        values,
+        transient=transient,
+        keep=keep,
+        input_value=input_value,
+        neuron=None if neuron is None else analysis.find_neuron(module, neuron),
+    )
 
     def table(s: dict[str, Any]) -> list[str]:
-        lines = [f"{s['network']}: attractor of {s['neuron']} against {s['parameter']} "
-                 f"({len(s['points'])} values, {transient} steps transient, {keep} kept)"]
+        lines = [
+            (
+                f"{s['network']}: attractor of {s['neuron']} against {s['parameter']} "
+                f"({len(s['points'])} values, {transient} steps transient, {keep} kept)"
+            )
+        ]
         for change in s["transitions"]:
             a, b = change["between"]
             lines.append(f"  {change['from']} -> {change['to']} between {a:.4g} and {b:.4g}")
         if not s["transitions"]:
             lines.append(f"  {s['points'][0]['class']} over the whole range")
         lines.append(f"  {'value':>9}  {'class':<16}  {'distinct':>8}  {'min':>8}  {'max':>8}  {'lyapunov':>9}")
-        keep_rows = [i for i, p in enumerate(s["points"])
-                     if i and p["class"] != s["points"][i - 1]["class"]]  # fmt: skip
+        keep_rows = [i for i, p in enumerate(s["points"]) if i and p["class"] != s["points"][i - 1]["class"]]
         keep_rows += [i - 1 for i in keep_rows]
         for i in _rows(len(s["points"]), keep_rows):
             p = s["points"][i]
             lam = "     -inf" if p["lyapunov"] is None else f"{p['lyapunov']:9.4f}"
-            lines.append(f"  {p['value']:9.4g}  {p['class']:<16}  {p['distinct']:8d}  {p['min']:8.4f}  "
-                         f"{p['max']:8.4f}  {lam}")  # fmt: skip
+            lines.append(
+                f"  {p['value']:9.4g}  {p['class']:<16}  {p['distinct']:8d}  {p['min']:8.4f}  {p['max']:8.4f}  {lam}"
+            )
         return lines
 
     _emit(result, as_json, plot_path, "bifurcation", table)
@@ -518,15 +707,28 @@ def bifurcation_cmd(network: str, as_json: bool, plot_path: Path | None, neuron:
 
 @analyze.command("phase")
 @_common
-@click.option("--x", "x_neuron", metavar="LABEL|ID",
-              help="Neuron on the horizontal axis (default: the first computing one).")
+@click.option(
+    "--x", "x_neuron", metavar="LABEL|ID", help="Neuron on the horizontal axis (default: the first computing one)."
+)
 @click.option("--y", "y_neuron", metavar="LABEL|ID", help="Neuron on the vertical axis (default: the next one).")
 @click.option("--steps", type=int, help="Steps run, the transient included (default 6000; with --inputs: the file's).")
 @click.option("--transient", type=int, default=1000, show_default=True, help="Steps discarded first.")
 @_signal_options
-def phase_cmd(network: str, as_json: bool, plot_path: Path | None, x_neuron: str | None, y_neuron: str | None,
-              steps: int, transient: int, tones: tuple[float, ...], inputs_path: Path | None, rate_hz: float | None,
-              amplitude: float, driven: tuple[str, ...], input_value: float) -> None:  # fmt: skip
+def phase_cmd(
+    network: str,
+    as_json: bool,
+    plot_path: Path | None,
+    x_neuron: str | None,
+    y_neuron: str | None,
+    steps: int,
+    transient: int,
+    tones: tuple[float, ...],
+    inputs_path: Path | None,
+    rate_hz: float | None,
+    amplitude: float,
+    driven: tuple[str, ...],
+    input_value: float,
+) -> None:
     """The phase portrait of two neurons: ranges, rotation, frequency, closed or not (Fig. 5.26b).
 
     \b
@@ -539,30 +741,36 @@ def phase_cmd(network: str, as_json: bool, plot_path: Path | None, x_neuron: str
     check_figure(plot_path)
     _not_with_file(inputs_path, "--steps", steps, "the file's length is the run")
     if inputs_path is not None:
-        x, rate, _ = _file_signal(module, inputs_path, tones=tones, rate_hz=rate_hz, driven=driven,
-                                  input_value=input_value)  # fmt: skip
+        x, rate, _ = _file_signal(
+            module, inputs_path, tones=tones, rate_hz=rate_hz, driven=driven, input_value=input_value
+        )
     else:
         steps = 6000 if steps is None else steps
         if steps < 4 or transient < 0:
             raise UserError(f"--steps {steps} / --transient {transient}: need steps >= 4 and transient >= 0")
         analysis.check_length(steps, f"--steps {steps}")
         rate = _rate(module, rate_hz, required=bool(tones))
-        x, _ = _signal(module, tones=tones, rate=rate, samples=steps, amplitude=amplitude, driven=driven,
-                       input_value=input_value)  # fmt: skip
+        x, _ = _signal(
+            module, tones=tones, rate=rate, samples=steps, amplitude=amplitude, driven=driven, input_value=input_value
+        )
     result = analysis.phase_portrait(
-        module, x, transient=transient, rate_hz=rate,
+        module,
+        x,
+        transient=transient,
+        rate_hz=rate,
         x=None if x_neuron is None else analysis.find_neuron(module, x_neuron),
         y=None if y_neuron is None else analysis.find_neuron(module, y_neuron),
-    )  # fmt: skip
+    )
 
     def table(s: dict[str, Any]) -> list[str]:
-        lines = [f"{s['network']}: phase portrait of {s['y']} against {s['x']} ({s['samples']} steps after "
-                 f"{transient})",
-                 f"  class: {s['class']}{' (closed orbit)' if s['closed'] else ''}"
-                 + (f", period {s['period']} steps" if s["period"] and s["period"] > 1 else ""),
-                 f"  {s['x']} range: {s['x_range'][0]:.4f} .. {s['x_range'][1]:.4f}",
-                 f"  {s['y']} range: {s['y_range'][0]:.4f} .. {s['y_range'][1]:.4f}",
-                 f"  lyapunov: {'-inf' if s['lyapunov'] is None else format(s['lyapunov'], '.3g')}"]  # fmt: skip
+        lines = [
+            f"{s['network']}: phase portrait of {s['y']} against {s['x']} ({s['samples']} steps after {transient})",
+            f"  class: {s['class']}{' (closed orbit)' if s['closed'] else ''}"
+            + (f", period {s['period']} steps" if s["period"] and s["period"] > 1 else ""),
+            f"  {s['x']} range: {s['x_range'][0]:.4f} .. {s['x_range'][1]:.4f}",
+            f"  {s['y']} range: {s['y_range'][0]:.4f} .. {s['y_range'][1]:.4f}",
+            f"  lyapunov: {'-inf' if s['lyapunov'] is None else format(s['lyapunov'], '.3g')}",
+        ]
         if s["rotation_per_step"] is not None:
             per = f"{s['rotation_per_step']:+.5f} cycles/step ({s['direction']})"
             freq = f", {s['frequency_hz']:.4g} Hz at {s['rate_hz']:g} Hz" if s["frequency_hz"] is not None else ""
@@ -578,9 +786,20 @@ def phase_cmd(network: str, as_json: bool, plot_path: Path | None, x_neuron: str
 @click.option("--duration", type=float, help="Seconds analysed after the transient (default: 4096 samples).")
 @click.option("--transient", type=float, help="Seconds discarded first (default: 256 samples).")
 @_signal_options
-def spectrum_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: str | None, duration: float | None,
-                 transient: float | None, tones: tuple[float, ...], inputs_path: Path | None, rate_hz: float | None,
-                 amplitude: float, driven: tuple[str, ...], input_value: float) -> None:  # fmt: skip
+def spectrum_cmd(
+    network: str,
+    as_json: bool,
+    plot_path: Path | None,
+    neuron: str | None,
+    duration: float | None,
+    transient: float | None,
+    tones: tuple[float, ...],
+    inputs_path: Path | None,
+    rate_hz: float | None,
+    amplitude: float,
+    driven: tuple[str, ...],
+    input_value: float,
+) -> None:
     """The FFT of a neuron's signal at its update rate: dominant frequency and amplitude (Fig. 5.27b).
 
     \b
@@ -593,8 +812,9 @@ def spectrum_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: st
     check_figure(plot_path)
     _not_with_file(inputs_path, "--duration", duration, "the whole file after --transient is analysed")
     if inputs_path is not None:
-        x, rate, _ = _file_signal(module, inputs_path, tones=tones, rate_hz=rate_hz, driven=driven,
-                                  input_value=input_value)  # fmt: skip
+        x, rate, _ = _file_signal(
+            module, inputs_path, tones=tones, rate_hz=rate_hz, driven=driven, input_value=input_value
+        )
         if rate is None:
             raise UserError(f"{inputs_path} carries no sample rate, nor has the network one; give --rate HZ")
         skip = _samples(transient, rate, 256, "--transient")
@@ -605,19 +825,36 @@ def spectrum_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: st
         if n < 16:
             raise UserError(f"--duration {duration:g} s gives {n} samples; the spectrum needs at least 16")
         analysis.check_length(skip + n, f"--transient and --duration ({skip} + {n} samples)")
-        x, _ = _signal(module, tones=tones, rate=rate, samples=skip + n, amplitude=amplitude, driven=driven,
-                       input_value=input_value)  # fmt: skip
-    result = analysis.spectrum(module, x, rate_hz=rate, transient=min(skip, max(0, len(x) - 16)),
-                               neuron=None if neuron is None else analysis.find_neuron(module, neuron))  # fmt: skip
+        x, _ = _signal(
+            module,
+            tones=tones,
+            rate=rate,
+            samples=skip + n,
+            amplitude=amplitude,
+            driven=driven,
+            input_value=input_value,
+        )
+    result = analysis.spectrum(
+        module,
+        x,
+        rate_hz=rate,
+        transient=min(skip, max(0, len(x) - 16)),
+        neuron=None if neuron is None else analysis.find_neuron(module, neuron),
+    )
 
     def table(s: dict[str, Any]) -> list[str]:
-        lines = [f"{s['network']}: spectrum of {s['neuron']} at {s['rate_hz']:g} Hz ({s['samples']} samples after "
-                 f"{s['transient_s']:.3g} s, resolution {s['resolution_hz']:.3g} Hz)"]
+        lines = [
+            (
+                f"{s['network']}: spectrum of {s['neuron']} at {s['rate_hz']:g} Hz ({s['samples']} samples after "
+                f"{s['transient_s']:.3g} s, resolution {s['resolution_hz']:.3g} Hz)"
+            )
+        ]
         if s["dominant_hz"] is None:
             lines.append("  dominant_hz: none (the signal is constant)")
         else:
-            lines.append(f"  dominant_hz: {s['dominant_hz']:.4f}  (period {s['period_s']:.4g} s), "
-                         f"amplitude {s['amplitude']:.4f}")
+            lines.append(
+                f"  dominant_hz: {s['dominant_hz']:.4f}  (period {s['period_s']:.4g} s), amplitude {s['amplitude']:.4f}"
+            )
         lines.append(f"  mean {s['mean']:.4f}, rms about the mean {s['rms']:.4f}")
         for p in s["peaks"]:
             lines.append(f"  peak {p['frequency_hz']:10.4f} Hz  amplitude {p['amplitude']:.4f}")
@@ -630,11 +867,22 @@ def spectrum_cmd(network: str, as_json: bool, plot_path: Path | None, neuron: st
 @_common
 @_signal_options
 @click.option("--chirp", metavar="F0:F1", help="Drive with a linear frequency sweep from F0 to F1 Hz (Fig. 5.3a).")
-@click.option("--duration", type=float,
-              help="Seconds of synthetic signal (default: 0.4 s of --tone/--chirp, else 1000 steps).")
-def traces_cmd(network: str, as_json: bool, plot_path: Path | None, tones: tuple[float, ...], inputs_path: Path | None,
-               rate_hz: float | None, amplitude: float, driven: tuple[str, ...], input_value: float,
-               chirp: str | None, duration: float | None) -> None:  # fmt: skip
+@click.option(
+    "--duration", type=float, help="Seconds of synthetic signal (default: 0.4 s of --tone/--chirp, else 1000 steps)."
+)
+def traces_cmd(
+    network: str,
+    as_json: bool,
+    plot_path: Path | None,
+    tones: tuple[float, ...],
+    inputs_path: Path | None,
+    rate_hz: float | None,
+    amplitude: float,
+    driven: tuple[str, ...],
+    input_value: float,
+    chirp: str | None,
+    duration: float | None,
+) -> None:
     """Every neuron's signal over an input file or a synthetic signal: min, max, mean (Fig. 5.7, 5.18).
 
     \b
@@ -650,8 +898,9 @@ def traces_cmd(network: str, as_json: bool, plot_path: Path | None, tones: tuple
         raise UserError("give one signal: --chirp, --tone or --inputs")
     _not_with_file(inputs_path, "--duration", duration, "the file's length is the run")
     if inputs_path is not None:
-        x, rate, text = _file_signal(module, inputs_path, tones=tones, rate_hz=rate_hz, driven=driven,
-                                     input_value=input_value)  # fmt: skip
+        x, rate, text = _file_signal(
+            module, inputs_path, tones=tones, rate_hz=rate_hz, driven=driven, input_value=input_value
+        )
     else:
         rate = _rate(module, rate_hz, required=bool(tones or chirp))
         samples = _samples(duration, rate, int(round(0.4 * rate)) if tones or chirp else 1000, "--duration")
@@ -664,12 +913,20 @@ def traces_cmd(network: str, as_json: bool, plot_path: Path | None, tones: tuple
                 raise UserError(f"--chirp {chirp!r}: write F0:F1 in Hz, e.g. 100:1000") from None
             # a unit chirp scaled afterwards: --amplitude means the same as for --tone (synth keeps to [-1, 1])
             buffer = datareader.synth.sweep(f0, f1, duration_s=samples / rate, rate_hz=rate)
-            x = analysis.drive(module, amplitude * buffer.inputs[:, 0], analysis.driven_inputs(module, driven),
-                               input_value)  # fmt: skip
+            x = analysis.drive(
+                module, amplitude * buffer.inputs[:, 0], analysis.driven_inputs(module, driven), input_value
+            )
             text = f"{f0:g}-{f1:g} Hz chirp"
         else:
-            x, text = _signal(module, tones=tones, rate=rate, samples=samples, amplitude=amplitude, driven=driven,
-                              input_value=input_value)  # fmt: skip
+            x, text = _signal(
+                module,
+                tones=tones,
+                rate=rate,
+                samples=samples,
+                amplitude=amplitude,
+                driven=driven,
+                input_value=input_value,
+            )
     result = analysis.traces(module, x, rate_hz=rate, description=text)
 
     def table(s: dict[str, Any]) -> list[str]:
@@ -678,8 +935,9 @@ def traces_cmd(network: str, as_json: bool, plot_path: Path | None, tones: tuple
         width = max(6, *(len(n["neuron"]) for n in s["neurons"]))
         lines.append(f"  {'neuron':<{width}}  {'role':<6}  {'min':>9}  {'max':>9}  {'mean':>9}")
         for n in s["neurons"]:
-            lines.append(f"  {n['neuron']:<{width}}  {n['role']:<6}  {n['min']:9.4f}  {n['max']:9.4f}  "
-                         f"{n['mean']:9.4f}")  # fmt: skip
+            lines.append(
+                f"  {n['neuron']:<{width}}  {n['role']:<6}  {n['min']:9.4f}  {n['max']:9.4f}  {n['mean']:9.4f}"
+            )
         return lines
 
     _emit(result, as_json, plot_path, "traces", table)

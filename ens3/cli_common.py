@@ -69,8 +69,11 @@ class ErrorGroup(click.Group):
                 raise
             raise UserError(f"{exc.filename}: {exc.strerror}") from None
         except KeyboardInterrupt:  # click would say "Aborted!"; evolve and resume stop at a generation themselves
-            click.echo(f"{ctx.command_path} {ctx.invoked_subcommand}: interrupted; files are written only when "
-                       "complete, so none was left half-written", err=True)
+            click.echo(
+                f"{ctx.command_path} {ctx.invoked_subcommand}: interrupted; files are written only when "
+                "complete, so none was left half-written",
+                err=True,
+            )
             ctx.exit(130)
 
 
@@ -88,5 +91,7 @@ def check_figure(path: Path | None) -> None:
     """:func:`check_writable`, and refuse a figure file whose suffix names no image format matplotlib writes."""
     check_writable(path)
     if path is not None and path.suffix.lower() not in FIGURE_SUFFIXES:
-        raise UserError(f"{path}: a figure is written as {', '.join(s[1:] for s in FIGURE_SUFFIXES)}, by the file's "
-                        "suffix; give a name ending in one of them (e.g. .png)")
+        raise UserError(
+            f"{path}: a figure is written as {', '.join(s[1:] for s in FIGURE_SUFFIXES)}, by the file's "
+            "suffix; give a name ending in one of them (e.g. .png)"
+        )

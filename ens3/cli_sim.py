@@ -13,25 +13,49 @@ import click
 
 from ens3.cli_common import OneLineCommand, UserError, check_writable
 
-_CONTROLLER_HELP = ("forward, backward, left, right, obstacle-avoidance, sound-tropism, behavior-fusion, or NETWORK: a "
-                    "network file, library module or run directory (its best network) run on the raw sensors.")
+_CONTROLLER_HELP = (
+    "forward, backward, left, right, obstacle-avoidance, sound-tropism, behavior-fusion, or NETWORK: a "
+    "network file, library module or run directory (its best network) run on the raw sensors."
+)
 
 
 @click.command(cls=OneLineCommand)
 @click.option("--robot", required=True, help="amos-wd02 or amos-wd06.")
 @click.option("--controller", required=True, help=_CONTROLLER_HELP)
-@click.option("--arena", help="A built-in arena (open, obstacles, corner, deadlock, corridor, chair-legs, "
-                              "sound-source, fusion) or an ens3.arena/1 file (default: bare flat ground).")
+@click.option(
+    "--arena",
+    help=(
+        "A built-in arena (open, obstacles, corner, deadlock, corridor, chair-legs, "
+        "sound-source, fusion) or an ens3.arena/1 file (default: bare flat ground)."
+    ),
+)
 @click.option("--seconds", type=click.FloatRange(min=0, min_open=True), default=10.0, show_default=True)
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seeds the sensor noise.")
 @click.option("--gui", is_flag=True, help="Show the run in PyBullet's window, in real time (needs a display).")
-@click.option("--video", "video_path", type=click.Path(dir_okay=False, path_type=Path),
-              help="Render the run headless to a .mp4 or .gif file.")
-@click.option("--json", "as_json", is_flag=True, help="One JSON object (docs/robots.md, \"Walking\").")
-@click.option("--plot", "plot_path", type=click.Path(dir_okay=False, path_type=Path),
-              help="Draw the top-view trajectory over the arena as a PNG.")
-def sim(robot: str, controller: str, arena: str | None, seconds: float, seed: int, gui: bool,
-        video_path: Path | None, as_json: bool, plot_path: Path | None) -> None:
+@click.option(
+    "--video",
+    "video_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Render the run headless to a .mp4 or .gif file.",
+)
+@click.option("--json", "as_json", is_flag=True, help='One JSON object (docs/robots.md, "Walking").')
+@click.option(
+    "--plot",
+    "plot_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Draw the top-view trajectory over the arena as a PNG.",
+)
+def sim(
+    robot: str,
+    controller: str,
+    arena: str | None,
+    seconds: float,
+    seed: int,
+    gui: bool,
+    video_path: Path | None,
+    as_json: bool,
+    plot_path: Path | None,
+) -> None:
     """Run a book controller on a walking machine in PyBullet and measure the episode.
 
     \b
@@ -60,18 +84,30 @@ def sim(robot: str, controller: str, arena: str | None, seconds: float, seed: in
         click.echo(json.dumps(summary))
         return
     x, y, yaw = summary["final_pose"]
-    rows = [("robot", robot), ("controller", summary["controller"]), ("arena", summary["arena"]),
-            ("time", f"{summary['seconds']:g} s"), ("path length", f"{summary['path_length_m']:.3f} m"),
-            ("displacement", f"{summary['displacement_m']:.3f} m"),
-            ("mean speed", f"{summary['mean_speed_mps']:.3f} m/s"),
-            ("final pose", f"x {x:+.3f} m, y {y:+.3f} m, yaw {yaw:+.1f} deg"),
-            ("heading change", f"{summary['heading_change_deg']:+.1f} deg"),
-            ("collisions", f"{summary['collisions']} ({summary['leg_collisions']} of the legs)"),
-            ("falls", str(summary["falls"]))]  # fmt: skip
+    rows = [
+        ("robot", robot),
+        ("controller", summary["controller"]),
+        ("arena", summary["arena"]),
+        ("time", f"{summary['seconds']:g} s"),
+        ("path length", f"{summary['path_length_m']:.3f} m"),
+        ("displacement", f"{summary['displacement_m']:.3f} m"),
+        ("mean speed", f"{summary['mean_speed_mps']:.3f} m/s"),
+        ("final pose", f"x {x:+.3f} m, y {y:+.3f} m, yaw {yaw:+.1f} deg"),
+        ("heading change", f"{summary['heading_change_deg']:+.1f} deg"),
+        ("collisions", f"{summary['collisions']} ({summary['leg_collisions']} of the legs)"),
+        ("falls", str(summary["falls"])),
+    ]
     if "min_source_distance_m" in summary:
-        rows += [("source", f"nearest {summary['min_source_distance_m']:.3f} m, at the end "
-                            f"{summary['final_source_distance_m']:.3f} m"),
-                 ("stopped", "yes" if summary["stopped"] else "no")]
+        rows += [
+            (
+                "source",
+                (
+                    f"nearest {summary['min_source_distance_m']:.3f} m, at the end "
+                    f"{summary['final_source_distance_m']:.3f} m"
+                ),
+            ),
+            ("stopped", "yes" if summary["stopped"] else "no"),
+        ]
     for key, value in rows + list(written.items()):
         click.echo(f"{key:<15} {value}")
 
@@ -84,8 +120,10 @@ def _network(source: str, robot: str, controllers: tuple[str, ...]):
     from tasks import get_task, is_unknown_name, resolve_network
 
     if is_unknown_name(source):
-        raise UserError(f"unknown controller {source!r}: choose one of {', '.join(controllers)}, or give a network "
-                        "file or library module (`ens3 modules` lists them)")
+        raise UserError(
+            f"unknown controller {source!r}: choose one of {', '.join(controllers)}, or give a network "
+            "file or library module (`ens3 modules` lists them)"
+        )
     path = Path(source)
     if not (path.is_dir() or path.suffix == ".h5"):  # a network file or a module
         return resolve_network(source).with_(name=source), None  # it goes by what the user called it
@@ -94,6 +132,8 @@ def _network(source: str, robot: str, controllers: tuple[str, ...]):
     if getattr(task, "evolve", "modular") == "modular":  # the whole controller, or no controller's part
         return network, None
     if task.robot != robot:
-        raise UserError(f"{source} evolved the {task.evolve} of {task.robot}'s {task.controller} controller; "
-                        f"give --robot {task.robot}")
+        raise UserError(
+            f"{source} evolved the {task.evolve} of {task.robot}'s {task.controller} controller; "
+            f"give --robot {task.robot}"
+        )
     return task.controller, task.parts(network)

@@ -34,8 +34,18 @@ from tasks import get_task
 from tasks.registry import Task
 
 DEFAULT_SEED = 1
-_KEYS = {"task", "seed", "generations", "params", "backend", "workers", "ray_address", "max_retries", "batch_timeout",
-         "checkpoint_interval"}  # fmt: skip
+_KEYS = {
+    "task",
+    "seed",
+    "generations",
+    "params",
+    "backend",
+    "workers",
+    "ray_address",
+    "max_retries",
+    "batch_timeout",
+    "checkpoint_interval",
+}
 
 
 @dataclass(frozen=True)
@@ -83,7 +93,9 @@ def load_config(source: str) -> RunConfig:
         raise TaskError(f"{path}: invalid TOML: {exc}") from None
     unknown = sorted(set(document) - _KEYS)
     if unknown:
-        raise TaskError(f"{path}: unknown key(s) {', '.join(unknown)}; a run configuration has {', '.join(sorted(_KEYS))}")
+        raise TaskError(
+            f"{path}: unknown key(s) {', '.join(unknown)}; a run configuration has {', '.join(sorted(_KEYS))}"
+        )
     if not isinstance(document.get("task"), str):
         what = "no task" if "task" not in document else f"task must be a task's name, got {document['task']!r}"
         raise TaskError(f'{path}: {what}; add a line such as task = "auditory-lowpass" (`ens3 tasks` lists them)')
@@ -101,8 +113,15 @@ def load_config(source: str) -> RunConfig:
     interval = document.get("checkpoint_interval", 0.0)
     if isinstance(interval, bool) or not isinstance(interval, (int, float)) or not interval >= 0:
         raise ParameterError(f"{path}: checkpoint_interval must be a number of seconds ≥ 0, got {interval!r}")
-    return RunConfig(task, task_params(task, params, f"{path} [params]"), seed, generations, text,
-                     _backend_config(document, path), float(interval))
+    return RunConfig(
+        task,
+        task_params(task, params, f"{path} [params]"),
+        seed,
+        generations,
+        text,
+        _backend_config(document, path),
+        float(interval),
+    )
 
 
 def _backend_config(document: dict, path: Path) -> BackendConfig:

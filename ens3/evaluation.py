@@ -73,14 +73,22 @@ def penalty_of(task: Any) -> float:
     return float(getattr(task, "penalty", DEFAULT_PENALTY))
 
 
-def evaluate_local(task: Any, population: Population, seeds: np.ndarray, steps: int,
-                   resources: dict, done: Done | None = None) -> Outcome:
+def evaluate_local(
+    task: Any, population: Population, seeds: np.ndarray, steps: int, resources: dict, done: Done | None = None
+) -> Outcome:
     """Evaluate ``population`` in this process (what a worker does with its batch)."""
     if is_simulator_task(task):
         outcome = task.evaluate_individuals(population, seeds, steps, resources, done)
     else:
-        packed = pack_dense(population.alive, population.bias, population.decay, population.weights,
-                            population.connected, population.n_inputs, population.n_outputs)  # fmt: skip
+        packed = pack_dense(
+            population.alive,
+            population.bias,
+            population.decay,
+            population.weights,
+            population.connected,
+            population.n_inputs,
+            population.n_outputs,
+        )
         outcome = Outcome(np.asarray(task.evaluate(packed, steps), dtype=np.float64), np.zeros(len(population), bool))
         if done is not None:
             done(len(population))

@@ -12,8 +12,8 @@ from __future__ import annotations
 import json
 import os
 import time
-from datetime import datetime
 from dataclasses import dataclass
+from datetime import datetime
 
 import numpy as np
 
@@ -47,8 +47,9 @@ class Generation:
 class Evolution:
     """An ENS³ run on a task: ``step()`` one generation, ``run(n)`` up to n completed generations."""
 
-    def __init__(self, task: BufferTask, params: Params, seed: int, *, task_config: str = "",
-                 backend: Backend | None = None) -> None:
+    def __init__(
+        self, task: BufferTask, params: Params, seed: int, *, task_config: str = "", backend: Backend | None = None
+    ) -> None:
         if not hasattr(task, "check"):
             raise TypeError(f"task must be a task, e.g. tasks.get_task('auditory-lowpass'), got {task!r}")
         if not isinstance(params, Params):
@@ -92,8 +93,10 @@ class Evolution:
         evaluation_s = time.perf_counter() - evaluation_start
         selected = select_generation(everyone, raw, p, self.rng)
         if not selected.parents:  # only without elitism: nothing to continue from, so the generation does not count
-            raise DiedOut(f"the population died out in generation {self.generation + 1}: selection gave no "
-                          f"individual an offspring, which keep_best = {p.keep_best} allows")
+            raise DiedOut(
+                f"the population died out in generation {self.generation + 1}: selection gave no "
+                f"individual an offspring, which keep_best = {p.keep_best} allows"
+            )
         best = selected.best
         if self.best is None or everyone.system_fitness[best] > self.best.system_fitness[0]:
             self.best = everyone.take([best])
@@ -102,8 +105,11 @@ class Evolution:
         self.generation += 1
         mean_system, median_system, mean_raw, median_raw = selected.centers
         row = {
-            "best_system": float(everyone.system_fitness[best]), "mean_system": mean_system,
-            "median_system": median_system, "best_raw": float(everyone.raw_fitness[best]), "mean_raw": mean_raw,
+            "best_system": float(everyone.system_fitness[best]),
+            "mean_system": mean_system,
+            "median_system": median_system,
+            "best_raw": float(everyone.raw_fitness[best]),
+            "mean_raw": mean_raw,
             "median_raw": median_raw,
             "best_hidden": int(selected.hidden[best]),
             "best_synapses": int(selected.synapses[best]),
@@ -165,8 +171,9 @@ class Evolution:
         penalised = np.zeros(len(everyone), dtype=bool)
         if len(batch):
             # a population task is deterministic and takes no seeds (their SeedSequences would cost ~8 µs each)
-            done = self.backend.evaluate(self.task, batch, np.zeros(len(batch), dtype=np.int64), steps,
-                                         self.on_evaluated)  # fmt: skip
+            done = self.backend.evaluate(
+                self.task, batch, np.zeros(len(batch), dtype=np.int64), steps, self.on_evaluated
+            )
             fitness[todo], penalised[todo] = done.fitness, done.penalised
         return Outcome(fitness, penalised), len(batch)
 
@@ -209,12 +216,23 @@ class Evolution:
             for column, values in self.history.items()
         }
         return Checkpoint(
-            task=self.task.name, task_config=self.task_config, seed=self.seed, generation=self.generation,
-            next_id=self.next_id, rng_state=self.rng.bit_generator.state, params=self.params.to_dict(),
-            population=self.population, history=history, best=self.best, best_generation=self.best_generation,
-            param_log=list(self.param_log), ens3_version=ens3.__version__, created=self.created,
-            network_rate_hz=getattr(self.task, "network_rate_hz", None), target_generations=self.target_generations,
-        )  # fmt: skip
+            task=self.task.name,
+            task_config=self.task_config,
+            seed=self.seed,
+            generation=self.generation,
+            next_id=self.next_id,
+            rng_state=self.rng.bit_generator.state,
+            params=self.params.to_dict(),
+            population=self.population,
+            history=history,
+            best=self.best,
+            best_generation=self.best_generation,
+            param_log=list(self.param_log),
+            ens3_version=ens3.__version__,
+            created=self.created,
+            network_rate_hz=getattr(self.task, "network_rate_hz", None),
+            target_generations=self.target_generations,
+        )
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the run's checkpoint (HDF5, atomically) to ``path``."""

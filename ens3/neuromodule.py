@@ -179,18 +179,18 @@ def empty(n_inputs: int, n_outputs: int, name: str = "") -> NeuroModule:
 
 def _parse(document: Any) -> NeuroModule:
     if not isinstance(document, dict):
-        raise NetworkError(f"expected a JSON object with \"format\": \"{FORMAT}\", got {type(document).__name__}")
+        raise NetworkError(f'expected a JSON object with "format": "{FORMAT}", got {type(document).__name__}')
     fmt = document.get("format")
     if fmt != FORMAT:
-        raise NetworkError(f"unknown format {fmt!r}; expected \"format\": \"{FORMAT}\"")
+        raise NetworkError(f'unknown format {fmt!r}; expected "format": "{FORMAT}"')
     _refuse_unknown_keys(document, _TOP_KEYS, "the document")
     name = document.get("name", "")
     if not isinstance(name, str):
-        raise NetworkError(f"\"name\" must be a string, got {name!r}")
+        raise NetworkError(f'"name" must be a string, got {name!r}')
     transfer = document.get("transfer", "tanh")
     meta = document.get("meta", {})
     if not isinstance(meta, dict):
-        raise NetworkError(f"\"meta\" must be an object, got {meta!r}")
+        raise NetworkError(f'"meta" must be an object, got {meta!r}')
     neurons = tuple(_parse_neuron(entry, k) for k, entry in enumerate(_list(document, "neurons")))
     synapses = tuple(_parse_synapse(entry, k) for k, entry in enumerate(_list(document, "synapses")))
     return NeuroModule(neurons, synapses, name=name, transfer=transfer, meta=meta)
@@ -199,14 +199,16 @@ def _parse(document: Any) -> NeuroModule:
 def _list(document: dict[str, Any], key: str) -> list[Any]:
     value = document.get(key, [])
     if not isinstance(value, list):
-        raise NetworkError(f"\"{key}\" must be a list, got {type(value).__name__}")
+        raise NetworkError(f'"{key}" must be a list, got {type(value).__name__}')
     return value
 
 
 def _refuse_unknown_keys(entry: dict[str, Any], known: set[str], where: str) -> None:
     unknown = sorted(set(entry) - known)
     if unknown:
-        raise NetworkError(f"{where} has unknown key(s) {', '.join(map(repr, unknown))}; known: {', '.join(sorted(known))}")
+        raise NetworkError(
+            f"{where} has unknown key(s) {', '.join(map(repr, unknown))}; known: {', '.join(sorted(known))}"
+        )
 
 
 def _parse_neuron(entry: Any, k: int) -> Neuron:
@@ -216,14 +218,14 @@ def _parse_neuron(entry: Any, k: int) -> Neuron:
     _refuse_unknown_keys(entry, _NEURON_KEYS, where)
     for key in ("id", "role"):
         if key not in entry:
-            raise NetworkError(f"{where} has no \"{key}\"")
+            raise NetworkError(f'{where} has no "{key}"')
     return Neuron(
-        id=_int(entry["id"], f"{where}: \"id\""),
+        id=_int(entry["id"], f'{where}: "id"'),
         role=entry["role"],
-        bias=_number(entry.get("bias", 0.0), f"{where}: \"bias\""),
-        decay=_number(entry.get("decay", 0.0), f"{where}: \"decay\""),
+        bias=_number(entry.get("bias", 0.0), f'{where}: "bias"'),
+        decay=_number(entry.get("decay", 0.0), f'{where}: "decay"'),
         label=entry.get("label"),
-        fixed=_bool(entry.get("fixed", False), f"{where}: \"fixed\""),
+        fixed=_bool(entry.get("fixed", False), f'{where}: "fixed"'),
     )
 
 
@@ -234,12 +236,12 @@ def _parse_synapse(entry: Any, k: int) -> Synapse:
     _refuse_unknown_keys(entry, _SYNAPSE_KEYS, where)
     for key in ("source", "target", "weight"):
         if key not in entry:
-            raise NetworkError(f"{where} has no \"{key}\"")
+            raise NetworkError(f'{where} has no "{key}"')
     return Synapse(
-        source=_int(entry["source"], f"{where}: \"source\""),
-        target=_int(entry["target"], f"{where}: \"target\""),
-        weight=_number(entry["weight"], f"{where}: \"weight\""),
-        fixed=_bool(entry.get("fixed", False), f"{where}: \"fixed\""),
+        source=_int(entry["source"], f'{where}: "source"'),
+        target=_int(entry["target"], f'{where}: "target"'),
+        weight=_number(entry["weight"], f'{where}: "weight"'),
+        fixed=_bool(entry.get("fixed", False), f'{where}: "fixed"'),
     )
 
 
@@ -307,10 +309,10 @@ def _validate(module: NeuroModule) -> None:
         seen.add((s.source, s.target))
     rate = module.meta.get("rate_hz")
     if rate is not None and not (_finite(rate) and rate > 0):
-        raise NetworkError(f"meta: rate_hz (how often the network is updated, Hz) must be a positive number, "
-                           f"got {rate!r}")
+        raise NetworkError(
+            f"meta: rate_hz (how often the network is updated, Hz) must be a positive number, got {rate!r}"
+        )
 
 
 def _finite(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-

@@ -55,8 +55,8 @@ def _p(
     doc: str,
     symbol: str,
     *,
-    min: float | None = None,  # noqa: A002 - reads like the range it declares
-    max: float | None = None,  # noqa: A002
+    min: float | None = None,
+    max: float | None = None,
     min_open: bool = False,
     choices: tuple[str, ...] | None = None,
 ) -> Any:
@@ -186,8 +186,7 @@ class Params:
     )
     limit_weight: float = _p(
         20.0,
-        "Weights stay within ±limit_weight: a change that would reach it moves the weight toward "
-        "zero by |δ| instead.",
+        "Weights stay within ±limit_weight: a change that would reach it moves the weight toward zero by |δ| instead.",
         "limit_w",
         min=0,
         min_open=True,
@@ -207,8 +206,7 @@ class Params:
     )
     limit_bias: float = _p(
         10.0,
-        "Biases stay within ±limit_bias (a change that would reach it moves the bias toward zero "
-        "by |δ| instead).",
+        "Biases stay within ±limit_bias (a change that would reach it moves the bias toward zero by |δ| instead).",
         "limit_b",
         min=0,
         min_open=True,
@@ -216,8 +214,7 @@ class Params:
     # --- decay variation (V) ---
     decay: bool = _p(
         False,
-        "Decay mutation on or off (ISEE's decay change; SPEC §3: decay off). When off, decays "
-        "are never changed.",
+        "Decay mutation on or off (ISEE's decay change; SPEC §3: decay off). When off, decays are never changed.",
         "decay",
     )
     p_decay: float = _p(
@@ -281,9 +278,7 @@ class Params:
         range) is collected into one :class:`ParameterError` prefixed with ``source``.
         """
         if not isinstance(d, Mapping):
-            raise ParameterError(
-                f"{source}: expected a table of parameter keys, got {_describe(d)}"
-            )
+            raise ParameterError(f"{source}: expected a table of parameter keys, got {_describe(d)}")
         values = (base if base is not None else _DEFAULTS).to_dict()
         errors = []
         for key, raw in d.items():

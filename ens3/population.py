@@ -17,7 +17,7 @@ import numpy as np
 
 from ens3.errors import NetworkError
 from ens3.jit import njit
-from ens3.neuromodule import Neuron, NeuroModule, Synapse
+from ens3.neuromodule import NeuroModule, Neuron, Synapse
 
 
 @dataclass(eq=False)
@@ -58,8 +58,10 @@ class Population:
         """Hidden neurons and synapses per individual, each (P,). In numpy, not the engine's compiled
         ``_sizes``: ``ens3 inspect`` would otherwise spend 0.4 s loading a kernel to count a few slots."""
         first_hidden = self.n_inputs + self.n_outputs
-        return (self.alive[:, first_hidden:].sum(axis=1, dtype=np.int64),
-                self.connected.sum(axis=(1, 2), dtype=np.int64))
+        return (
+            self.alive[:, first_hidden:].sum(axis=1, dtype=np.int64),
+            self.connected.sum(axis=(1, 2), dtype=np.int64),
+        )
 
     @property
     def n_hidden(self) -> np.ndarray:
@@ -91,28 +93,61 @@ class Population:
 
     def arrays(self) -> tuple[np.ndarray, ...]:
         """The per-individual arrays, in :data:`ARRAYS` order (what the compiled operators take)."""
-        return (self.ids, self.parent_ids, self.ages, self.offspring, self.raw_fitness, self.system_fitness,
-                self.alive, self.bias, self.decay, self.neuron_fixed, self.weights, self.connected,
-                self.synapse_fixed)  # fmt: skip
+        return (
+            self.ids,
+            self.parent_ids,
+            self.ages,
+            self.offspring,
+            self.raw_fitness,
+            self.system_fitness,
+            self.alive,
+            self.bias,
+            self.decay,
+            self.neuron_fixed,
+            self.weights,
+            self.connected,
+            self.synapse_fixed,
+        )
 
     def blank(self, P: int) -> Population:
         """P uninitialised individuals of this layout (for the compiled operators to fill)."""
         e, i, f, b = np.empty, _INT, _FLOAT, _BOOL  # dtype objects: np.empty looks them up faster
         one, two, three = P, (P, self.capacity), (P, self.capacity, self.capacity)
         return Population(
-            self.n_inputs, self.n_outputs, list(self.labels), e(one, i), e(one, i), e(one, i), e(one, i), e(one, f),
-            e(one, f), e(two, b), e(two, f), e(two, f), e(two, b), e(three, f), e(three, b), e(three, b),
-        )  # fmt: skip
+            self.n_inputs,
+            self.n_outputs,
+            list(self.labels),
+            e(one, i),
+            e(one, i),
+            e(one, i),
+            e(one, i),
+            e(one, f),
+            e(one, f),
+            e(two, b),
+            e(two, f),
+            e(two, f),
+            e(two, b),
+            e(three, f),
+            e(three, b),
+            e(three, b),
+        )
 
     def to_module(self, k: int, name: str = "", meta: dict | None = None) -> NeuroModule:
         """Individual k as a neuro-module, neurons in slot order (ids are slot indices); ``meta`` is added to
         its own (id, parent id, age, fitness)."""
         roles = self._roles()
         neurons = tuple(
-            Neuron(int(c), roles[c], bias=float(self.bias[k, c]), decay=float(self.decay[k, c]),
-                   label=self.labels[c], fixed=bool(self.neuron_fixed[k, c]))
-            for c in range(self.capacity) if self.alive[k, c]
-        )  # fmt: skip
+            Neuron(
+                int(c),
+                roles[c],
+                bias=float(self.bias[k, c]),
+                decay=float(self.decay[k, c]),
+                label=self.labels[c],
+                fixed=bool(self.neuron_fixed[k, c]),
+            )
+            for c in range(self.capacity)
+            if self.alive[k, c]
+        )
         synapses = tuple(
             Synapse(int(j), int(i), float(self.weights[k, i, j]), fixed=bool(self.synapse_fixed[k, i, j]))
             for i, j in zip(*np.nonzero(self.connected[k]))
@@ -147,8 +182,11 @@ class Population:
             one["connected"][0, i, j] = True
             one["weights"][0, i, j], one["synapse_fixed"][0, i, j] = s.weight, s.fixed
         arrays = {name: np.repeat(value, copies, axis=0) for name, value in one.items()}
-        arrays |= {"ids": np.arange(copies, dtype=np.int64), "parent_ids": np.full(copies, -1, dtype=np.int64),
-                   "offspring": np.ones(copies, dtype=np.int64)}  # fmt: skip
+        arrays |= {
+            "ids": np.arange(copies, dtype=np.int64),
+            "parent_ids": np.full(copies, -1, dtype=np.int64),
+            "offspring": np.ones(copies, dtype=np.int64),
+        }
         return cls(k, m, labels, **arrays)
 
     def with_capacity(self, capacity: int) -> Population:
@@ -177,8 +215,12 @@ ARRAYS = tuple(f.name for f in fields(Population))[3:]
 def concatenate(parts: Sequence[Population]) -> Population:
     """Individuals of several populations of one layout, in order."""
     first = parts[0]
-    return Population(first.n_inputs, first.n_outputs, list(first.labels),
-                      **{name: np.concatenate([getattr(p, name) for p in parts]) for name in ARRAYS})  # fmt: skip
+    return Population(
+        first.n_inputs,
+        first.n_outputs,
+        list(first.labels),
+        **{name: np.concatenate([getattr(p, name) for p in parts]) for name in ARRAYS},
+    )
 
 
 @njit(cache=True)

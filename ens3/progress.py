@@ -32,10 +32,17 @@ class Progress:
         self._live = None
         if not quiet and sys.stderr.isatty():
             from rich.console import Console
-            from rich.progress import BarColumn, MofNCompleteColumn, Progress as Bar, TextColumn, TimeElapsedColumn
+            from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
+            from rich.progress import Progress as Bar
 
-            self._bar = Bar(TextColumn("[bold]ENS³"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                            TextColumn("{task.description}"), console=Console(stderr=True))  # fmt: skip
+            self._bar = Bar(
+                TextColumn("[bold]ENS³"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TimeElapsedColumn(),
+                TextColumn("{task.description}"),
+                console=Console(stderr=True),
+            )
             self._task = self._bar.add_task("", total=generations)
             self._inner = None
             self._bar.start()
@@ -70,15 +77,22 @@ class Progress:
     def generation(self, run: Evolution, done: Generation) -> None:
         r = done.row
         if r.get("penalised") and r["penalised"] == r["population"]:
-            self.say(f"warning: every individual of generation {done.generation} blew up and got the penalty "
-                     f"fitness (simulator errors, NaN states or falls: docs/tasks.md); is the task set up right?")
+            self.say(
+                f"warning: every individual of generation {done.generation} blew up and got the penalty "
+                f"fitness (simulator errors, NaN states or falls: docs/tasks.md); is the task set up right?"
+            )
         if self.quiet:
             return
         if self._live is not None:
             r = done.row
-            self._bar.update(self._task, completed=done.generation, description=(
-                f"best {r['best_system']:.4f}  mean {r['mean_system']:.4f}  size {r['best_hidden']}h/"
-                f"{r['best_synapses']}s  pop {r['population']}  {r['evaluations_per_s']:.0f} eval/s"))  # fmt: skip
+            self._bar.update(
+                self._task,
+                completed=done.generation,
+                description=(
+                    f"best {r['best_system']:.4f}  mean {r['mean_system']:.4f}  size {r['best_hidden']}h/"
+                    f"{r['best_synapses']}s  pop {r['population']}  {r['evaluations_per_s']:.0f} eval/s"
+                ),
+            )
         else:
             print(_line(run, done, self.generations), file=sys.stderr, flush=True)
 

@@ -9,6 +9,7 @@ worlds) across generations. An actor that dies is replaced and its batch sent ag
 
 from __future__ import annotations
 
+import contextlib
 import os
 import socket
 import time
@@ -41,8 +42,10 @@ def check_reachable(address: str, timeout: float = 5.0) -> None:
     try:
         socket.create_connection((host, int(port)), timeout=timeout).close()
     except OSError as exc:
-        raise ParameterError(f"cannot reach a Ray cluster at {address} ({exc.strerror or exc}); start one with "
-                             "`ray start --head` (README, \"Evaluation backends\") or check the address") from None
+        raise ParameterError(
+            f"cannot reach a Ray cluster at {address} ({exc.strerror or exc}); start one with "
+            '`ray start --head` (README, "Evaluation backends") or check the address'
+        ) from None
 
 
 class _Actor:
@@ -67,8 +70,14 @@ class RayBackend(Backend):
 
     name = "ray"
 
-    def __init__(self, workers: int = 2, max_retries: int = DEFAULT_MAX_RETRIES, *, address: str | None = None,
-                 batch_timeout: float | None = None) -> None:
+    def __init__(
+        self,
+        workers: int = 2,
+        max_retries: int = DEFAULT_MAX_RETRIES,
+        *,
+        address: str | None = None,
+        batch_timeout: float | None = None,
+    ) -> None:
         super().__init__(workers, max_retries, batch_timeout)
         self.address = address
         self._ray = _ray()
@@ -114,8 +123,9 @@ class RayBackend(Backend):
         """The process ids of the actors (for monitoring, and for tests that kill one)."""
         return self._ray.get([a.pid.remote() for a in self._actors])
 
-    def evaluate(self, task: Any, population: Population, seeds: np.ndarray, steps: int,
-                 done: Done | None = None) -> Outcome:
+    def evaluate(
+        self, task: Any, population: Population, seeds: np.ndarray, steps: int, done: Done | None = None
+    ) -> Outcome:
         ray = self._ray
         self._ensure(task)
         jobs = split(task, population, seeds, steps, self.workers)
@@ -169,10 +179,8 @@ class RayBackend(Backend):
 
     def _kill_actors(self) -> None:
         for actor in self._actors:
-            try:
+            with contextlib.suppress(ValueError, self._ray.exceptions.RayError):  # an actor already gone
                 self._ray.kill(actor, no_restart=True)
-            except Exception:  # an actor already gone
-                pass
         self._actors = []
 
     def close(self) -> None:

@@ -42,14 +42,17 @@ class Candidate:
         return float(self.scores.std())
 
 
-def reevaluate(checkpoint: Checkpoint, task: Any, evaluations: int, backend: Backend | None = None,
-               done: Done | None = None) -> list[Candidate]:
+def reevaluate(
+    checkpoint: Checkpoint, task: Any, evaluations: int, backend: Backend | None = None, done: Done | None = None
+) -> list[Candidate]:
     """The best ever and the current parents of ``checkpoint``'s run on ``task``, each evaluated ``evaluations``
     times with episode seeds 0…evaluations−1, best mean system fitness first (ties: the older, lower id).
     ``done(n)`` is called as evaluations finish."""
     if not is_simulator_task(task):
-        raise Ens3Error(f"task {task.name!r} is deterministic: the fitness in its checkpoint is exact, evaluating "
-                        "again would give the same; choose with ens3 export --individual rank:K")
+        raise Ens3Error(
+            f"task {task.name!r} is deterministic: the fitness in its checkpoint is exact, evaluating "
+            "again would give the same; choose with ens3 export --individual rank:K"
+        )
     if not is_whole(evaluations, 1):
         raise Ens3Error(f"evaluations must be a whole number of at least 1, got {evaluations!r}")
     candidates = candidates_of(checkpoint)
@@ -59,12 +62,26 @@ def reevaluate(checkpoint: Checkpoint, task: Any, evaluations: int, backend: Bac
     params = Params.from_dict(checkpoint.params, source="the checkpoint's parameters")
     with backend or SerialBackend() as evaluator:
         raw = evaluator.evaluate(task, repeated, seeds, params.evaluation_steps, done).fitness
-    system, _, _ = _system_fitness(raw, repeated.alive, repeated.connected, repeated.n_inputs + repeated.n_outputs,
-                                   params.cost_neuron, params.cost_synapse)  # fmt: skip
+    system, _, _ = _system_fitness(
+        raw,
+        repeated.alive,
+        repeated.connected,
+        repeated.n_inputs + repeated.n_outputs,
+        params.cost_neuron,
+        params.cost_synapse,
+    )
     system = system.reshape(n, evaluations)
     best_id = None if checkpoint.best is None else int(checkpoint.best.ids[0])
-    found = [Candidate(int(candidates.ids[k]), int(candidates.ages[k]), int(candidates.ids[k]) == best_id,
-                       float(candidates.system_fitness[k]), system[k]) for k in range(n)]  # fmt: skip
+    found = [
+        Candidate(
+            int(candidates.ids[k]),
+            int(candidates.ages[k]),
+            int(candidates.ids[k]) == best_id,
+            float(candidates.system_fitness[k]),
+            system[k],
+        )
+        for k in range(n)
+    ]
     return sorted(found, key=lambda c: (-c.mean, c.id))
 
 

@@ -125,8 +125,10 @@ def exclusive(path: Path) -> Iterator[None]:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise Ens3Error(f"{path} is being evolved by another process (ens3 evolve or resume); stop that one "
-                            "first (Ctrl-C), or wait for it to finish") from None
+            raise Ens3Error(
+                f"{path} is being evolved by another process (ens3 evolve or resume); stop that one "
+                "first (Ctrl-C), or wait for it to finish"
+            ) from None
         except OSError:  # a file system without locks (some NFS): go on unlocked
             pass
         yield
@@ -147,8 +149,10 @@ def new_run_directory(out: str | None, task: str) -> Path:
             raise Ens3Error(f"{path} already holds a run; continue it with `ens3 resume {path}` or give another --out")
         taken = [name for name in (PARAMS, BEST) if (path / name).exists()]
         if taken:
-            raise Ens3Error(f"{path} holds {' and '.join(taken)}, which the run would overwrite; move them away or "
-                            "give another --out")
+            raise Ens3Error(
+                f"{path} holds {' and '.join(taken)}, which the run would overwrite; move them away or "
+                "give another --out"
+            )
         return path
     path, k = Path("runs") / task, 1
     while path.exists():
@@ -181,8 +185,9 @@ def _stop_on_signals() -> Iterator[_Stop]:
             signal.signal(s, handler)
 
 
-def drive(run: Evolution, directory: RunDirectory, generations: int | None, progress,
-          checkpoint_interval: float = 0.0) -> bool:
+def drive(
+    run: Evolution, directory: RunDirectory, generations: int | None, progress, checkpoint_interval: float = 0.0
+) -> bool:
     """Run to ``generations`` completed generations (None: until stopped); True if stopped early.
 
     The checkpoint is written after every generation, or, with ``checkpoint_interval`` > 0, after the first
@@ -234,8 +239,10 @@ class _Clock:
         self.saving += saving
         if self.hint and self.generations >= self.HINT_AFTER and self.saving > self.stepping:
             share = self.saving / (self.saving + self.stepping)
-            say(f"note: writing the checkpoint after every generation takes {share:.0%} of this run's time; "
-                "--checkpoint-interval 1 writes it at most once a second, and the run stays the same")
+            say(
+                f"note: writing the checkpoint after every generation takes {share:.0%} of this run's time; "
+                "--checkpoint-interval 1 writes it at most once a second, and the run stays the same"
+            )
             self.hint = False
 
 

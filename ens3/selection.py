@@ -78,8 +78,16 @@ def select(
     """
     system_fitness = np.asarray(system_fitness, dtype=np.float64)
     counts = np.empty(system_fitness.shape[0], dtype=np.int64)
-    best = _select(system_fitness, np.asarray(ids, dtype=np.int64), mode == "rank", target_size, float(pressure),
-                   keep_best, _seed(rng), counts)  # fmt: skip
+    best = _select(
+        system_fitness,
+        np.asarray(ids, dtype=np.int64),
+        mode == "rank",
+        target_size,
+        float(pressure),
+        keep_best,
+        _seed(rng),
+        counts,
+    )
     return counts, best
 
 
@@ -107,9 +115,20 @@ def select_generation(everyone: Population, raw: np.ndarray, params, rng: np.ran
     p = params
     raw = np.asarray(raw, dtype=np.float64)
     system, hidden, synapses, best, n_parents, *centers = _penalise_and_select(
-        raw, everyone.alive, everyone.connected, everyone.ids, everyone.n_inputs + everyone.n_outputs,
-        float(p.cost_neuron), float(p.cost_synapse), p.selection == "rank", p.population,
-        float(p.selection_pressure), p.keep_best, _seed(rng), everyone.offspring)  # fmt: skip
+        raw,
+        everyone.alive,
+        everyone.connected,
+        everyone.ids,
+        everyone.n_inputs + everyone.n_outputs,
+        float(p.cost_neuron),
+        float(p.cost_synapse),
+        p.selection == "rank",
+        p.population,
+        float(p.selection_pressure),
+        p.keep_best,
+        _seed(rng),
+        everyone.offspring,
+    )
     everyone.raw_fitness, everyone.system_fitness = raw, system
     return Selection(best, n_parents, hidden, synapses, tuple(centers))
 
@@ -120,8 +139,21 @@ def _seed(rng: np.random.Generator) -> np.uint64:
 
 
 @njit(cache=True)
-def _penalise_and_select(raw, alive, connected, ids, first_hidden, cost_neuron, cost_synapse, rank, target_size,
-                         pressure, keep_best, seed, counts):  # pragma: no cover - compiled
+def _penalise_and_select(
+    raw,
+    alive,
+    connected,
+    ids,
+    first_hidden,
+    cost_neuron,
+    cost_synapse,
+    rank,
+    target_size,
+    pressure,
+    keep_best,
+    seed,
+    counts,
+):  # pragma: no cover - compiled
     """System fitness, sizes, :func:`_select` into ``counts``, how many become parents, and the centers."""
     system, hidden, synapses = _system_fitness(raw, alive, connected, first_hidden, cost_neuron, cost_synapse)
     best = _select(system, ids, rank, target_size, pressure, keep_best, seed, counts)

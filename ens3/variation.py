@@ -78,8 +78,7 @@ def _remove_neuron(i, alive, bias, decay, weights, connected):  # pragma: no cov
 
 @njit(cache=True, inline="always")
 def _mutate_one(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out, rates, state):  # pragma: no cover
-    (p_w, s_w, lim_w, p_b, s_b, lim_b, decay_on, p_d, s_d,
-     p_is, p_in, connectivity, max_hidden, p_ds, p_dn) = rates  # fmt: skip
+    (p_w, s_w, lim_w, p_b, s_b, lim_b, decay_on, p_d, s_d, p_is, p_in, connectivity, max_hidden, p_ds, p_dn) = rates
     C = alive.shape[0]
     first_hidden = n_in + n_out
     # 1 weight change
@@ -173,8 +172,9 @@ def _mirror_one(alive, bias, decay, nfix, weights, connected, sfix, mirror):  # 
 
 
 @njit(cache=True)
-def _mutate_all(alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out, rates, key, ids,
-                mirror):  # pragma: no cover - compiled
+def _mutate_all(
+    alive, bias, decay, nfix, weights, connected, sfix, n_in, n_out, rates, key, ids, mirror
+):  # pragma: no cover - compiled
     # one thread: mutating ~50 small networks takes microseconds, less than waking a thread pool
     state = np.empty(1, dtype=np.uint64)
     for p in range(alive.shape[0]):
@@ -196,15 +196,41 @@ def _breed(first_id, n_parents, n_in, n_out, rates, key, mirror, *arrays):  # pr
     _reproduce(first_id, *arrays)
     n = n_parents
     ids, alive, bias, decay, nfix, weights, connected, sfix = arrays[13], *arrays[19:]
-    _mutate_all(alive[n:], bias[n:], decay[n:], nfix[n:], weights[n:], connected[n:], sfix[n:], n_in, n_out, rates,
-                key, ids[n:], mirror)  # fmt: skip
+    _mutate_all(
+        alive[n:],
+        bias[n:],
+        decay[n:],
+        nfix[n:],
+        weights[n:],
+        connected[n:],
+        sfix[n:],
+        n_in,
+        n_out,
+        rates,
+        key,
+        ids[n:],
+        mirror,
+    )
 
 
 def mutate(offspring: Population, params, key: np.uint64) -> None:
     """Apply V to every individual of ``offspring`` in place (their ids seed their streams)."""
     o = offspring
-    _mutate_all(o.alive, o.bias, o.decay, o.neuron_fixed, o.weights, o.connected, o.synapse_fixed,
-                o.n_inputs, o.n_outputs, _rates(params), np.uint64(key), o.ids, _mirror(o, params))  # fmt: skip
+    _mutate_all(
+        o.alive,
+        o.bias,
+        o.decay,
+        o.neuron_fixed,
+        o.weights,
+        o.connected,
+        o.synapse_fixed,
+        o.n_inputs,
+        o.n_outputs,
+        _rates(params),
+        np.uint64(key),
+        o.ids,
+        _mirror(o, params),
+    )
 
 
 def symmetrize(population: Population) -> None:
@@ -212,8 +238,16 @@ def symmetrize(population: Population) -> None:
     as :func:`check_mirrorable` refuses, with nothing changed."""
     check_mirrorable(population)
     o = population
-    _mirror_all(o.alive, o.bias, o.decay, o.neuron_fixed, o.weights, o.connected, o.synapse_fixed,
-                mirror_slots(o.n_inputs, o.n_outputs, o.labels))  # fmt: skip
+    _mirror_all(
+        o.alive,
+        o.bias,
+        o.decay,
+        o.neuron_fixed,
+        o.weights,
+        o.connected,
+        o.synapse_fixed,
+        mirror_slots(o.n_inputs, o.n_outputs, o.labels),
+    )
 
 
 def check_mirrorable(population: Population) -> None:
@@ -251,12 +285,14 @@ def _mirror_slots(n_inputs: int, n_outputs: int, labels: tuple[str, ...]) -> np.
     first_hidden = n_inputs + n_outputs
     hidden = range(first_hidden, len(labels))
     named = {labels[c]: c for c in hidden}
-    twins = {c: named[labels[c][:-1] + "L"] for c in hidden
-             if labels[c].endswith("R") and labels[c][:-1] + "L" in named}  # fmt: skip
+    twins = {
+        c: named[labels[c][:-1] + "L"] for c in hidden if labels[c].endswith("R") and labels[c][:-1] + "L" in named
+    }
     rest = [c for c in hidden if c not in twins and c not in twins.values()]
     pairs = [*twins.items(), *zip(rest[::2], rest[1::2])]
-    slots = np.concatenate([np.arange(n_inputs)[::-1], n_inputs + np.arange(n_outputs)[::-1],
-                            np.arange(first_hidden, len(labels))])  # fmt: skip
+    slots = np.concatenate(
+        [np.arange(n_inputs)[::-1], n_inputs + np.arange(n_outputs)[::-1], np.arange(first_hidden, len(labels))]
+    )
     for a, b in pairs:
         slots[a], slots[b] = b, a
     slots.setflags(write=False)  # cached and shared
@@ -283,18 +319,40 @@ def breed(source: Population, params, key: np.uint64, first_id: int) -> Populati
     if lowest < 0:
         raise ValueError(f"offspring counts must not be negative: {lowest}")
     everyone = source.blank(n_parents + n_copies)
-    _breed(first_id, n_parents, source.n_inputs, source.n_outputs, _rates(params), np.uint64(key),
-           _mirror(source, params), *source.arrays(), *everyone.arrays())  # fmt: skip
+    _breed(
+        first_id,
+        n_parents,
+        source.n_inputs,
+        source.n_outputs,
+        _rates(params),
+        np.uint64(key),
+        _mirror(source, params),
+        *source.arrays(),
+        *everyone.arrays(),
+    )
     return everyone
 
 
 @functools.lru_cache(maxsize=16)
 def _rates(params) -> tuple[float, ...]:
     """The parameters of V as the tuple ``_mutate_one`` unpacks (made once per parameter set)."""
-    return tuple(float(r) for r in (
-        params.p_weight, params.sigma_weight, params.limit_weight,
-        params.p_bias, params.sigma_bias, params.limit_bias,
-        1.0 if params.decay else 0.0, params.p_decay, params.sigma_decay,
-        params.p_insert_synapse, params.p_insert_neuron, params.connectivity, float(params.max_hidden),
-        params.p_delete_synapse, params.p_delete_neuron,
-    ))  # fmt: skip
+    return tuple(
+        float(r)
+        for r in (
+            params.p_weight,
+            params.sigma_weight,
+            params.limit_weight,
+            params.p_bias,
+            params.sigma_bias,
+            params.limit_bias,
+            1.0 if params.decay else 0.0,
+            params.p_decay,
+            params.sigma_decay,
+            params.p_insert_synapse,
+            params.p_insert_neuron,
+            params.connectivity,
+            float(params.max_hidden),
+            params.p_delete_synapse,
+            params.p_delete_neuron,
+        )
+    )

@@ -38,7 +38,7 @@ import numpy as np
 import hinton
 from ens3.errors import Ens3Error
 from ens3.jit import njit
-from ens3.neuromodule import Neuron, NeuroModule, Synapse
+from ens3.neuromodule import NeuroModule, Neuron, Synapse
 
 MEASURES = ("ptp", "max", "amplitude")
 _MEMORY_FLOATS = 8_000_000  # about 64 MB of recorded signal per batch
@@ -73,8 +73,10 @@ def find_neuron(module: NeuroModule, spec: str | int) -> int:
         if len(matches) == 1:
             return matches[0]
         if len(matches) > 1:
-            raise AnalysisError(f"network {_name(module)!r} has {len(matches)} neurons labelled {text!r}; "
-                                f"name it by id instead ({_listing(module)})")  # fmt: skip
+            raise AnalysisError(
+                f"network {_name(module)!r} has {len(matches)} neurons labelled {text!r}; "
+                f"name it by id instead ({_listing(module)})"
+            )
     if re.fullmatch(r"\d+", text):
         for k, n in enumerate(module.neurons):
             if n.id == int(text):
@@ -88,15 +90,19 @@ def check_length(samples: float, what: str) -> None:
     ``what`` names the options that asked for it, e.g. ``"--duration 1e+09 s at 25.6 Hz"``.
     """
     if not samples <= MAX_SAMPLES:
-        raise AnalysisError(f"{what}: a run of {samples:.3g} samples, more than the {MAX_SAMPLES:,} an analysis "
-                            f"runs at most (docs/analysis.md); ask for a shorter one")  # fmt: skip
+        raise AnalysisError(
+            f"{what}: a run of {samples:.3g} samples, more than the {MAX_SAMPLES:,} an analysis "
+            f"runs at most (docs/analysis.md); ask for a shorter one"
+        )
 
 
 def _computing(module: NeuroModule, spec: str | int, what: str) -> int:
     position = find_neuron(module, spec)
     if module.neurons[position].role == "input":
-        raise AnalysisError(f"{what}: {module.labels()[position]} is an input neuron (a buffer without bias or "
-                            f"dynamics); name a hidden or output neuron")  # fmt: skip
+        raise AnalysisError(
+            f"{what}: {module.labels()[position]} is an input neuron (a buffer without bias or "
+            f"dynamics); name a hidden or output neuron"
+        )
     return position
 
 
@@ -142,8 +148,10 @@ def parse_weight(module: NeuroModule, spec: str) -> Parameter:
     if not any((s.source, s.target) == (source.id, target.id) for s in module.synapses):
         labels = dict(zip((n.id for n in module.neurons), module.labels()))
         have = ", ".join(f"{labels[s.source]}:{labels[s.target]} ({s.weight:g})" for s in module.synapses) or "none"
-        raise AnalysisError(f"network {_name(module)!r} has no synapse {labels[source.id]}:{labels[target.id]} "
-                            f"(id {source.id} -> {target.id}); its synapses: {have}")  # fmt: skip
+        raise AnalysisError(
+            f"network {_name(module)!r} has no synapse {labels[source.id]}:{labels[target.id]} "
+            f"(id {source.id} -> {target.id}); its synapses: {have}"
+        )
     labels = module.labels()
     name = f"{'-' if sign < 0 else ''}W {labels[module.index_of(source.id)]}→{labels[module.index_of(target.id)]}"
     return Parameter("weight", target.id, source.id, sign, name)
@@ -165,8 +173,9 @@ def with_parameters(module: NeuroModule, parameters: Sequence[Parameter], value:
     biases = {p.target: p.sign * value for p in parameters if p.kind == "bias"}
     weights = {(p.source, p.target): p.sign * value for p in parameters if p.kind == "weight"}
     neurons = tuple(Neuron(n.id, n.role, biases.get(n.id, n.bias), n.decay, n.label, n.fixed) for n in module.neurons)
-    synapses = tuple(Synapse(s.source, s.target, weights.get((s.source, s.target), s.weight), s.fixed)
-                     for s in module.synapses)  # fmt: skip
+    synapses = tuple(
+        Synapse(s.source, s.target, weights.get((s.source, s.target), s.weight), s.fixed) for s in module.synapses
+    )
     return module.with_(neurons=neurons, synapses=synapses)
 
 
@@ -187,8 +196,9 @@ def _promote(module: NeuroModule, observe: Sequence[int]) -> NeuroModule:
     return module.with_(neurons=neurons)
 
 
-def _composite(copies: Sequence[NeuroModule], columns: Sequence[Sequence[int]], observe: Sequence[int],
-               n_columns: int) -> NeuroModule:  # fmt: skip
+def _composite(
+    copies: Sequence[NeuroModule], columns: Sequence[Sequence[int]], observe: Sequence[int], n_columns: int
+) -> NeuroModule:
     """One network holding ``copies`` side by side; copy c reads input columns ``columns[c]``.
 
     Every composite has ``n_columns`` input neurons (so a population of them shares one input
@@ -245,10 +255,14 @@ def simulate(modules: Sequence[NeuroModule], inputs: np.ndarray, observe: Sequen
         order = [min(c, P - 1) for c in range(groups * per_group)]  # pad the last group with the last copy
         columns = [[c * k + r for r in range(k)] for c in order]
         composites = [
-            _composite([modules[c] for c in order[g * per_group:(g + 1) * per_group]],
-                       columns[g * per_group:(g + 1) * per_group], comp, P * k)
+            _composite(
+                [modules[c] for c in order[g * per_group : (g + 1) * per_group]],
+                columns[g * per_group : (g + 1) * per_group],
+                comp,
+                P * k,
+            )
             for g in range(groups)
-        ]  # fmt: skip
+        ]
         wide = np.ascontiguousarray(x.transpose(1, 0, 2).reshape(T, P * k)) if k else np.empty((T, 0))
         raw = hinton.execute_population(composites, wide)  # (groups, T, per_group * len(comp))
         signals = raw.reshape(groups, T, per_group, len(comp)).transpose(0, 2, 1, 3).reshape(-1, T, len(comp))[:P]
@@ -264,8 +278,9 @@ def _batches(P: int, T: int, width: int) -> list[slice]:
     return [slice(a, min(P, a + size)) for a in range(0, P, size)]
 
 
-def drive(module: NeuroModule, signal: np.ndarray, driven: Sequence[int] | None = None,
-          input_value: float = 0.0) -> np.ndarray:  # fmt: skip
+def drive(
+    module: NeuroModule, signal: np.ndarray, driven: Sequence[int] | None = None, input_value: float = 0.0
+) -> np.ndarray:
     """Inputs (T, n_inputs): ``signal`` (T,) into the input neurons at ``driven`` (default all), the rest constant."""
     positions = [k for k, n in enumerate(module.neurons) if n.role == "input"]
     x = np.full((len(signal), len(positions)), float(input_value))
@@ -283,9 +298,11 @@ def driven_inputs(module: NeuroModule, specs: Sequence[str]) -> list[int] | None
         p = find_neuron(module, spec)
         if module.neurons[p].role != "input":
             role = module.neurons[p].role
-            raise AnalysisError(f"--input {spec}: {module.labels()[p]} is {'an' if role[0] in 'aeiou' else 'a'} "
-                                f"{role} neuron; "
-                                f"name an input neuron ({_listing(module)})")  # fmt: skip
+            raise AnalysisError(
+                f"--input {spec}: {module.labels()[p]} is {'an' if role[0] in 'aeiou' else 'a'} "
+                f"{role} neuron; "
+                f"name an input neuron ({_listing(module)})"
+            )
         positions.append(p)
     return positions
 
@@ -334,13 +351,24 @@ class FreqResponse:
 
     def summary(self) -> dict[str, Any]:
         return {
-            "kind": "freq-response", "network": self.network, "neuron": self.neuron, "rate_hz": self.rate_hz,
-            "amplitude": self.amplitude, "threshold": self.threshold, "measure": self.measure,
-            "cutoff_hz": _float(self.cutoff_hz), "cutoff_at_edge": self.cutoff_at_edge,
-            "settle_s": self.settle_s, "window_s": self.window_s,
-            "frequencies_hz": _floats(self.frequencies), "max": _floats(self.max), "min": _floats(self.min),
-            "ptp": _floats(self.ptp), "mean": _floats(self.mean), "refined": [not g for g in self.grid],
-        }  # fmt: skip
+            "kind": "freq-response",
+            "network": self.network,
+            "neuron": self.neuron,
+            "rate_hz": self.rate_hz,
+            "amplitude": self.amplitude,
+            "threshold": self.threshold,
+            "measure": self.measure,
+            "cutoff_hz": _float(self.cutoff_hz),
+            "cutoff_at_edge": self.cutoff_at_edge,
+            "settle_s": self.settle_s,
+            "window_s": self.window_s,
+            "frequencies_hz": _floats(self.frequencies),
+            "max": _floats(self.max),
+            "min": _floats(self.min),
+            "ptp": _floats(self.ptp),
+            "mean": _floats(self.mean),
+            "refined": [not g for g in self.grid],
+        }
 
 
 def frequency_grid(start_hz: float, stop_hz: float, steps: int, rate_hz: float, log: bool = False) -> np.ndarray:
@@ -352,8 +380,10 @@ def frequency_grid(start_hz: float, stop_hz: float, steps: int, rate_hz: float, 
     if stop_hz <= start_hz:
         raise AnalysisError(f"frequency range {start_hz:g} to {stop_hz:g} Hz: --to must be above --from")
     if stop_hz >= rate_hz / 2:
-        raise AnalysisError(f"frequency range up to {stop_hz:g} Hz at --rate {rate_hz:g} Hz: frequencies must stay "
-                            f"below the Nyquist frequency {rate_hz / 2:g} Hz")  # fmt: skip
+        raise AnalysisError(
+            f"frequency range up to {stop_hz:g} Hz at --rate {rate_hz:g} Hz: frequencies must stay "
+            f"below the Nyquist frequency {rate_hz / 2:g} Hz"
+        )
     if steps < 2:
         raise AnalysisError(f"--steps {steps}: a frequency response needs at least 2 frequencies")
     return np.geomspace(start_hz, stop_hz, steps) if log else np.linspace(start_hz, stop_hz, steps)
@@ -393,8 +423,10 @@ def freq_response(
     freqs = np.asarray(frequencies, dtype=np.float64)
     neuron = default_neuron(module) if neuron is None else neuron
     f_min = float(freqs.min())
-    check_length((settle_periods + periods) * rate_hz / f_min,
-                 f"--settle {settle_periods:g} + --periods {periods:g} periods of {f_min:g} Hz at {rate_hz:g} Hz")
+    check_length(
+        (settle_periods + periods) * rate_hz / f_min,
+        f"--settle {settle_periods:g} + --periods {periods:g} periods of {f_min:g} Hz at {rate_hz:g} Hz",
+    )
     T = int(math.ceil((settle_periods + periods) * rate_hz / f_min))
     W = max(2, int(math.ceil(periods * rate_hz / f_min)))
     t = np.arange(T) / rate_hz
@@ -438,11 +470,22 @@ def freq_response(
             order = np.argsort(allf, kind="stable")
             freqs, hi, lo, mean, grid = (np.concatenate([e[i] for e in extra])[order] for i in range(5))
     return FreqResponse(
-        network=_name(module), neuron=module.labels()[neuron], rate_hz=float(rate_hz), frequencies=freqs,
-        max=hi, min=lo, mean=mean, threshold=float(threshold), measure=measure, cutoff_hz=cutoff,
-        cutoff_at_edge=at_edge, amplitude=float(amplitude), settle_s=(T - W) / rate_hz, window_s=W / rate_hz,
+        network=_name(module),
+        neuron=module.labels()[neuron],
+        rate_hz=float(rate_hz),
+        frequencies=freqs,
+        max=hi,
+        min=lo,
+        mean=mean,
+        threshold=float(threshold),
+        measure=measure,
+        cutoff_hz=cutoff,
+        cutoff_at_edge=at_edge,
+        amplitude=float(amplitude),
+        settle_s=(T - W) / rate_hz,
+        window_s=W / rate_hz,
         grid=grid,
-    )  # fmt: skip
+    )
 
 
 def _passing_run(passes: np.ndarray) -> int:
@@ -505,11 +548,17 @@ class Loop:
     def summary(self) -> dict[str, Any]:
         """The loop's numbers; without hysteresis there are no switching points and no width (all None)."""
         loop = self.is_loop
-        return {"label": self.label, "switch_up": _float(self.switch_up) if loop else None,
-                "switch_down": _float(self.switch_down) if loop else None,
-                "width": _float(self.width) if loop else None, "separation": _float(self.separation),
-                "output_low": _float(self.low), "output_high": _float(self.high), "hysteresis": self.is_loop,
-                "open": self.is_open}  # fmt: skip
+        return {
+            "label": self.label,
+            "switch_up": _float(self.switch_up) if loop else None,
+            "switch_down": _float(self.switch_down) if loop else None,
+            "width": _float(self.width) if loop else None,
+            "separation": _float(self.separation),
+            "output_low": _float(self.low),
+            "output_high": _float(self.high),
+            "hysteresis": self.is_loop,
+            "open": self.is_open,
+        }
 
 
 @dataclass
@@ -524,10 +573,19 @@ class Hysteresis:
 
     def summary(self) -> dict[str, Any]:
         step = float(self.values[1] - self.values[0]) if len(self.values) > 1 else 0.0
-        return {"kind": "hysteresis", "network": self.network, "neuron": self.neuron, "swept": self.swept,
-                "from": _float(self.values[0]), "to": _float(self.values[-1]), "steps": len(self.values),
-                "step": step, "hold": self.hold, "family": self.family,
-                "loops": [loop.summary() for loop in self.loops]}  # fmt: skip
+        return {
+            "kind": "hysteresis",
+            "network": self.network,
+            "neuron": self.neuron,
+            "swept": self.swept,
+            "from": _float(self.values[0]),
+            "to": _float(self.values[-1]),
+            "steps": len(self.values),
+            "step": step,
+            "hold": self.hold,
+            "family": self.family,
+            "loops": [loop.summary() for loop in self.loops],
+        }
 
 
 def _switch(u: np.ndarray, o: np.ndarray, mid: float) -> float | None:
@@ -580,8 +638,9 @@ def hysteresis(
         if family and any(p.kind == "bias" and p.target == target.id for p in family[0]):
             raise AnalysisError(f"the bias of {labels[sweep_bias]} is swept; vary another parameter")
         aux = max(n.id for n in module.neurons) + 1
-        neurons = tuple(Neuron(n.id, n.role, 0.0 if n.id == target.id else n.bias, n.decay, n.label)
-                        for n in module.neurons) + (Neuron(aux, "input", label="bias"),)  # fmt: skip
+        neurons = tuple(
+            Neuron(n.id, n.role, 0.0 if n.id == target.id else n.bias, n.decay, n.label) for n in module.neurons
+        ) + (Neuron(aux, "input", label="bias"),)
         work = module.with_(neurons=neurons, synapses=module.synapses + (Synapse(aux, target.id, 1.0),))
         column = work.n_inputs - 1
     else:
@@ -600,19 +659,27 @@ def hysteresis(
         names = [f"{parameter_label(parameters)} = {v:g}" for v in fvalues]
     else:
         copies, names = [work], [_name(module)]
-    out = np.concatenate([simulate(copies[part], x, [neuron])[:, sample, 0]
-                          for part in _batches(len(copies), len(x), 1)])  # fmt: skip
+    out = np.concatenate(
+        [simulate(copies[part], x, [neuron])[:, sample, 0] for part in _batches(len(copies), len(x), 1)]
+    )
     loops = []
     for name, o in zip(names, out):
         up, down = o[:steps], o[steps:]
         low, high = float(o.min()), float(o.max())
         mid = (low + high) / 2
         flat = high - low < 1e-3
-        loops.append(Loop(
-            label=name, up=up, down=down[::-1].copy(), low=low, high=high, step=float(values[1] - values[0]),
-            switch_up=None if flat else _switch(values, up, mid),
-            switch_down=None if flat else _switch(values[::-1], down, mid),
-        ))  # fmt: skip
+        loops.append(
+            Loop(
+                label=name,
+                up=up,
+                down=down[::-1].copy(),
+                low=low,
+                high=high,
+                step=float(values[1] - values[0]),
+                switch_up=None if flat else _switch(values, up, mid),
+                switch_down=None if flat else _switch(values[::-1], down, mid),
+            )
+        )
     family_name = parameter_label(family[0]) if family else None
     return Hysteresis(_name(module), labels[neuron], swept, values, hold, loops, family_name)
 
@@ -631,15 +698,27 @@ class Signal:
     drive: np.ndarray | None = None  # the driving waveform, for output-against-input plots
 
 
-def tone_signal(module: NeuroModule, frequency_hz: float, *, rate_hz: float, amplitude: float = 1.0,
-                settle_periods: float = 20.0, periods: float = 10.0, driven: Sequence[int] | None = None,
-                input_value: float = 0.0) -> Signal:  # fmt: skip
+def tone_signal(
+    module: NeuroModule,
+    frequency_hz: float,
+    *,
+    rate_hz: float,
+    amplitude: float = 1.0,
+    settle_periods: float = 20.0,
+    periods: float = 10.0,
+    driven: Sequence[int] | None = None,
+    input_value: float = 0.0,
+) -> Signal:
     """A sine of ``frequency_hz`` for ``settle_periods + periods`` periods; the steady state is the last ``periods``."""
     if not (math.isfinite(frequency_hz) and 0 < frequency_hz < rate_hz / 2):
-        raise AnalysisError(f"tone of {frequency_hz:g} Hz at {rate_hz:g} Hz: a tone must lie between 0 and the "
-                            f"Nyquist frequency {rate_hz / 2:g} Hz")  # fmt: skip
-    check_length((settle_periods + periods) * rate_hz / frequency_hz,
-                 f"--tone {frequency_hz:g} ({settle_periods + periods:g} periods at {rate_hz:g} Hz)")
+        raise AnalysisError(
+            f"tone of {frequency_hz:g} Hz at {rate_hz:g} Hz: a tone must lie between 0 and the "
+            f"Nyquist frequency {rate_hz / 2:g} Hz"
+        )
+    check_length(
+        (settle_periods + periods) * rate_hz / frequency_hz,
+        f"--tone {frequency_hz:g} ({settle_periods + periods:g} periods at {rate_hz:g} Hz)",
+    )
     T = int(math.ceil((settle_periods + periods) * rate_hz / frequency_hz))
     W = max(2, int(math.ceil(periods * rate_hz / frequency_hz)))
     s = amplitude * np.sin(2 * np.pi * frequency_hz * np.arange(T) / rate_hz)
@@ -659,10 +738,22 @@ class Sweep:
     loops: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
 
     def summary(self) -> dict[str, Any]:
-        return {"kind": "sweep", "network": self.network, "neuron": self.neuron, "parameter": self.parameter,
-                "values": _floats(self.values),
-                "signals": [{"signal": name, "min": _floats(self.min[k]), "max": _floats(self.max[k]),
-                             "mean": _floats(self.mean[k])} for k, name in enumerate(self.signals)]}  # fmt: skip
+        return {
+            "kind": "sweep",
+            "network": self.network,
+            "neuron": self.neuron,
+            "parameter": self.parameter,
+            "values": _floats(self.values),
+            "signals": [
+                {
+                    "signal": name,
+                    "min": _floats(self.min[k]),
+                    "max": _floats(self.max[k]),
+                    "mean": _floats(self.mean[k]),
+                }
+                for k, name in enumerate(self.signals)
+            ],
+        }
 
 
 def parameter_sweep(
@@ -690,14 +781,23 @@ def parameter_sweep(
     loops = {}
     for k, sig in enumerate(signals):
         for part in _batches(len(values), len(sig.inputs), 1):
-            out = simulate(copies[part], sig.inputs, [neuron])[:, sig.transient:, 0]
+            out = simulate(copies[part], sig.inputs, [neuron])[:, sig.transient :, 0]
             lo[k, part], hi[k, part], mean[k, part] = out.min(axis=1), out.max(axis=1), out.mean(axis=1)
             for v in shown:
                 if part.start <= v < part.stop:
                     d = sig.drive if sig.drive is not None else sig.inputs[:, 0]
-                    loops[(k, v)] = (d[sig.transient:].copy(), out[v - part.start].copy())
-    return Sweep(_name(module), module.labels()[neuron], parameter_label(parameters), values,
-                 [s.label for s in signals], lo, hi, mean, loops)  # fmt: skip
+                    loops[(k, v)] = (d[sig.transient :].copy(), out[v - part.start].copy())
+    return Sweep(
+        _name(module),
+        module.labels()[neuron],
+        parameter_label(parameters),
+        values,
+        [s.label for s in signals],
+        lo,
+        hi,
+        mean,
+        loops,
+    )
 
 
 # --- attractors: bifurcation and phase portraits ----------------------------------------------------
@@ -778,8 +878,9 @@ def _classify(period: int, lyapunov: float, settled: bool, chaos: float = 0.01) 
     return "chaotic" if lyapunov > chaos else "quasi-periodic"
 
 
-def _attractors(modules: Sequence[NeuroModule], inputs: np.ndarray, transient: int, tol: float,
-                max_period: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[int]]:  # fmt: skip
+def _attractors(
+    modules: Sequence[NeuroModule], inputs: np.ndarray, transient: int, tol: float, max_period: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[int]]:
     """Run the copies, return (states after the transient, period, Lyapunov exponent, settled, comp)."""
     base = modules[0]
     comp = [k for k, n in enumerate(base.neurons) if n.role != "input"]
@@ -812,14 +913,35 @@ class Bifurcation:
     def summary(self) -> dict[str, Any]:
         rows = []
         for v, vis, per, lam, cls in zip(self.values, self.visited, self.period, self.lyapunov, self.classes):
-            rows.append({"value": _float(v), "class": cls, "period": int(per) or None, "distinct": len(vis),
-                         "lyapunov": _float(lam), "min": _float(vis.min()), "max": _float(vis.max()),
-                         "visited": _floats(vis) if len(vis) <= 16 else None})  # fmt: skip
-        changes = [{"between": [_float(self.values[i]), _float(self.values[i + 1])],
-                    "from": self.classes[i], "to": self.classes[i + 1]}
-                   for i in range(len(self.classes) - 1) if self.classes[i] != self.classes[i + 1]]  # fmt: skip
-        return {"kind": "bifurcation", "network": self.network, "neuron": self.neuron, "parameter": self.parameter,
-                "transitions": changes, "points": rows}  # fmt: skip
+            rows.append(
+                {
+                    "value": _float(v),
+                    "class": cls,
+                    "period": int(per) or None,
+                    "distinct": len(vis),
+                    "lyapunov": _float(lam),
+                    "min": _float(vis.min()),
+                    "max": _float(vis.max()),
+                    "visited": _floats(vis) if len(vis) <= 16 else None,
+                }
+            )
+        changes = [
+            {
+                "between": [_float(self.values[i]), _float(self.values[i + 1])],
+                "from": self.classes[i],
+                "to": self.classes[i + 1],
+            }
+            for i in range(len(self.classes) - 1)
+            if self.classes[i] != self.classes[i + 1]
+        ]
+        return {
+            "kind": "bifurcation",
+            "network": self.network,
+            "neuron": self.neuron,
+            "parameter": self.parameter,
+            "transitions": changes,
+            "points": rows,
+        }
 
 
 def bifurcation(
@@ -851,23 +973,33 @@ def bifurcation(
     values = np.asarray(values, dtype=np.float64)
     neuron = default_neuron(module) if neuron is None else neuron
     if module.neurons[neuron].role == "input":
-        raise AnalysisError(f"--neuron {module.labels()[neuron]} is an input neuron; its values are the inputs, "
-                            f"not an attractor; name a hidden or output neuron")  # fmt: skip
+        raise AnalysisError(
+            f"--neuron {module.labels()[neuron]} is an input neuron; its values are the inputs, "
+            f"not an attractor; name a hidden or output neuron"
+        )
     work = _kicked(module)
     copies = [with_parameters(work, parameters, v) for v in values]
     x = np.full((transient + keep, work.n_inputs), float(input_value))
     x[:, -1] = 0.0
     x[0, -1] = 1.0  # the kick, at the first step only
     n_comp = sum(n.role != "input" for n in module.neurons)
-    parts = [_attractors(copies[part], x, transient, tol, max_period)
-             for part in _batches(len(copies), len(x), n_comp)]  # fmt: skip
+    parts = [_attractors(copies[part], x, transient, tol, max_period) for part in _batches(len(copies), len(x), n_comp)]
     comp = parts[0][4]
     orbit = np.concatenate([p[0][:, :, comp.index(neuron)] for p in parts])
     period, lyap, settled = (np.concatenate([p[i] for p in parts]) for i in (1, 2, 3))
     visited = [_distinct(o, max(tol, 1e-9)) for o in orbit]
     classes = [_classify(int(p), float(lam), bool(s)) for p, lam, s in zip(period, lyap, settled)]
-    return Bifurcation(_name(module), module.labels()[neuron], parameter_label(parameters), values, visited,
-                       orbit, period, lyap, classes)  # fmt: skip
+    return Bifurcation(
+        _name(module),
+        module.labels()[neuron],
+        parameter_label(parameters),
+        values,
+        visited,
+        orbit,
+        period,
+        lyap,
+        classes,
+    )
 
 
 def _kicked(module: NeuroModule) -> NeuroModule:
@@ -899,15 +1031,24 @@ class Phase:
 
     def summary(self) -> dict[str, Any]:
         freq = None if self.rotation is None or self.rate_hz is None else abs(self.rotation) * self.rate_hz
-        return {"kind": "phase", "network": self.network, "x": self.x_label, "y": self.y_label,
-                "x_range": [_float(self.x.min()), _float(self.x.max())],
-                "y_range": [_float(self.y.min()), _float(self.y.max())],
-                "centre": [_float(self.x.mean()), _float(self.y.mean())],
-                "class": self.orbit_class, "closed": self.closed, "period": self.period or None,
-                "lyapunov": _float(self.lyapunov), "rotation_per_step": _float(self.rotation),
-                "direction": None if self.rotation is None else ("counter-clockwise" if self.rotation > 0
-                                                                   else "clockwise"),
-                "frequency_hz": _float(freq), "rate_hz": self.rate_hz, "samples": len(self.x)}  # fmt: skip
+        return {
+            "kind": "phase",
+            "network": self.network,
+            "x": self.x_label,
+            "y": self.y_label,
+            "x_range": [_float(self.x.min()), _float(self.x.max())],
+            "y_range": [_float(self.y.min()), _float(self.y.max())],
+            "centre": [_float(self.x.mean()), _float(self.y.mean())],
+            "class": self.orbit_class,
+            "closed": self.closed,
+            "period": self.period or None,
+            "lyapunov": _float(self.lyapunov),
+            "rotation_per_step": _float(self.rotation),
+            "direction": None if self.rotation is None else ("counter-clockwise" if self.rotation > 0 else "clockwise"),
+            "frequency_hz": _float(freq),
+            "rate_hz": self.rate_hz,
+            "samples": len(self.x),
+        }
 
 
 def _rotation(x: np.ndarray, y: np.ndarray) -> float | None:
@@ -944,7 +1085,7 @@ def phase_portrait(
         raise AnalysisError(f"--x and --y name the same neuron {module.labels()[x]}; choose two")
     if len(inputs) <= transient + 3:
         raise AnalysisError(f"the run ({len(inputs)} steps) must be longer than the transient ({transient} steps)")
-    window, period, lyap, settled, comp = _attractors([module], inputs, transient, tol, 64)
+    _, period, lyap, settled, comp = _attractors([module], inputs, transient, tol, 64)
     signals = hinton.execute(module, inputs)[transient:]
     xs, ys = signals[:, x], signals[:, y]
     rotation = _rotation(xs, ys) if period[0] != 1 else None
@@ -972,13 +1113,21 @@ class Spectrum:
     peaks: list[tuple[float, float]]
 
     def summary(self) -> dict[str, Any]:
-        return {"kind": "spectrum", "network": self.network, "neuron": self.neuron, "rate_hz": self.rate_hz,
-                "samples": len(self.signal), "resolution_hz": self.rate_hz / len(self.signal),
-                "transient_s": self.transient / self.rate_hz, "dominant_hz": _float(self.dominant_hz),
-                "period_s": _float(1 / self.dominant_hz if self.dominant_hz else None),
-                "amplitude": _float(self.dominant_amplitude), "mean": _float(self.signal.mean()),
-                "rms": _float(np.sqrt(np.mean((self.signal - self.signal.mean()) ** 2))),
-                "peaks": [{"frequency_hz": _float(f), "amplitude": _float(a)} for f, a in self.peaks]}  # fmt: skip
+        return {
+            "kind": "spectrum",
+            "network": self.network,
+            "neuron": self.neuron,
+            "rate_hz": self.rate_hz,
+            "samples": len(self.signal),
+            "resolution_hz": self.rate_hz / len(self.signal),
+            "transient_s": self.transient / self.rate_hz,
+            "dominant_hz": _float(self.dominant_hz),
+            "period_s": _float(1 / self.dominant_hz if self.dominant_hz else None),
+            "amplitude": _float(self.dominant_amplitude),
+            "mean": _float(self.signal.mean()),
+            "rms": _float(np.sqrt(np.mean((self.signal - self.signal.mean()) ** 2))),
+            "peaks": [{"frequency_hz": _float(f), "amplitude": _float(a)} for f, a in self.peaks],
+        }
 
 
 def spectrum(
@@ -1001,8 +1150,10 @@ def spectrum(
         raise AnalysisError(f"--rate must be a positive number of Hz, got {rate_hz!r}")
     neuron = default_neuron(module) if neuron is None else neuron
     if len(inputs) - transient < 16:
-        raise AnalysisError(f"the run ({len(inputs)} samples) leaves fewer than 16 samples after the transient "
-                            f"({transient}); give a longer --duration")  # fmt: skip
+        raise AnalysisError(
+            f"the run ({len(inputs)} samples) leaves fewer than 16 samples after the transient "
+            f"({transient}); give a longer --duration"
+        )
     s = hinton.execute(module, inputs)[transient:, neuron]
     window = np.hanning(len(s))
     spec = np.abs(np.fft.rfft((s - s.mean()) * window)) * 2 / window.sum()
@@ -1023,8 +1174,9 @@ def spectrum(
         local = np.flatnonzero((spec[1:-1] > spec[:-2]) & (spec[1:-1] >= spec[2:])) + 1
         local = local[np.argsort(spec[local])[::-1]][:n_peaks]
         peaks = [(float(freqs[i]), float(spec[i])) for i in local]
-    return Spectrum(_name(module), module.labels()[neuron], float(rate_hz), s, freqs, spec, dominant, amplitude,
-                    transient, peaks)  # fmt: skip
+    return Spectrum(
+        _name(module), module.labels()[neuron], float(rate_hz), s, freqs, spec, dominant, amplitude, transient, peaks
+    )
 
 
 @dataclass
@@ -1038,11 +1190,25 @@ class Traces:
 
     def summary(self) -> dict[str, Any]:
         T = len(self.signals)
-        return {"kind": "traces", "network": self.network, "signal": self.description, "samples": T,
-                "rate_hz": self.rate_hz, "duration_s": _float(T / self.rate_hz) if self.rate_hz else None,
-                "neurons": [{"neuron": label, "role": role, "min": _float(s.min()), "max": _float(s.max()),
-                             "mean": _float(s.mean()), "last": _float(s[-1])}
-                            for label, role, s in zip(self.labels, self.roles, self.signals.T)]}  # fmt: skip
+        return {
+            "kind": "traces",
+            "network": self.network,
+            "signal": self.description,
+            "samples": T,
+            "rate_hz": self.rate_hz,
+            "duration_s": _float(T / self.rate_hz) if self.rate_hz else None,
+            "neurons": [
+                {
+                    "neuron": label,
+                    "role": role,
+                    "min": _float(s.min()),
+                    "max": _float(s.max()),
+                    "mean": _float(s.mean()),
+                    "last": _float(s[-1]),
+                }
+                for label, role, s in zip(self.labels, self.roles, self.signals.T)
+            ],
+        }
 
 
 def traces(module: NeuroModule, inputs: np.ndarray, *, rate_hz: float | None = None, description: str = "") -> Traces:

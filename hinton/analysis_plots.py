@@ -23,8 +23,16 @@ def _pyplot() -> Any:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    plt.rcParams.update({"font.size": 11, "axes.titlesize": 13, "axes.labelsize": 12, "legend.fontsize": 10,
-                         "axes.grid": True, "grid.alpha": 0.3})  # fmt: skip
+    plt.rcParams.update(
+        {
+            "font.size": 11,
+            "axes.titlesize": 13,
+            "axes.labelsize": 12,
+            "legend.fontsize": 10,
+            "axes.grid": True,
+            "grid.alpha": 0.3,
+        }
+    )
     return plt
 
 
@@ -45,19 +53,33 @@ def plot_freq_response(r: Any, path: str | os.PathLike[str]) -> None:
     ax.plot(f, r.max, color="C0", lw=1.6, label="max")
     ax.plot(f, r.min, color="C0", lw=1.0, ls=":", label="min")
     if r.measure != "max":
-        ax.plot(f, r.values(), color="C1", lw=1.6, ls="--", label={"ptp": "peak-to-peak (max − min)",
-                                                                  "amplitude": "amplitude (max − min)/2"}[r.measure])
+        ax.plot(
+            f,
+            r.values(),
+            color="C1",
+            lw=1.6,
+            ls="--",
+            label={"ptp": "peak-to-peak (max − min)", "amplitude": "amplitude (max − min)/2"}[r.measure],
+        )
     ax.axhline(r.threshold, color="C3", lw=1, ls="-.", label=f"threshold {r.threshold:g} ({r.measure})")
     if r.cutoff_hz is not None:
         edge = " (end of range)" if r.cutoff_at_edge else ""
         ax.axvline(r.cutoff_hz, color="C3", lw=1.2)
-        ax.annotate(f"cutoff ≈ {r.cutoff_hz:.0f} Hz{edge}", (r.cutoff_hz, r.threshold), xytext=(8, 10),
-                    textcoords="offset points", color="C3", fontsize=11)  # fmt: skip
+        ax.annotate(
+            f"cutoff ≈ {r.cutoff_hz:.0f} Hz{edge}",
+            (r.cutoff_hz, r.threshold),
+            xytext=(8, 10),
+            textcoords="offset points",
+            color="C3",
+            fontsize=11,
+        )
     ax.set_xlabel("input frequency [Hz]")
     ax.set_ylabel(f"steady-state output {r.neuron}")
     ax.set_xlim(f[0], f[-1])
-    ax.set_title(f"{r.network} — frequency response of {r.neuron}\n"
-                 f"sine of amplitude {r.amplitude:g} at {_hz(r.rate_hz)}, steady state after {r.settle_s:.3g} s")
+    ax.set_title(
+        f"{r.network} — frequency response of {r.neuron}\n"
+        f"sine of amplitude {r.amplitude:g} at {_hz(r.rate_hz)}, steady state after {r.settle_s:.3g} s"
+    )
     ax.legend(loc="best")
     _save(fig, path)
 
@@ -76,15 +98,20 @@ def plot_hysteresis(h: Any, path: str | os.PathLike[str]) -> None:
         if loop.is_loop and not loop.is_open:
             for s, o in ((loop.switch_up, loop.up), (loop.switch_down, loop.down)):
                 i = int(np.clip(np.searchsorted(u, s), 1, len(u) - 1))
-                ax.annotate("", xy=(s, o[i] if o is loop.up else o[i - 1]),
-                            xytext=(s, o[i - 1] if o is loop.up else o[i]),
-                            arrowprops={"arrowstyle": "->", "color": color, "lw": 1.5})  # fmt: skip
+                ax.annotate(
+                    "",
+                    xy=(s, o[i] if o is loop.up else o[i - 1]),
+                    xytext=(s, o[i - 1] if o is loop.up else o[i]),
+                    arrowprops={"arrowstyle": "->", "color": color, "lw": 1.5},
+                )
     ax.plot([], [], color="0.3", lw=1.5, label="sweep up")
     ax.plot([], [], color="0.3", lw=1.5, ls="--", label="sweep down")
     ax.set_xlabel(h.swept)
     ax.set_ylabel(f"output {h.neuron}")
-    ax.set_title(f"{h.network} — hysteresis of {h.neuron}\n{h.swept} swept {u[0]:g} → {u[-1]:g} → {u[0]:g} "
-                 f"({len(u)} values, {h.hold} updates each)")  # fmt: skip
+    ax.set_title(
+        f"{h.network} — hysteresis of {h.neuron}\n{h.swept} swept {u[0]:g} → {u[-1]:g} → {u[0]:g} "
+        f"({len(u)} values, {h.hold} updates each)"
+    )
     ax.legend(loc="best")
     _save(fig, path)
 
@@ -94,8 +121,7 @@ def plot_sweep(s: Any, path: str | os.PathLike[str]) -> None:
     plt = _pyplot()
     n = len(s.signals)
     has_loops = bool(s.loops)
-    fig, axes = plt.subplots(2 if has_loops else 1, n, figsize=(5.2 * n + 1, 8.4 if has_loops else 4.6),
-                             squeeze=False)  # fmt: skip
+    fig, axes = plt.subplots(2 if has_loops else 1, n, figsize=(5.2 * n + 1, 8.4 if has_loops else 4.6), squeeze=False)
     for k, name in enumerate(s.signals):
         ax = axes[0, k]
         ax.fill_between(s.values, s.min[k], s.max[k], color="C0", alpha=0.2, lw=0)
@@ -120,8 +146,10 @@ def plot_sweep(s: Any, path: str | os.PathLike[str]) -> None:
             ax.set_xlim(-1.05, 1.05) if shown and max(np.abs(s.loops[(k, v)][0]).max() for v in shown) <= 1 else None
             ax.set_ylim(-1.08, 1.08)
             ax.legend(loc="best")
-    fig.suptitle(f"{s.network} — response of {s.neuron} while {s.parameter} steps "
-                 f"{s.values[0]:g} → {s.values[-1]:g}", fontsize=14)  # fmt: skip
+    fig.suptitle(
+        f"{s.network} — response of {s.neuron} while {s.parameter} steps {s.values[0]:g} → {s.values[-1]:g}",
+        fontsize=14,
+    )
     fig.tight_layout()
     _save(fig, path)
 
@@ -196,14 +224,21 @@ def plot_spectrum(sp: Any, path: str | os.PathLike[str]) -> None:
     top.set_title(f"{sp.network} — {sp.neuron} at {_hz(sp.rate_hz)}")
     bottom.plot(sp.frequencies, sp.amplitudes, color="C1", lw=1.3)
     if sp.dominant_hz:
-        bottom.plot([sp.dominant_hz], [sp.amplitudes.max() * 1.04], "v", color="C3", ms=9,
-                    label=f"dominant {sp.dominant_hz:.3g} Hz, amplitude {sp.dominant_amplitude:.3g}")  # fmt: skip
+        bottom.plot(
+            [sp.dominant_hz],
+            [sp.amplitudes.max() * 1.04],
+            "v",
+            color="C3",
+            ms=9,
+            label=f"dominant {sp.dominant_hz:.3g} Hz, amplitude {sp.dominant_amplitude:.3g}",
+        )
         bottom.set_xlim(0, min(sp.rate_hz / 2, 8 * sp.dominant_hz))
         bottom.legend(loc="upper right")
     bottom.set_xlabel("frequency [Hz]")
     bottom.set_ylabel("amplitude")
-    bottom.set_title(f"amplitude spectrum (Hann window, {len(sp.signal)} samples, "
-                     f"resolution {sp.rate_hz / len(sp.signal):.3g} Hz)")  # fmt: skip
+    bottom.set_title(
+        f"amplitude spectrum (Hann window, {len(sp.signal)} samples, resolution {sp.rate_hz / len(sp.signal):.3g} Hz)"
+    )
     fig.tight_layout()
     _save(fig, path)
 

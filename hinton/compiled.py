@@ -134,11 +134,27 @@ class PackedPopulation:
     def kernel_args(self) -> tuple:
         """The arrays in the order ``run_population`` takes them (after the inputs and the output array)."""
         return (
-            self.group_ptr, self.group_rows, self.group_slot, self.entry_ptr, self.entry_src, self.entry_lanes,
-            self.w, self.bias, self.decay, self.in_ptr, self.in_slot, self.in_col, self.lane_in_ptr,
-            self.lane_in_slot, self.lane_in_lane, self.lane_in_col, self.out_slot, self.out_same, self.lane_net,
+            self.group_ptr,
+            self.group_rows,
+            self.group_slot,
+            self.entry_ptr,
+            self.entry_src,
+            self.entry_lanes,
+            self.w,
+            self.bias,
+            self.decay,
+            self.in_ptr,
+            self.in_slot,
+            self.in_col,
+            self.lane_in_ptr,
+            self.lane_in_slot,
+            self.lane_in_lane,
+            self.lane_in_col,
+            self.out_slot,
+            self.out_same,
+            self.lane_net,
             self.n_slots,
-        )  # fmt: skip
+        )
 
 
 def pack(networks: Sequence[NeuroModule | CompiledNetwork]) -> PackedPopulation:
@@ -178,8 +194,14 @@ def pack(networks: Sequence[NeuroModule | CompiledNetwork]) -> PackedPopulation:
     connected[synapse_net, targets, sources] = True
     weights[synapse_net, targets, sources] = np.concatenate([c.w for c in compiled])
     out_slot = np.stack([c.outs for c in compiled]).reshape(P, n_outputs)
-    return PackedPopulation(P, C, *_pack_groups(computing, 0, bias, decay, weights, connected, LANES),
-                            *_lane_interface(computing, in_col, out_slot), n_inputs, n_outputs)  # fmt: skip
+    return PackedPopulation(
+        P,
+        C,
+        *_pack_groups(computing, 0, bias, decay, weights, connected, LANES),
+        *_lane_interface(computing, in_col, out_slot),
+        n_inputs,
+        n_outputs,
+    )
 
 
 def pack_dense(
@@ -202,8 +224,14 @@ def pack_dense(
     alive, connected = np.ascontiguousarray(alive, dtype=bool), np.ascontiguousarray(connected, dtype=bool)
     bias, decay = np.ascontiguousarray(bias, dtype=np.float64), np.ascontiguousarray(decay, dtype=np.float64)
     weights = np.ascontiguousarray(weights, dtype=np.float64)
-    return PackedPopulation(P, C, *_pack_groups(alive, n_inputs, bias, decay, weights, connected, LANES),
-                            *_ens3_interface(P, n_inputs, n_outputs), n_inputs, n_outputs)  # fmt: skip
+    return PackedPopulation(
+        P,
+        C,
+        *_pack_groups(alive, n_inputs, bias, decay, weights, connected, LANES),
+        *_ens3_interface(P, n_inputs, n_outputs),
+        n_inputs,
+        n_outputs,
+    )
 
 
 @functools.lru_cache(maxsize=64)
@@ -214,11 +242,17 @@ def _ens3_interface(P: int, n_inputs: int, n_outputs: int) -> tuple[np.ndarray, 
     L = LANES
     B = -(-P // L)
     fields = (
-        np.arange(B + 1, dtype=_INT) * n_inputs, np.tile(np.arange(n_inputs, dtype=_INT), B),
-        np.tile(np.arange(n_inputs, dtype=_INT), B), np.zeros(B + 1, dtype=_INT), np.zeros(0, dtype=_INT),
-        np.zeros(0, dtype=_INT), np.zeros(0, dtype=_INT), np.tile(n_inputs + np.arange(n_outputs, dtype=_INT), (B * L, 1)),
-        np.ones(B, dtype=bool), np.concatenate([np.arange(P, dtype=_INT), np.full(B * L - P, -1, dtype=_INT)]),
-    )  # fmt: skip
+        np.arange(B + 1, dtype=_INT) * n_inputs,
+        np.tile(np.arange(n_inputs, dtype=_INT), B),
+        np.tile(np.arange(n_inputs, dtype=_INT), B),
+        np.zeros(B + 1, dtype=_INT),
+        np.zeros(0, dtype=_INT),
+        np.zeros(0, dtype=_INT),
+        np.zeros(0, dtype=_INT),
+        np.tile(n_inputs + np.arange(n_outputs, dtype=_INT), (B * L, 1)),
+        np.ones(B, dtype=bool),
+        np.concatenate([np.arange(P, dtype=_INT), np.full(B * L - P, -1, dtype=_INT)]),
+    )
     for a in fields:
         a.flags.writeable = False
     return fields
@@ -228,7 +262,7 @@ def _lane_interface(computing: np.ndarray, in_col: np.ndarray, out_slot: np.ndar
     """The input and output fields of :class:`PackedPopulation` (``in_ptr`` … ``lane_net``) for networks
     whose neurons may come in any order: ``computing`` (P, C) the slots that compute, ``in_col`` (P, C)
     the input column a slot reads (−1 if none), ``out_slot`` (P, n_outputs)."""
-    P, C = computing.shape
+    P = computing.shape[0]
     L = LANES
     B = -(-P // L)
     pad = B * L - P
@@ -252,11 +286,17 @@ def _lane_interface(computing: np.ndarray, in_col: np.ndarray, out_slot: np.ndar
     lane_net = np.full(B * L, -1, dtype=_INT)
     lane_net[:P] = np.arange(P, dtype=_INT)
     return (
-        np.searchsorted(input_block, np.arange(B + 1)).astype(_INT), in_slot.astype(_INT),
-        col_max[input_block, in_slot].astype(_INT), np.searchsorted(lane_block, np.arange(B + 1)).astype(_INT),
-        lane_slot.astype(_INT), lane_lane.astype(_INT), inputs[lane_block, lane_lane, lane_slot].astype(_INT),
-        np.ascontiguousarray(out_lanes, dtype=_INT), (out_blocks == out_blocks[:, :1]).all(axis=(1, 2)), lane_net,
-    )  # fmt: skip
+        np.searchsorted(input_block, np.arange(B + 1)).astype(_INT),
+        in_slot.astype(_INT),
+        col_max[input_block, in_slot].astype(_INT),
+        np.searchsorted(lane_block, np.arange(B + 1)).astype(_INT),
+        lane_slot.astype(_INT),
+        lane_lane.astype(_INT),
+        inputs[lane_block, lane_lane, lane_slot].astype(_INT),
+        np.ascontiguousarray(out_lanes, dtype=_INT),
+        (out_blocks == out_blocks[:, :1]).all(axis=(1, 2)),
+        lane_net,
+    )
 
 
 @njit(cache=True)
@@ -273,8 +313,24 @@ def _pack_groups(alive, first, bias, decay, weights, connected, L):  # pragma: n
     w = _zeros64(E * 2 * L).reshape((E, 2, L))
     group_bias = _zeros64(G * 2 * L).reshape((G, 2, L))
     group_decay = _zeros64(G * 2 * L).reshape((G, 2, L))
-    _fill_groups(alive, bias, decay, weights, connected, first, L, group_ptr, group_rows, group_slot, entry_ptr,
-                 entry_src, entry_lanes, w, group_bias, group_decay)  # fmt: skip
+    _fill_groups(
+        alive,
+        bias,
+        decay,
+        weights,
+        connected,
+        first,
+        L,
+        group_ptr,
+        group_rows,
+        group_slot,
+        entry_ptr,
+        entry_src,
+        entry_lanes,
+        w,
+        group_bias,
+        group_decay,
+    )
     return group_ptr, group_rows, group_slot, entry_ptr, entry_src, entry_lanes, w, group_bias, group_decay
 
 
@@ -317,8 +373,24 @@ def _count_groups(alive, connected, first, L):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _fill_groups(alive, bias, decay, weights, connected, first, L, group_ptr, group_rows, group_slot, entry_ptr,
-                entry_src, entry_lanes, w, group_bias, group_decay):  # pragma: no cover - compiled
+def _fill_groups(
+    alive,
+    bias,
+    decay,
+    weights,
+    connected,
+    first,
+    L,
+    group_ptr,
+    group_rows,
+    group_slot,
+    entry_ptr,
+    entry_src,
+    entry_lanes,
+    w,
+    group_bias,
+    group_decay,
+):  # pragma: no cover - compiled
     """Fill the groups and entries of :class:`PackedPopulation` (see its docstring and :func:`_pack_groups`)."""
     P, C = alive.shape
     g = e = 0
@@ -380,7 +452,9 @@ def as_input_array(inputs: object, n_inputs: int) -> np.ndarray:
         )
     if not np.isfinite(array).all():
         row, col = np.argwhere(~np.isfinite(array))[0]
-        raise SignalError(f"the inputs contain NaN or inf (first at sample {row}, column {col}); clean the signal first")
+        raise SignalError(
+            f"the inputs contain NaN or inf (first at sample {row}, column {col}); clean the signal first"
+        )
     return array
 
 

@@ -11,8 +11,13 @@ from ens3.errors import SignalError
 from ens3.neuromodule import NeuroModule
 from hinton import _kernels
 from hinton.compiled import (
-    CompiledNetwork, PackedPopulation, as_input_array, as_target_array, compile_module, pack,
-)  # fmt: skip
+    CompiledNetwork,
+    PackedPopulation,
+    as_input_array,
+    as_target_array,
+    compile_module,
+    pack,
+)
 
 
 def execute(module: NeuroModule | CompiledNetwork, inputs: object) -> np.ndarray:

@@ -58,9 +58,7 @@ class Trace:
         return self.neurons.shape[0]
 
 
-def run(
-    module: NeuroModule | CompiledNetwork, simulator: Simulator, steps: int, seed: int | None = None
-) -> Trace:
+def run(module: NeuroModule | CompiledNetwork, simulator: Simulator, steps: int, seed: int | None = None) -> Trace:
     """Run ``module`` against ``simulator`` for ``steps`` steps from rest, recording everything.
 
     Step t feeds the sensor values x(t) to the network and sends its outputs to the simulator,
@@ -89,8 +87,9 @@ def run(
         sensors[t] = x
         neurons[t] = executor.step(x)
         if t + 1 < steps:
-            x = _sensors(simulator.step(neurons[t, outs] if simulator.n_motors else no_motors), simulator.n_sensors,
-                         "step")  # fmt: skip
+            x = _sensors(
+                simulator.step(neurons[t, outs] if simulator.n_motors else no_motors), simulator.n_sensors, "step"
+            )
     return Trace(neurons=neurons, sensors=sensors, motors=neurons[:, outs], rate_hz=simulator.rate_hz)
 
 
@@ -103,6 +102,8 @@ def _sensors(values: object, n_sensors: int, call: str) -> np.ndarray:
         x = None
     if x is None or x.shape[0] != n_sensors:
         got = f"{x.shape[0]} value(s)" if x is not None else repr(values)[:60]
-        raise SimulatorError(f"the simulator's {call}() returned {got} but the simulator has n_sensors = {n_sensors}; "
-                             f"it must return {n_sensors} sensor value(s)")  # fmt: skip
+        raise SimulatorError(
+            f"the simulator's {call}() returned {got} but the simulator has n_sensors = {n_sensors}; "
+            f"it must return {n_sensors} sensor value(s)"
+        )
     return x

@@ -37,11 +37,19 @@ def lowpass_signal(rate_hz: float = 48000.0, segment_s: float = 0.025) -> Signal
     self-connected neuron is the book's simple auditory network (W1 = 1, W2 = 2.45, B = −0.1;
     F ≈ 7.8), while with the input's own sign it would be a plain feed-forward neuron.
     """
-    signal = synth.alternating(LOWPASS_FREQUENCIES_HZ, segment_s=segment_s,
-                               duration_s=segment_s * len(LOWPASS_FREQUENCIES_HZ), rate_hz=rate_hz)  # fmt: skip
-    return SignalBuffer(signal.inputs, _schmitt_target(signal, LOWPASS_CUTOFF_HZ), rate_hz=rate_hz, labels=signal.labels,
-                        description=f"{signal.description}; target: the input's sign a quarter period late up to "
-                        f"{LOWPASS_CUTOFF_HZ:g} Hz, else -1")
+    signal = synth.alternating(
+        LOWPASS_FREQUENCIES_HZ, segment_s=segment_s, duration_s=segment_s * len(LOWPASS_FREQUENCIES_HZ), rate_hz=rate_hz
+    )
+    return SignalBuffer(
+        signal.inputs,
+        _schmitt_target(signal, LOWPASS_CUTOFF_HZ),
+        rate_hz=rate_hz,
+        labels=signal.labels,
+        description=(
+            f"{signal.description}; target: the input's sign a quarter period late up to "
+            f"{LOWPASS_CUTOFF_HZ:g} Hz, else -1"
+        ),
+    )
 
 
 def filter_response(module: NeuroModule, rate_hz: float = 48000.0) -> tuple[float, float]:
@@ -91,8 +99,13 @@ def mobile_sensor_signal(seed: int = 58, rate_hz: float = 2000.0, seconds: float
     noise = synth.motor_noise(seconds, rate_hz, seed=seed + 1, amplitude=0.1, low_cut_hz=700.0)
     signal = quantize(mix(loud, noise), bits=7)
     target = _schmitt_target(SignalBuffer(loud.inputs, rate_hz=rate_hz, labels=tone.labels), MOBILE_CUTOFF_HZ)
-    return SignalBuffer(signal.inputs, target, rate_hz=rate_hz, labels={"frequency_hz": tone.labels["frequency_hz"]},
-                        description=f"{signal.description}; target up to {MOBILE_CUTOFF_HZ:g} Hz")
+    return SignalBuffer(
+        signal.inputs,
+        target,
+        rate_hz=rate_hz,
+        labels={"frequency_hz": tone.labels["frequency_hz"]},
+        description=f"{signal.description}; target up to {MOBILE_CUTOFF_HZ:g} Hz",
+    )
 
 
 def evolved_advanced_auditory() -> BufferTask:

@@ -6,7 +6,7 @@ import numpy as np
 
 import hinton
 from datareader import SignalBuffer, concatenate, synth
-from ens3.neuromodule import Neuron, NeuroModule, Synapse
+from ens3.neuromodule import NeuroModule, Neuron, Synapse
 from tasks.buffer_task import BufferTask
 from tasks.library import load_module
 from tasks.summaries import SUMMARIES
@@ -30,18 +30,34 @@ def stereo_signal(seed: int = 260, rate_hz: float = 2000.0, samples: int = 7000)
     pieces, total, side = [], 0, int(rng.choice([1, -1]))
     while total < samples:
         loud = rng.uniform(0.6, 1.0)
-        for n, ratio, delay in ((int(rng.integers(40, 76)), 0.0, quarter),
-                                (int(rng.integers(75, 151)), rng.uniform(0.5, 1.0), rng.uniform(0.2, 1.0) * quarter)):
-            pieces.append(synth.stereo(200.0, rate_hz, segment_s=n / rate_hz, sides=(side,), delays_s=delay,
-                                       level_ratio=ratio, amplitude=loud))  # fmt: skip
+        for n, ratio, delay in (
+            (int(rng.integers(40, 76)), 0.0, quarter),
+            (int(rng.integers(75, 151)), rng.uniform(0.5, 1.0), rng.uniform(0.2, 1.0) * quarter),
+        ):
+            pieces.append(
+                synth.stereo(
+                    200.0,
+                    rate_hz,
+                    segment_s=n / rate_hz,
+                    sides=(side,),
+                    delays_s=delay,
+                    level_ratio=ratio,
+                    amplitude=loud,
+                )
+            )
             total += n
         side = -side if rng.random() < 0.7 else side
     raw = concatenate(pieces)
     filtered = _filter_each_channel(raw.inputs[:samples])
     heard = raw.labels["side"][:samples]
     targets = np.column_stack([np.where(heard > 0, 1.0, -1.0), np.where(heard < 0, 1.0, -1.0)])
-    return SignalBuffer(filtered, targets, rate_hz=rate_hz, labels={"side": heard},
-                        description="stereo 200 Hz episodes (right, left); filtered by the evolved advanced auditory network")
+    return SignalBuffer(
+        filtered,
+        targets,
+        rate_hz=rate_hz,
+        labels={"side": heard},
+        description="stereo 200 Hz episodes (right, left); filtered by the evolved advanced auditory network",
+    )
 
 
 def _filter_each_channel(channels: np.ndarray) -> np.ndarray:
@@ -55,10 +71,22 @@ def mrc_start() -> NeuroModule:
     """The minimal recurrent controller structure the book starts from (Fig. 5.10a): straight and cross
     excitatory synapses from both inputs to both outputs, excitatory self-connections, and mutual
     inhibition between the outputs. The figure's weights are lost; these are a neutral start."""
-    neurons = (Neuron(0, "input", label="I1"), Neuron(1, "input", label="I2"),
-               Neuron(2, "output", label="O1"), Neuron(3, "output", label="O2"))  # fmt: skip
-    synapses = (Synapse(0, 2, 1.0), Synapse(1, 3, 1.0), Synapse(1, 2, 0.5), Synapse(0, 3, 0.5),
-                Synapse(2, 2, 1.5), Synapse(3, 3, 1.5), Synapse(3, 2, -1.0), Synapse(2, 3, -1.0))  # fmt: skip
+    neurons = (
+        Neuron(0, "input", label="I1"),
+        Neuron(1, "input", label="I2"),
+        Neuron(2, "output", label="O1"),
+        Neuron(3, "output", label="O2"),
+    )
+    synapses = (
+        Synapse(0, 2, 1.0),
+        Synapse(1, 3, 1.0),
+        Synapse(1, 2, 0.5),
+        Synapse(0, 3, 0.5),
+        Synapse(2, 2, 1.5),
+        Synapse(3, 3, 1.5),
+        Synapse(3, 2, -1.0),
+        Synapse(2, 3, -1.0),
+    )
     return NeuroModule(neurons, synapses, name="sound-direction")
 
 

@@ -55,8 +55,9 @@ def resolve_network(source: str | os.PathLike[str], individual: str = "best") ->
             raise NetworkError(f"{path}: no such network file (nor a library module; see `ens3 modules`)")
         return load_network(path, individual)
     if individual != "best":
-        raise NetworkError(f"--individual {individual} needs a checkpoint, a run directory or an ISEE <Evolution> "
-                           f"file, not {source}")  # fmt: skip
+        raise NetworkError(
+            f"--individual {individual} needs a checkpoint, a run directory or an ISEE <Evolution> file, not {source}"
+        )
     if is_unknown_name(source):
         raise NetworkError(
             f"{source!r} is neither a network file nor a library module; the library has: {', '.join(module_names())}"

@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from importlib import resources as package_files
-from typing import TYPE_CHECKING, Any, Callable, Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -25,7 +26,8 @@ from ens3.evaluation import DEFAULT_PENALTY, Done, Outcome, sub_seed
 from ens3.neuromodule import NeuroModule
 from ens3.population import Population
 
-#: the start jitter's random stream: ``default_rng((episode seed, this))``, apart from the sensors' ``default_rng(seed)``
+#: the start jitter's random stream: ``default_rng((episode seed, this))``, apart from the sensors'
+#: ``default_rng(seed)``
 _JITTER_STREAM = 1
 
 if TYPE_CHECKING:  # yars_compat (and gymnasium with it) is imported only when an episode runs
@@ -55,8 +57,13 @@ class Episode:
         if self.arena is None and self.start is None:
             return None
         if self.arena is None:
-            data: dict[str, Any] = {"format": "ens3.arena/1", "size": [20.0, 20.0], "walls": False, "obstacles": [],
-                                    "sound_sources": []}  # fmt: skip
+            data: dict[str, Any] = {
+                "format": "ens3.arena/1",
+                "size": [20.0, 20.0],
+                "walls": False,
+                "obstacles": [],
+                "sound_sources": [],
+            }
         elif isinstance(self.arena, str):
             entry = package_files.files("yars_compat") / "arenas" / f"{self.arena}.json"
             data = json.loads(entry.read_text(encoding="utf-8"))
@@ -106,9 +113,11 @@ class SimTask:
     def check(self, params: Any) -> None:
         """Refuse parameters this task cannot run with."""
         if params.evaluation_steps > 75 * 600:
-            raise ParameterError(f"evaluation_steps = {params.evaluation_steps} control steps is more than ten minutes "
-                                 f"of simulated time per episode for task {self.name!r}; use fewer (0: "
-                                 f"{self.seconds:g} s)")  # fmt: skip
+            raise ParameterError(
+                f"evaluation_steps = {params.evaluation_steps} control steps is more than ten minutes "
+                f"of simulated time per episode for task {self.name!r}; use fewer (0: "
+                f"{self.seconds:g} s)"
+            )
 
     def steps(self, evaluation_steps: int = 0, episode: Episode | None = None) -> int:
         """Control steps of ``episode`` (of the task's default length when None): ``evaluation_steps`` if given."""
@@ -117,8 +126,9 @@ class SimTask:
 
     # --- evaluation (runs in a worker) --------------------------------------------------------
 
-    def evaluate_individuals(self, population: Population, seeds: np.ndarray, steps: int, resources: dict,
-                             done: Done | None = None) -> Outcome:
+    def evaluate_individuals(
+        self, population: Population, seeds: np.ndarray, steps: int, resources: dict, done: Done | None = None
+    ) -> Outcome:
         """Raw fitness (mean episode score) and penalised flag of every individual."""
         outcome = Outcome.empty(len(population))
         for k in range(len(population)):
@@ -129,8 +139,9 @@ class SimTask:
                 done(1)
         return outcome
 
-    def evaluate_network(self, network: NeuroModule, seed: int, steps: int, resources: dict,
-                         episodes: tuple[Episode, ...] | None = None) -> tuple[list[float], bool]:
+    def evaluate_network(
+        self, network: NeuroModule, seed: int, steps: int, resources: dict, episodes: tuple[Episode, ...] | None = None
+    ) -> tuple[list[float], bool]:
         """Every episode's score of ``network`` (episode e seeded with ``sub_seed(seed, e)``) and whether any
         was penalised. ``episodes`` replaces the task's (held-back arenas for a comparison)."""
         scores, penalised = [], False
@@ -200,8 +211,9 @@ class SimTask:
         if robot is None:
             from yars_compat.robot import Robot
 
-            robot = resources[key] = Robot(self.robot, rate_hz=self.rate_hz, seed=0, arena=episode.build_arena(),
-                                           auditory=self.auditory)  # fmt: skip
+            robot = resources[key] = Robot(
+                self.robot, rate_hz=self.rate_hz, seed=0, arena=episode.build_arena(), auditory=self.auditory
+            )
         return robot
 
     def _drop_robot(self, episode: Episode, resources: dict) -> None:

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ens3.neuromodule import Neuron, NeuroModule, Synapse
+from ens3.neuromodule import NeuroModule, Neuron, Synapse
 from tasks.sim_task import Episode, SimTask
 from tasks.summaries import SUMMARIES
 
@@ -31,17 +31,17 @@ STOP_BONUS = 0.2
 #: the source of the ``sound-source`` arena is at (1.0, 0.3); start poses with it 45° to the left or right, where
 #: walking straight on does not get there
 TROPISM_EPISODES = (
-    Episode("sound-source", (0.3, 0.3, 45.0)),    # source 0.7 m away, 45° to the right
-    Episode("sound-source", (0.3, 0.3, -45.0)),   # 0.7 m, 45° to the left
-    Episode("sound-source", (0.4, 0.9, 0.0)),     # 0.85 m, 45° to the right
-)  # fmt: skip
+    Episode("sound-source", (0.3, 0.3, 45.0)),  # source 0.7 m away, 45° to the right
+    Episode("sound-source", (0.3, 0.3, -45.0)),  # 0.7 m, 45° to the left
+    Episode("sound-source", (0.4, 0.9, 0.0)),  # 0.85 m, 45° to the right
+)
 TROPISM_HELD_BACK = (
-    Episode("sound-source", (0.2, 0.6, 20.0)),    # 0.85 m, 41° to the right
-    Episode("sound-source", (0.5, -0.2, 80.0)),   # 0.71 m, 35° to the right
-    Episode("sound-source", (0.4, -0.3, 0.0)),    # 0.85 m, 45° to the left
-    Episode("sound-source", (0.2, 0.3, -70.0)),   # 0.8 m, 70° to the left
-    Episode("sound-source"),                      # the arena's own start: 1.53 m, 11° to the left
-)  # fmt: skip
+    Episode("sound-source", (0.2, 0.6, 20.0)),  # 0.85 m, 41° to the right
+    Episode("sound-source", (0.5, -0.2, 80.0)),  # 0.71 m, 35° to the right
+    Episode("sound-source", (0.4, -0.3, 0.0)),  # 0.85 m, 45° to the left
+    Episode("sound-source", (0.2, 0.3, -70.0)),  # 0.8 m, 70° to the left
+    Episode("sound-source"),  # the arena's own start: 1.53 m, 11° to the left
+)
 
 
 def tropism_score(m: Recording) -> float:
@@ -59,24 +59,47 @@ def _start() -> NeuroModule:
     book = load_module("auditory-signal-processing")
     label = {n.label: n.id for n in book.neurons}
     direction = {label["O1"], label["O2"]}
-    neurons = tuple(Neuron(n.id, n.role, 0.0 if n.id in direction else n.bias, n.decay, n.label,
-                           fixed=n.role == "hidden") for n in book.neurons)  # fmt: skip
-    filters = tuple(Synapse(s.source, s.target, s.weight, fixed=True) for s in book.synapses if s.target not in direction)
+    neurons = tuple(
+        Neuron(n.id, n.role, 0.0 if n.id in direction else n.bias, n.decay, n.label, fixed=n.role == "hidden")
+        for n in book.neurons
+    )
+    filters = tuple(
+        Synapse(s.source, s.target, s.weight, fixed=True) for s in book.synapses if s.target not in direction
+    )
     sources = (label["O1R"], label["O1L"], label["O1"], label["O2"])
     stage = tuple(Synapse(j, i, 0.0) for i in sorted(direction) for j in sources)
-    return NeuroModule(neurons, filters + stage, name="sound-direction-evolved",
-                       meta={"description": "auditory signal processing; direction stage evolved in the loop"})
+    return NeuroModule(
+        neurons,
+        filters + stage,
+        name="sound-direction-evolved",
+        meta={"description": "auditory signal processing; direction stage evolved in the loop"},
+    )
 
 
 def sound_tropism_wd02() -> SimTask:
     return SimTask(
         name="sound-tropism-wd02",
         summary=SUMMARIES["sound-tropism-wd02"],
-        robot="amos-wd02", controller="sound-tropism", evolve="hearing", start=_start(),
-        episodes=TROPISM_EPISODES, score=tropism_score, auditory=True,
-        fitness=f"mean over {len(TROPISM_EPISODES)} episodes of 6 s: metres closer to the source + 0.2 when stopped within 0.6 m; "
-                "fall or simulator failure: −1",
+        robot="amos-wd02",
+        controller="sound-tropism",
+        evolve="hearing",
+        start=_start(),
+        episodes=TROPISM_EPISODES,
+        score=tropism_score,
+        auditory=True,
+        fitness=(
+            f"mean over {len(TROPISM_EPISODES)} episodes of 6 s: metres closer to the source + 0.2 when stopped "
+            "within 0.6 m; "
+            "fall or simulator failure: −1"
+        ),
         seconds=6.0,
-        defaults={"population": 10, "max_hidden": 4, "p_insert_neuron": 0.0, "p_delete_neuron": 0.0,
-                  "p_insert_synapse": 0.0, "p_delete_synapse": 0.0, "p_weight": 0.5},
-    )  # fmt: skip
+        defaults={
+            "population": 10,
+            "max_hidden": 4,
+            "p_insert_neuron": 0.0,
+            "p_delete_neuron": 0.0,
+            "p_insert_synapse": 0.0,
+            "p_delete_synapse": 0.0,
+            "p_weight": 0.5,
+        },
+    )

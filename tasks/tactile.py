@@ -17,8 +17,13 @@ def whisker_signal(seed: int = 800, rate_hz: float = 48000.0, seconds: float = 2
     tone = synth.vary_amplitude(synth.tone(100.0, seconds, rate_hz), seed=seed + 1, low=0.2, high=0.8, segment_s=0.06)
     signal = mix(touch, tone, gains=(0.6, 0.5))
     target = np.where(touch.labels["touch"], 1.0, -1.0)
-    return SignalBuffer(signal.inputs, target, rate_hz=rate_hz, labels={"touch": touch.labels["touch"]},
-                        description=f"{signal.description}; target: +1 while touching")
+    return SignalBuffer(
+        signal.inputs,
+        target,
+        rate_hz=rate_hz,
+        labels={"touch": touch.labels["touch"]},
+        description=f"{signal.description}; target: +1 while touching",
+    )
 
 
 def tactile() -> BufferTask:

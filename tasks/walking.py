@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ens3.neuromodule import Neuron, NeuroModule, Synapse, empty
+from ens3.neuromodule import NeuroModule, Neuron, Synapse, empty
 from tasks.sim_task import Episode, SimTask
 from tasks.summaries import SUMMARIES
 
@@ -71,23 +71,23 @@ OBSTACLE_PENALTY = -2.0
 #: the arenas and start poses every obstacle-avoidance individual is evaluated on, scored by :func:`obstacle_score`
 #: but for the last
 OBSTACLE_EPISODES = (
-    Episode("obstacles", (0.3, 0.0, 0.0)),    # a box 0.35 m ahead
-    Episode("corner", (0.3, 0.0, 90.0)),      # a wall 0.18 m ahead, another 0.10 m behind
-    Episode("obstacles", (0.9, -0.5, 0.0)),   # the arena wall 0.6 m ahead, a box 0.10 m to the left
+    Episode("obstacles", (0.3, 0.0, 0.0)),  # a box 0.35 m ahead
+    Episode("corner", (0.3, 0.0, 90.0)),  # a wall 0.18 m ahead, another 0.10 m behind
+    Episode("obstacles", (0.9, -0.5, 0.0)),  # the arena wall 0.6 m ahead, a box 0.10 m to the left
     Episode("obstacles", (0.3, -0.35, 0.0)),  # the box ahead-left: punishes a network that reads one antenna
-    Episode("obstacles", (0.3, 0.35, 0.0)),   # the box ahead-right
+    Episode("obstacles", (0.3, 0.35, 0.0)),  # the box ahead-right
     # nothing in sight, scored as walking straight on: punishes a network that turns all the time, which the 1-s
     # windows of obstacle_score hardly see (turning at 15-20°/s at walking speed scores 0.6-0.9 less in 6 s than the
     # ≈ 0.75 of walking straight)
     Episode("open", score=locomotion_score),
-)  # fmt: skip
+)
 #: held back for comparing evolved and hand-designed networks (benchmarks/compare_controllers.py)
 OBSTACLE_HELD_BACK = (
-    Episode("corridor"),                      # a narrow dead end 1.2 m ahead
-    Episode("chair-legs"),                    # thin legs
-    Episode("obstacles", (-0.3, 0.3, 180.0)), # a box 0.6 m ahead
-    Episode("obstacles", (0.0, -0.3, -60.0)), # a rotated box to the right
-)  # fmt: skip
+    Episode("corridor"),  # a narrow dead end 1.2 m ahead
+    Episode("chair-legs"),  # thin legs
+    Episode("obstacles", (-0.3, 0.3, 180.0)),  # a box 0.6 m ahead
+    Episode("obstacles", (0.0, -0.3, -60.0)),  # a rotated box to the right
+)
 
 
 #: how far an obstacle-avoidance episode's start is moved (m) and turned (°) at most, afresh every evaluation
@@ -100,18 +100,31 @@ def obstacle_avoidance_wd02() -> SimTask:
     return SimTask(
         name="obstacle-avoidance-wd02",
         summary=SUMMARIES["obstacle-avoidance-wd02"],
-        robot="amos-wd02", controller="obstacle-avoidance", evolve="preprocessing",
-        start=empty(2, 2, name="antenna-2-evolved"), episodes=OBSTACLE_EPISODES, score=obstacle_score,
-        fitness=f"mean over {len(OBSTACLE_EPISODES)} episodes of {OBSTACLE_SECONDS:g} s: {among_obstacles} "
-                "among obstacles, forward progress in 1-s windows without contact (m) − 0.1 per collision − 0.1 "
-                f"per second stuck, and one on open ground, {LOCOMOTION_TEXT}; every start moved by up to "
-                f"{metres * 100:g} cm and turned by up to {degrees:g}°, afresh every evaluation; fall or simulator "
-                f"failure: −{-OBSTACLE_PENALTY:g}",
-        seconds=OBSTACLE_SECONDS, penalty=OBSTACLE_PENALTY, start_jitter=OBSTACLE_JITTER,
+        robot="amos-wd02",
+        controller="obstacle-avoidance",
+        evolve="preprocessing",
+        start=empty(2, 2, name="antenna-2-evolved"),
+        episodes=OBSTACLE_EPISODES,
+        score=obstacle_score,
+        fitness=(
+            f"mean over {len(OBSTACLE_EPISODES)} episodes of {OBSTACLE_SECONDS:g} s: {among_obstacles} "
+            "among obstacles, forward progress in 1-s windows without contact (m) − 0.1 per collision − 0.1 "
+            f"per second stuck, and one on open ground, {LOCOMOTION_TEXT}; every start moved by up to "
+            f"{metres * 100:g} cm and turned by up to {degrees:g}°, afresh every evaluation; fall or simulator "
+            f"failure: −{-OBSTACLE_PENALTY:g}"
+        ),
+        seconds=OBSTACLE_SECONDS,
+        penalty=OBSTACLE_PENALTY,
+        start_jitter=OBSTACLE_JITTER,
         # symmetric: I1 (right) mirrors I2 (left), O1 O2, as in the book's antenna-2 (docs/tasks.md, "Why symmetric")
-        defaults={"population": 16, "max_hidden": 2, "p_insert_neuron": 0.05, "p_delete_neuron": 0.05,
-                  "symmetric": True},
-    )  # fmt: skip
+        defaults={
+            "population": 16,
+            "max_hidden": 2,
+            "p_insert_neuron": 0.05,
+            "p_delete_neuron": 0.05,
+            "symmetric": True,
+        },
+    )
 
 
 def _locomotion_start() -> NeuroModule:
@@ -132,10 +145,22 @@ def locomotion_wd06() -> SimTask:
     return SimTask(
         name="locomotion-wd06",
         summary=SUMMARIES["locomotion-wd06"],
-        robot="amos-wd06", controller="forward", evolve="modular", start=_locomotion_start(),
-        episodes=(Episode(None),), score=locomotion_score,
+        robot="amos-wd06",
+        controller="forward",
+        evolve="modular",
+        start=_locomotion_start(),
+        episodes=(Episode(None),),
+        score=locomotion_score,
         fitness=f"4 s on bare ground: {LOCOMOTION_TEXT}; upside down or simulator failure: −1",
         seconds=4.0,
-        defaults={"population": 12, "max_hidden": 12, "p_insert_neuron": 0.0, "p_delete_neuron": 0.0,
-                  "p_insert_synapse": 0.0, "p_delete_synapse": 0.0, "p_weight": 0.2, "sigma_weight": 0.1},
-    )  # fmt: skip
+        defaults={
+            "population": 12,
+            "max_hidden": 12,
+            "p_insert_neuron": 0.0,
+            "p_delete_neuron": 0.0,
+            "p_insert_synapse": 0.0,
+            "p_delete_synapse": 0.0,
+            "p_weight": 0.2,
+            "sigma_weight": 0.1,
+        },
+    )

@@ -16,7 +16,7 @@ from click.testing import CliRunner
 
 import hinton
 from ens3.cli_analyze import analyze
-from ens3.neuromodule import Neuron, NeuroModule, Synapse
+from ens3.neuromodule import NeuroModule, Neuron, Synapse
 from hinton import analysis as A
 from tasks import load_module
 
@@ -79,16 +79,18 @@ def test_simple_auditory_cutoff_and_high_frequency_band():
     k = int(np.argmin(np.abs(r.frequencies - 100)))
     assert r.max[k] == pytest.approx(0.998, abs=0.005) and r.min[k] == pytest.approx(-0.997, abs=0.005)
     # "it will never rise above 0 again": the same cutoff by the output's maximum at threshold 0
-    by_max = A.freq_response(module, A.frequency_grid(100, 1000, 91, 48000), rate_hz=48000, measure="max",
-                             threshold=0.0)  # fmt: skip
+    by_max = A.freq_response(
+        module, A.frequency_grid(100, 1000, 91, 48000), rate_hz=48000, measure="max", threshold=0.0
+    )
     assert by_max.cutoff_hz == pytest.approx(r.cutoff_hz, abs=2)
     below = r.frequencies < r.cutoff_hz - 1
     assert (r.ptp[below] >= 0.5).all() and (r.ptp[r.frequencies > r.cutoff_hz + 1] < 0.5).all()
 
 
 def test_advanced_auditory_cutoff_at_threshold_half():
-    r = A.freq_response(load_module("advanced-auditory"), A.frequency_grid(100, 1000, 91, 48000), rate_hz=48000,
-                        threshold=0.5)  # fmt: skip
+    r = A.freq_response(
+        load_module("advanced-auditory"), A.frequency_grid(100, 1000, 91, 48000), rate_hz=48000, threshold=0.5
+    )
     assert r.cutoff_hz == pytest.approx(400, abs=60)  # Fig. 5.5b / 5.6b
     assert r.min.max() < -0.99 and r.max[-1] < -0.99  # high frequencies end near -0.998
 
@@ -232,8 +234,9 @@ def test_traces_statistics_are_those_of_every_neuron():
     rows = tr.summary()["neurons"]
     assert [r["neuron"] for r in rows] == ["I1", "H1", "O1"]
     for k, r in enumerate(rows):
-        assert (r["min"], r["max"], r["mean"]) == pytest.approx((signals[:, k].min(), signals[:, k].max(),
-                                                                 signals[:, k].mean()))  # fmt: skip
+        assert (r["min"], r["max"], r["mean"]) == pytest.approx(
+            (signals[:, k].min(), signals[:, k].max(), signals[:, k].mean())
+        )
 
 
 # --- naming neurons and parameters --------------------------------------------------------------
@@ -277,11 +280,24 @@ def test_cli_hysteresis_family_json(tmp_path):
 
 
 def test_cli_sweep_bifurcation_phase_spectrum_traces_json():
-    s = as_json("sweep", "simple-auditory", "--weight", "O1:O1", "--from", "0", "--to", "2.5", "--steps", "11",
-                "--tone", "1000")  # fmt: skip
+    s = as_json(
+        "sweep", "simple-auditory", "--weight", "O1:O1", "--from", "0", "--to", "2.5", "--steps", "11", "--tone", "1000"
+    )
     assert s["values"][1] == pytest.approx(0.25) and s["signals"][0]["max"][1] > 0
-    s = as_json("bifurcation", "so2-oscillator", "--weight", "O1:O1", "--weight", "O2:O2", "--from", "0.8",
-                "--to", "1.5", "--steps", "8")  # fmt: skip
+    s = as_json(
+        "bifurcation",
+        "so2-oscillator",
+        "--weight",
+        "O1:O1",
+        "--weight",
+        "O2:O2",
+        "--from",
+        "0.8",
+        "--to",
+        "1.5",
+        "--steps",
+        "8",
+    )
     assert s["points"][0]["class"] == "fixed point" and s["points"][-1]["class"] == "quasi-periodic"
     assert s["transitions"][0]["from"] == "fixed point"
     s = as_json("phase", "so2-oscillator")
@@ -300,8 +316,10 @@ def test_cli_sweep_bifurcation_phase_spectrum_traces_json():
         (("freq-response", "simple-auditory", "--neuron", "O7"), ("no neuron 'O7'", "I1 (id 0, input)")),
         (("freq-response", "simple-auditory", "--steps", "many"), ("'--steps'", "not a valid integer")),
         (("freq-response", "so2-oscillator", "--from", "0.1", "--to", "1"), ("no input neurons",)),
-        (("sweep", "simple-auditory", "--weight", "O1:I1", "--from", "0", "--to", "1", "--tone", "100"),
-         ("no synapse O1:I1", "I1:O1 (1)")),
+        (
+            ("sweep", "simple-auditory", "--weight", "O1:I1", "--from", "0", "--to", "1", "--tone", "100"),
+            ("no synapse O1:I1", "I1:O1 (1)"),
+        ),
         (("sweep", "simple-auditory", "--from", "0", "--to", "1", "--tone", "100"), ("--weight SRC:TGT",)),
         (("bifurcation", "simple-auditory", "--bias", "I1", "--from", "0", "--to", "1"), ("input neuron",)),
         (("hysteresis", "so2-oscillator"), ("--bias NEURON",)),
@@ -312,9 +330,14 @@ def test_cli_sweep_bifurcation_phase_spectrum_traces_json():
         (("freqresponse", "simple-auditory"), ("No such command", "freq-response")),
         (("sweep", "simple-auditory", "--weight", "O1:O1", "--tone", "100"), ("Missing option '--from'",)),
         (("bifurcation", "simple-auditory", "--weight", "O1:O1", "--from", "0"), ("Missing option '--to'",)),
-        (("bifurcation", "so2-oscillator", "--weight", "O1:O1", "--from", "-1e308", "--to", "1e308"),
-         ("wider than a float holds",)),
-        (("freq-response", "simple-auditory", "--threshold", "nan", "--json"), ("'--threshold'", "nan is not a finite number")),
+        (
+            ("bifurcation", "so2-oscillator", "--weight", "O1:O1", "--from", "-1e308", "--to", "1e308"),
+            ("wider than a float holds",),
+        ),
+        (
+            ("freq-response", "simple-auditory", "--threshold", "nan", "--json"),
+            ("'--threshold'", "nan is not a finite number"),
+        ),
         (("freq-response", "simple-auditory", "--threshold", "inf"), ("'--threshold'", "inf is not a finite number")),
         (("freq-response", "simple-auditory", "--input-value", "nan"), ("'--input-value'",)),
         (("freq-response", "simple-auditory", "--settle", "1e9"), ("--settle 1e+09", "10,000,000")),
@@ -322,10 +345,27 @@ def test_cli_sweep_bifurcation_phase_spectrum_traces_json():
         (("hysteresis", "simple-auditory", "--steps", "100000000"), ("--steps 100000000", "10,000,000")),
         (("hysteresis", "simple-auditory", "--hold", "100000000"), ("--hold 100000000", "10,000,000")),
         (("hysteresis", "simple-auditory", "--vary", "O1:O1=nan"), ("--vary 'O1:O1=nan'", "finite")),
-        (("sweep", "simple-auditory", "--weight", "O1:O1", "--from", "0", "--to", "1", "--tone", "1e-9"),
-         ("--tone 1e-09", "10,000,000")),
-        (("sweep", "simple-auditory", "--weight", "O1:O1", "--from", "0", "--to", "1", "--tone", "100",
-          "--duration", "1"), ("--duration 1", "without inputs")),
+        (
+            ("sweep", "simple-auditory", "--weight", "O1:O1", "--from", "0", "--to", "1", "--tone", "1e-9"),
+            ("--tone 1e-09", "10,000,000"),
+        ),
+        (
+            (
+                "sweep",
+                "simple-auditory",
+                "--weight",
+                "O1:O1",
+                "--from",
+                "0",
+                "--to",
+                "1",
+                "--tone",
+                "100",
+                "--duration",
+                "1",
+            ),
+            ("--duration 1", "without inputs"),
+        ),
         (("spectrum", "so2-oscillator", "--duration", "1e9"), ("--duration 1e+09 s at 25.6 Hz", "10,000,000")),
         (("phase", "so2-oscillator", "--steps", "100000000"), ("--steps 100000000", "10,000,000")),
         (("traces", "simple-auditory", "--input", "O1"), ("O1 is an output neuron",)),
@@ -361,8 +401,10 @@ def test_cli_refuses_files_and_options_that_would_be_ignored(tmp_path):
         (("spectrum", "simple-auditory", "--inputs", wav, "--duration", "1"), ("--duration 1 does not apply",)),
         (("phase", "advanced-auditory", "--inputs", wav, "--steps", "100"), ("--steps 100 does not apply",)),
         (("traces", "simple-auditory", "--inputs", wav, "--duration", "1"), ("--duration 1 does not apply",)),
-        (("sweep", "simple-auditory", "--weight", "O1:O1", "--from", "0", "--to", "1", "--inputs", short),
-         ("short.npy has 1 sample(s)",)),
+        (
+            ("sweep", "simple-auditory", "--weight", "O1:O1", "--from", "0", "--to", "1", "--inputs", short),
+            ("short.npy has 1 sample(s)",),
+        ),
     ]:
         assert_user_error(invoke(*args), *fragments)
     autonomous = as_json("traces", "so2-oscillator", "--duration", "1")  # the way to run a network without inputs
@@ -378,10 +420,36 @@ def test_cli_chirp_and_tone_take_the_same_amplitude():
 KIND_ARGS = {
     "freq-response": ("simple-auditory", "--steps", "19"),
     "hysteresis": ("simple-auditory", "--from", "-1", "--to", "1", "--vary", "O1:O1=1.5,2.45,3"),
-    "sweep": ("simple-auditory", "--weight", "O1:O1", "--from", "0", "--to", "2.5", "--steps", "11",
-              "--tone", "100", "--tone", "1000", "--show", "0.25,2.45,2.5"),
-    "bifurcation": ("so2-oscillator", "--weight", "O1:O1", "--weight", "O2:O2", "--from", "0.5", "--to", "2",
-                    "--steps", "31"),
+    "sweep": (
+        "simple-auditory",
+        "--weight",
+        "O1:O1",
+        "--from",
+        "0",
+        "--to",
+        "2.5",
+        "--steps",
+        "11",
+        "--tone",
+        "100",
+        "--tone",
+        "1000",
+        "--show",
+        "0.25,2.45,2.5",
+    ),
+    "bifurcation": (
+        "so2-oscillator",
+        "--weight",
+        "O1:O1",
+        "--weight",
+        "O2:O2",
+        "--from",
+        "0.5",
+        "--to",
+        "2",
+        "--steps",
+        "31",
+    ),
     "phase": ("so2-oscillator",),
     "spectrum": ("so2-oscillator",),
     "traces": ("advanced-auditory", "--tone", "100", "--tone", "1000", "--duration", "0.1"),
@@ -411,8 +479,10 @@ def test_cli_nested_under_a_parent_group_keeps_one_line_errors():
         pass
 
     parent.add_command(analyze)
-    result = CliRunner().invoke(parent, ["analyze", "sweep", "simple-auditory", "--weight", "O9:O1", "--from", "0",
-                                         "--to", "1", "--tone", "100"])  # fmt: skip
+    result = CliRunner().invoke(
+        parent,
+        ["analyze", "sweep", "simple-auditory", "--weight", "O9:O1", "--from", "0", "--to", "1", "--tone", "100"],
+    )
     assert_user_error(result, "no neuron 'O9'")
     ok = CliRunner().invoke(parent, ["analyze", "spectrum", "so2-oscillator", "--json"])
     assert ok.exit_code == 0 and json.loads(ok.stdout)["kind"] == "spectrum"

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from run_checks import same_run
 
 from ens3.backends import EvaluationFailed, ProcessBackend, SerialBackend, make_backend
 from ens3.checkpoint import CLOCK_COLUMNS, HISTORY_COLUMNS, load_checkpoint
@@ -27,8 +28,6 @@ from ens3.population import ARRAYS
 from ens3.runner import RunDirectory
 from tasks import get_task
 from tasks.walking import OBSTACLE_EPISODES
-
-from run_checks import same_run
 
 BUFFER = get_task("auditory-lowpass")
 BUFFER_PARAMS = {"population": 20, "evaluation_steps": 2400}
@@ -60,8 +59,13 @@ def ray_session():
     if started:
         here = str(Path(__file__).parent)  # so that Ray's workers can unpickle the tasks defined in this file
         path = os.pathsep.join(p for p in (here, os.environ.get("PYTHONPATH", "")) if p)
-        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False,
-                 runtime_env={"env_vars": {"PYTHONPATH": path}})
+        ray.init(
+            num_cpus=2,
+            include_dashboard=False,
+            log_to_driver=False,
+            configure_logging=False,
+            runtime_env={"env_vars": {"PYTHONPATH": path}},
+        )
     yield ray
     if started:
         ray.shutdown()
@@ -155,8 +159,12 @@ def test_retries_exhausted_stop_the_run_with_a_clear_error_and_the_checkpoint_in
     task = PoisonedTask(BUFFER, poison=reference.next_id)  # the children of generation 3
     directory = RunDirectory(tmp_path / "run")
     directory.path.mkdir()
-    run = Evolution(task, task_params(BUFFER, {"population": 6, "evaluation_steps": 600}), 5,
-                    backend=ProcessBackend(2, max_retries=2))
+    run = Evolution(
+        task,
+        task_params(BUFFER, {"population": 6, "evaluation_steps": 600}),
+        5,
+        backend=ProcessBackend(2, max_retries=2),
+    )
     from ens3.cli import _drive
 
     with pytest.raises(SystemExit) as stopped:
@@ -173,8 +181,12 @@ def test_retries_exhausted_stop_the_run_with_a_clear_error_and_the_checkpoint_in
 
 def test_retries_exhausted_raise_evaluation_failed_in_python():
     task = PoisonedTask(BUFFER, poison=0)
-    run = Evolution(task, task_params(BUFFER, {"population": 4, "evaluation_steps": 100}), 1,
-                    backend=ProcessBackend(1, max_retries=0))
+    run = Evolution(
+        task,
+        task_params(BUFFER, {"population": 4, "evaluation_steps": 100}),
+        1,
+        backend=ProcessBackend(1, max_retries=0),
+    )
     with pytest.raises(EvaluationFailed, match="died once"):
         run.step()
     assert run.generation == 0
@@ -192,8 +204,21 @@ def test_backend_choices_are_checked():
 
 def test_cli_backend_errors_exit_2_naming_the_problem(tmp_path):
     runner = CliRunner()
-    result = runner.invoke(main, ["evolve", "tactile", "--backend", "serial", "--workers", "2", "--out",
-                                  str(tmp_path / "a"), "--generations", "1"])
+    result = runner.invoke(
+        main,
+        [
+            "evolve",
+            "tactile",
+            "--backend",
+            "serial",
+            "--workers",
+            "2",
+            "--out",
+            str(tmp_path / "a"),
+            "--generations",
+            "1",
+        ],
+    )
     assert result.exit_code == 2 and "serial backend has one worker" in result.output
     result = runner.invoke(main, ["evolve", "tactile", "--ray-address", "x:1", "--out", str(tmp_path / "b")])
     assert result.exit_code == 2 and "needs --backend ray" in result.output
@@ -206,15 +231,19 @@ def test_cli_backend_errors_exit_2_naming_the_problem(tmp_path):
 def test_cli_process_run_from_toml_then_serial_resume_equals_a_serial_run(tmp_path):
     runner = CliRunner()
     config = tmp_path / "run.toml"
-    config.write_text('task = "auditory-lowpass"\nseed = 4\nbackend = "process"\nworkers = 2\n\n'
-                      '[params]\npopulation = 10\nevaluation_steps = 1200\n')
+    config.write_text(
+        'task = "auditory-lowpass"\nseed = 4\nbackend = "process"\nworkers = 2\n\n'
+        "[params]\npopulation = 10\nevaluation_steps = 1200\n"
+    )
     result = runner.invoke(main, ["evolve", str(config), "--generations", "2", "--out", str(tmp_path / "p")])
     assert result.exit_code == 0, result.output
     assert "process with 2 worker(s)" in result.output
     result = runner.invoke(main, ["resume", str(tmp_path / "p"), "--generations", "3", "--quiet"])
     assert result.exit_code == 0, result.output
-    result = runner.invoke(main, ["evolve", str(config), "--generations", "3", "--backend", "serial",
-                                  "--out", str(tmp_path / "s"), "--quiet"])
+    result = runner.invoke(
+        main,
+        ["evolve", str(config), "--generations", "3", "--backend", "serial", "--out", str(tmp_path / "s"), "--quiet"],
+    )
     assert result.exit_code == 0, result.output
     a, b = load_checkpoint(tmp_path / "p"), load_checkpoint(tmp_path / "s")
     for name in ARRAYS:
@@ -242,11 +271,37 @@ def test_an_unreachable_ray_cluster_is_refused_at_once(tmp_path):
     with socket.socket() as s:  # a port nothing listens on
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    result = CliRunner().invoke(main, ["evolve", "tactile", "--backend", "ray", "--ray-address", f"127.0.0.1:{port}",
-                                       "--generations", "1", "--out", str(tmp_path / "r")])
+    result = CliRunner().invoke(
+        main,
+        [
+            "evolve",
+            "tactile",
+            "--backend",
+            "ray",
+            "--ray-address",
+            f"127.0.0.1:{port}",
+            "--generations",
+            "1",
+            "--out",
+            str(tmp_path / "r"),
+        ],
+    )
     assert result.exit_code == 2 and f"cannot reach a Ray cluster at 127.0.0.1:{port}" in result.output
-    result = CliRunner().invoke(main, ["evolve", "tactile", "--backend", "ray", "--ray-address", "nowhere",
-                                       "--generations", "1", "--out", str(tmp_path / "r")])
+    result = CliRunner().invoke(
+        main,
+        [
+            "evolve",
+            "tactile",
+            "--backend",
+            "ray",
+            "--ray-address",
+            "nowhere",
+            "--generations",
+            "1",
+            "--out",
+            str(tmp_path / "r"),
+        ],
+    )
     assert result.exit_code == 2 and "give HOST:PORT" in result.output
 
 

@@ -18,8 +18,15 @@ import numpy as np
 import pytest
 
 import ens3.checkpoint as ck
-from ens3.checkpoint import (HISTORY_COLUMNS, INT_COLUMNS, Checkpoint, find_checkpoint, load_checkpoint, restore_rng,
-                             save_checkpoint)
+from ens3.checkpoint import (
+    HISTORY_COLUMNS,
+    INT_COLUMNS,
+    Checkpoint,
+    find_checkpoint,
+    load_checkpoint,
+    restore_rng,
+    save_checkpoint,
+)
 from ens3.errors import CheckpointError
 from ens3.params import Params
 from ens3.population import ARRAYS, Population
@@ -53,8 +60,12 @@ def make_checkpoint(generation: int = 9, rng: np.random.Generator | None = None)
         rng = np.random.default_rng(7)
         rng.normal(size=13)  # advanced a bit
     pop = make_population()
-    history = {column: np.arange(40, 40 + generation, dtype=np.int64) if column in INT_COLUMNS
-               else np.linspace(0.0, 1.0, generation) + k for k, column in enumerate(HISTORY_COLUMNS)}
+    history = {
+        column: np.arange(40, 40 + generation, dtype=np.int64)
+        if column in INT_COLUMNS
+        else np.linspace(0.0, 1.0, generation) + k
+        for k, column in enumerate(HISTORY_COLUMNS)
+    }
     return Checkpoint(
         task="advanced-auditory",
         task_config='[task]\nname = "advanced-auditory"\n# σ_w 1.0\n',
@@ -190,7 +201,10 @@ def test_readable_with_h5py_alone(saved):
             info = h5py.check_string_dtype(obj.attrs.get_id(name).dtype)
             assert info is not None and (info.encoding, info.length) == ("utf-8", None), name
         assert f["population/labels"].dtype == h5py.string_dtype("utf-8")
-        assert f.attrs.get_id("generation").dtype == np.int64 and f["params"].attrs.get_id("selection_pressure").dtype == np.float64
+        assert (
+            f.attrs.get_id("generation").dtype == np.int64
+            and f["params"].attrs.get_id("selection_pressure").dtype == np.float64
+        )
         assert f["params"].attrs.get_id("decay").dtype == np.bool_ and f["population/connected"].dtype == np.bool_
         assert f["population/weights"].chunks is None and f["population/weights"].compression is None
 
@@ -200,7 +214,7 @@ def test_documented_h5py_example_runs(saved, capsys):
     doc = (ROOT / "docs" / "checkpoint-format.md").read_text(encoding="utf-8")
     example = doc.split("```python\n")[-1].split("```")[0]
     scope: dict = {}
-    exec(example.replace("runs/demo/checkpoint.h5", str(path)), scope)  # noqa: S102
+    exec(example.replace("runs/demo/checkpoint.h5", str(path)), scope)
     assert list(scope["history"]) == list(c.history)
     assert scope["params"] == c.params and type(scope["params"]["decay"]) is bool
     assert scope["rng"].bit_generator.state == c.rng_state
@@ -295,19 +309,42 @@ def test_reads_version_1_which_has_no_symmetric_parameter(saved):
         (lambda f: f.attrs.__delitem__("next_id"), r"no attribute 'next_id' on the root"),
         (lambda f: f["population"].attrs.__delitem__("n_inputs"), r"no attribute 'n_inputs' on 'population'"),
         (lambda f: _replace(f, "history/mean_raw", np.zeros(3)), r"'history/mean_raw' has 3 rows but .* generation 9"),
-        (lambda f: (f.__delitem__("history/best_system"), f["history"].attrs.__setitem__(
-            "columns", [c for c in HISTORY_COLUMNS if c != "best_system"])), r"'history' has no column best_system"),
+        (
+            lambda f: (
+                f.__delitem__("history/best_system"),
+                f["history"].attrs.__setitem__("columns", [c for c in HISTORY_COLUMNS if c != "best_system"]),
+            ),
+            r"'history' has no column best_system",
+        ),
         (lambda f: f["params"].attrs.__delitem__("population"), r"'params' has no attribute population"),
         (lambda f: f["params"].attrs.__setitem__("population", -5), r"its parameters: population must be an integer"),
-        (lambda f: _replace(f, "population/ages", np.zeros(5, np.int64)), r"'population/ids' has 12 individuals but 'population/ages' has 5"),
+        (
+            lambda f: _replace(f, "population/ages", np.zeros(5, np.int64)),
+            r"'population/ids' has 12 individuals but 'population/ages' has 5",
+        ),
         (lambda f: _replace(f, "population/bias", np.zeros((12, 4))), r"'population/bias' has shape \(12, 4\)"),
-        (lambda f: _replace(f, "population/alive", np.zeros((12, 7))), r"'population/alive' holds float64, expected bool"),
-        (lambda f: _replace(f, "best/ids", np.zeros(2, np.int64)), r"'best/ids' has 2 individuals but 'best/parent_ids' has 1"),
-        (lambda f: f["rng"].attrs.__setitem__("state", "{not json"), r"'rng' attribute 'state' is not a usable generator state"),
-        (lambda f: f.attrs.__setitem__("network_rate_hz", -1.0), r"attribute 'network_rate_hz' is -1.0, not a positive number of Hz"),
-        (lambda f: f.attrs.__setitem__("network_rate_hz", "fast"), r"attribute 'network_rate_hz' is 'fast', not a number"),
+        (
+            lambda f: _replace(f, "population/alive", np.zeros((12, 7))),
+            r"'population/alive' holds float64, expected bool",
+        ),
+        (
+            lambda f: _replace(f, "best/ids", np.zeros(2, np.int64)),
+            r"'best/ids' has 2 individuals but 'best/parent_ids' has 1",
+        ),
+        (
+            lambda f: f["rng"].attrs.__setitem__("state", "{not json"),
+            r"'rng' attribute 'state' is not a usable generator state",
+        ),
+        (
+            lambda f: f.attrs.__setitem__("network_rate_hz", -1.0),
+            r"attribute 'network_rate_hz' is -1.0, not a positive number of Hz",
+        ),
+        (
+            lambda f: f.attrs.__setitem__("network_rate_hz", "fast"),
+            r"attribute 'network_rate_hz' is 'fast', not a number",
+        ),
     ],
-)  # fmt: skip
+)
 def test_refuses_damaged_checkpoints(saved, damage, pattern):
     path, _ = saved
     with h5py.File(path, "a") as f:
@@ -360,7 +397,7 @@ def test_invalid_contents_are_refused_before_writing(saved):
         save_checkpoint(path, bad)
     bad = make_checkpoint()
     bad.network_rate_hz = 0.0
-    with pytest.raises(ValueError, match="network_rate_hz must be a positive number of Hz or None, got 0.0"):
+    with pytest.raises(ValueError, match=r"network_rate_hz must be a positive number of Hz or None, got 0.0"):
         save_checkpoint(path, bad)
     assert path.read_bytes() == before
     assert sorted(p.name for p in path.parent.iterdir()) == ["checkpoint.h5"]
@@ -417,8 +454,12 @@ LOOP = textwrap.dedent(
 def test_kill_9_leaves_a_loadable_checkpoint(tmp_path):
     path = tmp_path / "checkpoint.h5"
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    proc = subprocess.Popen([sys.executable, "-c", LOOP.format(tests=str(ROOT / "tests")), str(path)],
-                            stdout=subprocess.PIPE, text=True, env=env)  # fmt: skip
+    proc = subprocess.Popen(
+        [sys.executable, "-c", LOOP.format(tests=str(ROOT / "tests")), str(path)],
+        stdout=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
     try:
         first = proc.stdout.readline()  # the first save is complete: start the clock
         assert first.strip() == "1", "the saving subprocess failed to start"

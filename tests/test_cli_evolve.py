@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from ens3 import NeuroModule
+from ens3 import Ens3Error, NeuroModule
 from ens3.checkpoint import load_checkpoint
 from ens3.cli import main
 from ens3.evolution import Evolution
@@ -49,7 +49,12 @@ def test_evolve_writes_a_run_directory(run_dir):
     assert sorted(p.name for p in run_dir.iterdir()) == ["best.json", "checkpoint.h5", "params.toml"]
     c = load_checkpoint(run_dir / "checkpoint.h5")
     assert (c.generation, c.seed, c.task, c.params["population"], c.params["evaluation_steps"]) == (
-        4, 9, "auditory-lowpass", 12, 1200)  # fmt: skip
+        4,
+        9,
+        "auditory-lowpass",
+        12,
+        1200,
+    )
     assert all(len(v) == 4 for v in c.history.values())
     best = NeuroModule.load(run_dir / "best.json")
     assert best.meta["system_fitness"] == pytest.approx(float(c.best.system_fitness[0]))
@@ -97,8 +102,11 @@ def test_a_checkpoint_gives_any_of_its_individuals(run_dir):
     assert c.network("rank:1").meta["id"] == int(c.population.ids[first])
     some = int(c.population.ids[-1])
     assert c.network(f"id:{some}").meta["id"] == some and c.network(f"id:{some}").name.endswith(f"-id{some}")
-    for individual, message in ((f"rank:{len(c.population) + 1}", f"has ranks 1 to {len(c.population)}"),
-                                ("id:999999", "no individual with id 999999"), ("worst", "use best, rank:K or id:N")):
+    for individual, message in (
+        (f"rank:{len(c.population) + 1}", f"has ranks 1 to {len(c.population)}"),
+        ("id:999999", "no individual with id 999999"),
+        ("worst", "use best, rank:K or id:N"),
+    ):
         result = invoke("export", run_dir, "--individual", individual, "-o", run_dir.parent / "x.json")
         assert result.exit_code == 2 and message in result.stderr, result.stderr
 
@@ -119,7 +127,11 @@ def test_inspect_json_has_the_contract_fields(run_dir):
 
 def test_export_best_rank_and_id(run_dir, tmp_path):
     c = load_checkpoint(run_dir / "checkpoint.h5")
-    for individual, expected_id in [("best", int(c.best.ids[0])), ("rank:1", None), (f"id:{int(c.population.ids[-1])}", int(c.population.ids[-1]))]:  # fmt: skip
+    for individual, expected_id in [
+        ("best", int(c.best.ids[0])),
+        ("rank:1", None),
+        (f"id:{int(c.population.ids[-1])}", int(c.population.ids[-1])),
+    ]:
         out = tmp_path / "net.json"
         result = invoke("export", run_dir, "--individual", individual, "--format", "json", "-o", out)
         assert result.exit_code == 0, result.stderr
@@ -139,7 +151,9 @@ def test_resume_continues_to_the_total_and_equals_an_uninterrupted_run(run_dir, 
     result = invoke("resume", copy, "--generations", "6", "--quiet")
     assert result.exit_code == 0, result.stderr
     whole = tmp_path / "whole"
-    assert invoke("evolve", "auditory-lowpass", "--generations", "6", "--seed", "9", "--out", whole, *FAST).exit_code == 0
+    assert (
+        invoke("evolve", "auditory-lowpass", "--generations", "6", "--seed", "9", "--out", whole, *FAST).exit_code == 0
+    )
     a, b = load_checkpoint(copy / "checkpoint.h5"), load_checkpoint(whole / "checkpoint.h5")
     assert a.generation == b.generation == 6
     np.testing.assert_array_equal(a.population.weights, b.population.weights)
@@ -176,9 +190,13 @@ def test_a_checkpoint_file_resumes_with_files_of_its_own(run_dir, tmp_path):
     assert result.exit_code == 0, result.stderr
     c = load_checkpoint(folder / "a.h5")
     assert (c.generation, c.params["population"], c.param_log) == (5, 12, [])
-    assert (folder / "params.toml").read_text() == "population = 99\n" and (folder / "best.json").read_text() == "my notes"
+    assert (folder / "params.toml").read_text() == "population = 99\n" and (
+        folder / "best.json"
+    ).read_text() == "my notes"
     assert "population = 12" in (folder / "a.params.toml").read_text()
-    assert NeuroModule.load(folder / "a.best.json").meta["system_fitness"] == pytest.approx(float(c.best.system_fitness[0]))
+    assert NeuroModule.load(folder / "a.best.json").meta["system_fitness"] == pytest.approx(
+        float(c.best.system_fitness[0])
+    )
 
 
 def test_resume_applies_set_and_params_toml_edits_and_logs_them(run_dir, tmp_path):
@@ -196,7 +214,9 @@ def test_resume_applies_set_and_params_toml_edits_and_logs_them(run_dir, tmp_pat
 def test_evolve_from_a_config_file_and_default_run_directories(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     config = tmp_path / "lowpass.toml"
-    config.write_text('task = "auditory-lowpass"\nseed = 4\ngenerations = 2\n[params]\npopulation = 10\nevaluation_steps = 600\n')
+    config.write_text(
+        'task = "auditory-lowpass"\nseed = 4\ngenerations = 2\n[params]\npopulation = 10\nevaluation_steps = 600\n'
+    )
     for expected in ("auditory-lowpass", "auditory-lowpass-2"):
         result = invoke("evolve", config, "--quiet")
         assert result.exit_code == 0, result.stderr
@@ -243,8 +263,11 @@ def test_evolve_never_overwrites_what_out_holds(tmp_path):
     mine.mkdir()
     (mine / "best.json").write_text("notes")
     (tmp_path / "afile").write_text("x")
-    for out, message in ((mine, "holds best.json, which the run would overwrite"), ("", "--out is empty"),
-                         (tmp_path / "afile", "is a file, not a directory")):
+    for out, message in (
+        (mine, "holds best.json, which the run would overwrite"),
+        ("", "--out is empty"),
+        (tmp_path / "afile", "is a file, not a directory"),
+    ):
         result = invoke("evolve", "auditory-lowpass", "--generations", "1", "--out", out, *FAST)
         assert result.exit_code == 2 and message in result.stderr, result.stderr
     assert [p.name for p in mine.iterdir()] == ["best.json"] and (mine / "best.json").read_text() == "notes"
@@ -260,8 +283,10 @@ def test_evolve_never_overwrites_what_out_holds(tmp_path):
         (["evolve", "auditory-lowpass", "--set", "novalue"], "novalue"),
         (["evolve", "auditory-lowpass", "--set", "evaluation_steps=99999"], "has 9600 samples"),
         (["evolve", "auditory-lowpass", "--set", "max_hidden=1000000"], "max_hidden must be an integer in [0, 100]"),
-        (["evolve", "auditory-lowpass", "--population", "99999999999999999999999"],
-         "--population 99999999999999999999999: population must be an integer in [1, 10000]"),
+        (
+            ["evolve", "auditory-lowpass", "--population", "99999999999999999999999"],
+            "--population 99999999999999999999999: population must be an integer in [1, 10000]",
+        ),
         (["evolve", "{tmp}/missing.toml"], "no such run configuration"),
         (["evolve", "{bad_toml}"], "unknown key(s) colour"),
         (["evolve", "{no_task}"], 'no task; add a line such as task = "auditory-lowpass"'),
@@ -274,9 +299,26 @@ def test_evolve_never_overwrites_what_out_holds(tmp_path):
         (["plot", "{garbage}"], "garbage.h5"),
         (["evolve", "auditory-lowpass", "--out", "{garbage}/run"], "cannot create the run directory"),
     ],
-    ids=["task", "range", "typo", "no-equals", "too-many-steps", "max-hidden-huge", "population-huge", "missing-config",
-         "bad-config", "config-without-task", "config-task-not-a-name", "config-unknown-task", "empty-dir", "garbage",
-         "resume-garbage", "export-garbage", "plot-garbage", "out-under-a-file"],
+    ids=[
+        "task",
+        "range",
+        "typo",
+        "no-equals",
+        "too-many-steps",
+        "max-hidden-huge",
+        "population-huge",
+        "missing-config",
+        "bad-config",
+        "config-without-task",
+        "config-task-not-a-name",
+        "config-unknown-task",
+        "empty-dir",
+        "garbage",
+        "resume-garbage",
+        "export-garbage",
+        "plot-garbage",
+        "out-under-a-file",
+    ],
 )
 def test_user_errors_exit_2_with_one_line(tmp_path, args, message, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -286,11 +328,19 @@ def test_user_errors_exit_2_with_one_line(tmp_path, args, message, monkeypatch):
     (tmp_path / "unknown_task.toml").write_text('task = "nope"\n')
     garbage = tmp_path / "garbage.h5"
     garbage.write_bytes(b"not a checkpoint at all")
-    names = {"tmp": tmp_path, "bad_toml": tmp_path / "bad.toml", "garbage": garbage,
-             "no_task": tmp_path / "no_task.toml", "task_number": tmp_path / "task_number.toml",
-             "unknown_task": tmp_path / "unknown_task.toml"}
-    result = invoke(*[a.format(**names) for a in args], "--quiet") if args[0] in ("evolve", "resume") else invoke(
-        *[a.format(**names) for a in args])
+    names = {
+        "tmp": tmp_path,
+        "bad_toml": tmp_path / "bad.toml",
+        "garbage": garbage,
+        "no_task": tmp_path / "no_task.toml",
+        "task_number": tmp_path / "task_number.toml",
+        "unknown_task": tmp_path / "unknown_task.toml",
+    }
+    result = (
+        invoke(*[a.format(**names) for a in args], "--quiet")
+        if args[0] in ("evolve", "resume")
+        else invoke(*[a.format(**names) for a in args])
+    )
     assert result.exit_code == 2, (result.exit_code, result.stderr, result.exception)
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0], lines
@@ -323,7 +373,7 @@ def _wait_for_generation(out: Path, proc: subprocess.Popen, generation: int = 2)
         try:
             if load_checkpoint(out / "checkpoint.h5").generation >= generation:
                 return
-        except Exception:
+        except (OSError, Ens3Error):  # not written yet, or being replaced
             pass
         time.sleep(0.05)
     raise AssertionError(f"no checkpoint of generation {generation}: {proc.communicate()}")
@@ -386,10 +436,14 @@ def _count_saves(monkeypatch) -> list[int]:
 
 def _same_run(a, b) -> bool:
     clock = ("wall_s", "evaluation_s", "evaluations_per_s")
-    return a.generation == b.generation and all(
-        np.array_equal(a.history[k], b.history[k]) for k in a.history if k not in clock
-    ) and all(np.array_equal(getattr(a.population, k), getattr(b.population, k), equal_nan=True)
-              for k in ("ids", "ages", "offspring", "raw_fitness", "weights", "connected"))  # fmt: skip
+    return (
+        a.generation == b.generation
+        and all(np.array_equal(a.history[k], b.history[k]) for k in a.history if k not in clock)
+        and all(
+            np.array_equal(getattr(a.population, k), getattr(b.population, k), equal_nan=True)
+            for k in ("ids", "ages", "offspring", "raw_fitness", "weights", "connected")
+        )
+    )
 
 
 def test_a_checkpoint_interval_writes_only_the_last_generation_and_the_same_run(tmp_path, monkeypatch):
@@ -397,11 +451,21 @@ def test_a_checkpoint_interval_writes_only_the_last_generation_and_the_same_run(
     every = invoke("evolve", "auditory-lowpass", "--out", tmp_path / "every", "--generations", "4", *FAST)
     assert every.exit_code == 0 and saved == [1, 2, 3, 4]
     saved.clear()
-    rare = invoke("evolve", "auditory-lowpass", "--out", tmp_path / "rare", "--generations", "4",
-                  "--checkpoint-interval", "3600", *FAST)  # fmt: skip
+    rare = invoke(
+        "evolve",
+        "auditory-lowpass",
+        "--out",
+        tmp_path / "rare",
+        "--generations",
+        "4",
+        "--checkpoint-interval",
+        "3600",
+        *FAST,
+    )
     assert rare.exit_code == 0 and saved == [4]
-    assert _same_run(load_checkpoint(tmp_path / "rare" / "checkpoint.h5"),
-                     load_checkpoint(tmp_path / "every" / "checkpoint.h5"))  # fmt: skip
+    assert _same_run(
+        load_checkpoint(tmp_path / "rare" / "checkpoint.h5"), load_checkpoint(tmp_path / "every" / "checkpoint.h5")
+    )
     saved.clear()
     resumed = invoke("resume", tmp_path / "rare", "--generations", "7", "--checkpoint-interval", "3600", "--quiet")
     assert resumed.exit_code == 0 and saved == [7]
@@ -455,8 +519,17 @@ def test_ens3_evolve_suggests_the_checkpoint_interval_when_saving_dominates(tmp_
     loud = [a for a in FAST if a != "--quiet"]
     every = invoke("evolve", "auditory-lowpass", "--out", tmp_path / "a", "--generations", "24", *loud)
     assert every.exit_code == 0 and every.stderr.count("--checkpoint-interval 1 writes it") == 1
-    rare = invoke("evolve", "auditory-lowpass", "--out", tmp_path / "b", "--generations", "24",
-                  "--checkpoint-interval", "3600", *loud)  # fmt: skip
+    rare = invoke(
+        "evolve",
+        "auditory-lowpass",
+        "--out",
+        tmp_path / "b",
+        "--generations",
+        "24",
+        "--checkpoint-interval",
+        "3600",
+        *loud,
+    )
     assert rare.exit_code == 0 and "--checkpoint-interval 1" not in rare.stderr
 
 
@@ -474,13 +547,31 @@ def test_a_checkpoint_interval_still_writes_the_generation_a_stop_or_a_failure_e
 
     monkeypatch.setattr(Evolution, "step", step)
     saved = _count_saves(monkeypatch)
-    stopped = invoke("evolve", "auditory-lowpass", "--out", tmp_path / "stopped", "--seed", "1",
-                     "--checkpoint-interval", "3600", *FAST)  # fmt: skip
+    stopped = invoke(
+        "evolve",
+        "auditory-lowpass",
+        "--out",
+        tmp_path / "stopped",
+        "--seed",
+        "1",
+        "--checkpoint-interval",
+        "3600",
+        *FAST,
+    )
     assert stopped.exit_code == 0 and saved == [3], stopped.stderr
     assert f"stopped at generation 3; continue with: ens3 resume {tmp_path / 'stopped'}" in stopped.stderr
     saved.clear()
-    failed = invoke("evolve", "auditory-lowpass", "--out", tmp_path / "failed", "--seed", "2",
-                    "--checkpoint-interval", "3600", *FAST)  # fmt: skip
+    failed = invoke(
+        "evolve",
+        "auditory-lowpass",
+        "--out",
+        tmp_path / "failed",
+        "--seed",
+        "2",
+        "--checkpoint-interval",
+        "3600",
+        *FAST,
+    )
     assert failed.exit_code == 3 and saved == [3]
     assert "generation 4 could not be evaluated" in failed.stderr
     assert "checkpoint of generation 3 is intact" in failed.stderr
@@ -518,13 +609,15 @@ main(["evolve", "auditory-lowpass", "--out", sys.argv[1]])
 
 def test_sigterm_while_the_run_starts_is_one_line_and_leaves_nothing(tmp_path):
     out = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "-c", SLOW_START, str(out)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", SLOW_START, str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
     assert proc.stdout.readline() == "loading\n"
     proc.send_signal(signal.SIGTERM)
     _, stderr = proc.communicate(timeout=60)
-    assert proc.returncode == 130 and stderr.strip().endswith("interrupted; files are written only when complete, "
-                                                              "so none was left half-written"), stderr
+    assert proc.returncode == 130 and stderr.strip().endswith(
+        "interrupted; files are written only when complete, so none was left half-written"
+    ), stderr
     assert not out.exists()
 
 
@@ -546,27 +639,36 @@ def test_stopping_at_once_while_saving_names_the_checkpoint_on_disk(tmp_path, mo
     assert load_checkpoint(out / "checkpoint.h5").generation == 2
 
 
-@pytest.mark.parametrize("failure", [
-    OSError(28, "No space left on device"),
-    RuntimeError("Disable slist on flush dest failure failed (file write failed: time = …, filename = 'x', file "
-                 "descriptor = 3, errno = 28, error message = 'No space left on device', buf = 0x5, total write "
-                 "size = 109)"),  # how h5py reports a full disk while it closes the file
-], ids=["oserror", "h5py"])
+@pytest.mark.parametrize(
+    "failure",
+    [
+        OSError(28, "No space left on device"),
+        RuntimeError(
+            "Disable slist on flush dest failure failed (file write failed: time = …, filename = 'x', file "
+            "descriptor = 3, errno = 28, error message = 'No space left on device', buf = 0x5, total write "
+            "size = 109)"
+        ),  # how h5py reports a full disk while it closes the file
+    ],
+    ids=["oserror", "h5py"],
+)
 def test_a_full_disk_stops_the_run_with_the_last_checkpoint_intact(tmp_path, monkeypatch, failure):
     """The checkpoint of generation 3 cannot be written: exit 3, one line naming the file, the reason and the
     checkpoint that is on disk; the run resumes from it once the disk has room."""
     out, result = _evolve_failing_at_save(tmp_path, monkeypatch, failure)
     assert result.exit_code == 3, (result.stderr, result.exception)
-    assert result.stderr.strip() == (f"error: could not write {out / 'checkpoint.h5'}: No space left on device. The "
-                                     f"checkpoint of generation 2 is intact: once the disk has room, ens3 resume {out}")
+    assert result.stderr.strip() == (
+        f"error: could not write {out / 'checkpoint.h5'}: No space left on device. The "
+        f"checkpoint of generation 2 is intact: once the disk has room, ens3 resume {out}"
+    )
     assert load_checkpoint(out / "checkpoint.h5").generation == 2
     monkeypatch.undo()  # the disk has room again
     assert invoke("resume", out, "--generations", "4", "--quiet").exit_code == 0
     assert load_checkpoint(out / "checkpoint.h5").generation == 4
 
 
-@pytest.mark.parametrize("command", [["export", "{run}", "--format", "json", "-o", "{out}"], ["plot", "{run}"]],
-                         ids=["export", "plot"])
+@pytest.mark.parametrize(
+    "command", [["export", "{run}", "--format", "json", "-o", "{out}"], ["plot", "{run}"]], ids=["export", "plot"]
+)
 def test_a_file_that_cannot_be_written_is_one_line_and_the_old_one_stays(run_dir, tmp_path, monkeypatch, command):
     import ens3.files
 
@@ -593,8 +695,10 @@ def test_a_run_that_is_being_evolved_cannot_be_resumed_beside_it(run_dir, tmp_pa
     with exclusive(run):  # as the process evolving it holds it
         result = invoke("resume", run, "--generations", "6", "--quiet")
         assert result.exit_code == 2
-        assert result.stderr.strip() == (f"error: {run} is being evolved by another process (ens3 evolve or resume); "
-                                         "stop that one first (Ctrl-C), or wait for it to finish")
+        assert result.stderr.strip() == (
+            f"error: {run} is being evolved by another process (ens3 evolve or resume); "
+            "stop that one first (Ctrl-C), or wait for it to finish"
+        )
     assert (run / "checkpoint.h5").read_bytes() == before
     assert invoke("resume", run, "--generations", "6", "--quiet").exit_code == 0  # released with its holder
 

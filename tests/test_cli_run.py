@@ -92,19 +92,37 @@ def _bad_inputs(tmp_path: Path) -> dict[str, Path]:
     ("args", "message"),
     [
         (["run", "missing.json", "--inputs", "{good}"], "missing.json: no such network file"),
-        (["run", "no-such-module", "--inputs", "{good}"], "'no-such-module' is neither a network file nor a library module"),
+        (
+            ["run", "no-such-module", "--inputs", "{good}"],
+            "'no-such-module' is neither a network file nor a library module",
+        ),
         (["run", "{invalid}", "--inputs", "{good}"], "synapse #0 (1 -> 0): synapse into input neuron 0"),
         (["run", "simple-auditory", "--inputs", "{tmp}/absent.wav"], "absent.wav"),
         (["run", "simple-auditory", "--inputs", "{garbage}"], "garbage.wav"),
         (["run", "simple-auditory", "--inputs", "{nan}"], "NaN"),
-        (["run", "simple-auditory", "--inputs", "{two}"], "has 2 column(s) but network 'simple-auditory' has 1 input neuron(s)"),
+        (
+            ["run", "simple-auditory", "--inputs", "{two}"],
+            "has 2 column(s) but network 'simple-auditory' has 1 input neuron(s)",
+        ),
         (["run", "simple-auditory", "--inputs", "{odd}"], ".mp3"),
         (["run", "simple-auditory", "--inputs", "{good}", "--out", "{tmp}/no/such/dir/x.npy"], "does not exist"),
-        (["run", "simple-auditory", "--inputs", "{good}", "--out", "{tmp}/x.npy", "--plot", "{tmp}/x.txt"],
-         "x.txt: a figure is written as png, svg, pdf"),
+        (
+            ["run", "simple-auditory", "--inputs", "{good}", "--out", "{tmp}/x.npy", "--plot", "{tmp}/x.txt"],
+            "x.txt: a figure is written as png, svg, pdf",
+        ),
     ],
-    ids=["missing-network", "unknown-module", "invalid-network", "missing-inputs", "unreadable-inputs", "nan-inputs",
-         "wrong-columns", "unknown-suffix", "missing-out-dir", "plot-not-an-image"],
+    ids=[
+        "missing-network",
+        "unknown-module",
+        "invalid-network",
+        "missing-inputs",
+        "unreadable-inputs",
+        "nan-inputs",
+        "wrong-columns",
+        "unknown-suffix",
+        "missing-out-dir",
+        "plot-not-an-image",
+    ],
 )
 def test_user_errors_exit_2_with_one_clear_line(tmp_path, args, message):
     invalid = tmp_path / "invalid.json"
@@ -121,16 +139,26 @@ def test_the_console_script_exits_2_for_a_user_error(tmp_path):
     command = [sys.executable, "-m", "ens3.cli", "run", str(tmp_path / "nope.json"), "--inputs", str(EXAMPLE)]
     proc = subprocess.run(command, capture_output=True, text=True)
     assert proc.returncode == 2
-    assert proc.stderr.strip() == f"error: {tmp_path / 'nope.json'}: no such network file (nor a library module; see `ens3 modules`)"
+    assert (
+        proc.stderr.strip()
+        == f"error: {tmp_path / 'nope.json'}: no such network file (nor a library module; see `ens3 modules`)"
+    )
 
 
-@pytest.mark.parametrize("args, line", [
-    (["run", "simple-auditory"], "error: ens3 run: Missing option '--inputs'. (see ens3 run --help)"),
-    (["evolve", "auditory-lowpass", "--generations", "-3"],
-     "error: ens3 evolve: Invalid value for '--generations': -3 is not in the range x>=1. (see ens3 evolve --help)"),
-    (["evolv"], "error: No such command 'evolv'. Did you mean 'evolve'? (see ens3 --help)"),
-    (["--bogus"], "error: ens3: No such option '--bogus'. (see ens3 --help)"),
-], ids=["missing-option", "bad-value", "no-such-command", "no-such-group-option"])
+@pytest.mark.parametrize(
+    "args, line",
+    [
+        (["run", "simple-auditory"], "error: ens3 run: Missing option '--inputs'. (see ens3 run --help)"),
+        (
+            ["evolve", "auditory-lowpass", "--generations", "-3"],
+            "error: ens3 evolve: Invalid value for '--generations': -3 is not in the range x>=1. (see ens3 "
+            "evolve --help)",
+        ),
+        (["evolv"], "error: No such command 'evolv'. Did you mean 'evolve'? (see ens3 --help)"),
+        (["--bogus"], "error: ens3: No such option '--bogus'. (see ens3 --help)"),
+    ],
+    ids=["missing-option", "bad-value", "no-such-command", "no-such-group-option"],
+)
 def test_usage_errors_are_one_line_with_exit_2(args, line):
     """Click's own report is four lines (usage, "Try … --help", a blank, the error); DESIGN.md asks for one."""
     result = CliRunner().invoke(main, args, prog_name="ens3")
@@ -146,8 +174,14 @@ def test_modules_lists_the_library():
     names = [line.split()[0] for line in result.stdout.splitlines()]
     assert {"simple-auditory", "advanced-auditory", "so2-oscillator"} <= set(names)
     listing = json.loads(invoke("modules", "--json").stdout)
-    assert listing["advanced-auditory"] == {**listing["advanced-auditory"], "inputs": 1, "outputs": 1, "hidden": 1,
-                                            "synapses": 4, "figure": "Fig. 5.5"}
+    assert listing["advanced-auditory"] == {
+        **listing["advanced-auditory"],
+        "inputs": 1,
+        "outputs": 1,
+        "hidden": 1,
+        "synapses": 4,
+        "figure": "Fig. 5.5",
+    }
 
 
 def test_a_buffer_saved_as_h5_runs(tmp_path):
@@ -160,9 +194,11 @@ def test_a_buffer_saved_as_h5_runs(tmp_path):
 def test_a_network_without_inputs_is_pointed_to_its_autonomous_run(tmp_path):
     one = tmp_path / "one.npy"
     np.save(one, np.zeros(10))
-    assert_user_error(invoke("run", "so2-oscillator", "--inputs", one),
-                      "'so2-oscillator' has no input neurons, so there is no input file to run it over; run it "
-                      "autonomously with `ens3 analyze traces so2-oscillator`")  # fmt: skip
+    assert_user_error(
+        invoke("run", "so2-oscillator", "--inputs", one),
+        "'so2-oscillator' has no input neurons, so there is no input file to run it over; run it "
+        "autonomously with `ens3 analyze traces so2-oscillator`",
+    )
 
 
 def test_help_says_what_rate_and_modules_json_give():

@@ -58,8 +58,9 @@ from yars_compat.robot import Robot  # noqa: E402
 
 def test_table_5_1_has_one_row_for_every_combination_of_the_four_channels():
     assert len(fusion.TABLE_5_1) == 16
-    assert {key for key in fusion.TABLE_5_1} == {(a, b, c, d) for a in (1, -1) for b in (1, -1) for c in (1, -1)
-                                                 for d in (1, -1)}
+    assert {key for key in fusion.TABLE_5_1} == {
+        (a, b, c, d) for a in (1, -1) for b in (1, -1) for c in (1, -1) for d in (1, -1)
+    }
     assert {action for _, action in fusion.TABLE_5_1.values()} <= set(fusion.ACTIONS)
 
 
@@ -134,22 +135,26 @@ def test_hearing_in_silence_reports_no_sound():
 
 
 def test_the_hearing_controllers_need_the_auditory_sensor():
-    with Robot("amos-wd02") as r:
-        with pytest.raises(SimulatorError, match="auditory=True"):
-            ComposedController(r, "sound-tropism")
+    with Robot("amos-wd02") as r, pytest.raises(SimulatorError, match="auditory=True"):
+        ComposedController(r, "sound-tropism")
 
 
 # --- the controllers on the machine ------------------------------------------------------------------------------
 
 
 def _source_arena(start_xy, on=((0.0, 3600.0),)):
-    return parse_arena({
-        "format": "ens3.arena/1", "size": [4.0, 4.0], "walls": False,
-        "obstacles": [{"type": "cylinder", "center": [0.0, 0.0], "radius": 0.02, "height": 0.3}],
-        "sound_sources": [{"position": [0.0, 0.0], "frequency_hz": 200.0, "amplitude": 1.0,
-                           "on": [list(i) for i in on]}],
-        "start": {"position": list(start_xy), "yaw_deg": 0.0},
-    })  # fmt: skip
+    return parse_arena(
+        {
+            "format": "ens3.arena/1",
+            "size": [4.0, 4.0],
+            "walls": False,
+            "obstacles": [{"type": "cylinder", "center": [0.0, 0.0], "radius": 0.02, "height": 0.3}],
+            "sound_sources": [
+                {"position": [0.0, 0.0], "frequency_hz": 200.0, "amplitude": 1.0, "on": [list(i) for i in on]}
+            ],
+            "start": {"position": list(start_xy), "yaw_deg": 0.0},
+        }
+    )
 
 
 def test_sound_tropism_turns_toward_a_source_on_the_left():
@@ -258,20 +263,23 @@ def _record(kind: str, robot: str, steps: int):
 
 
 @pytest.mark.skipif(_GCC is None, reason="needs gcc")
-@pytest.mark.parametrize("kind, robot", [("behavior-fusion", "wd02"), ("sound-tropism", "wd02"),
-                                         ("obstacle-avoidance", "wd06")])
+@pytest.mark.parametrize(
+    "kind, robot", [("behavior-fusion", "wd02"), ("sound-tropism", "wd02"), ("obstacle-avoidance", "wd06")]
+)
 def test_a_whole_controller_exported_as_c_sends_the_same_motors(kind, robot, tmp_path):
     from click.testing import CliRunner
 
     from ens3.cli import main
 
-    result = CliRunner().invoke(main, ["export", f"{kind}-{robot}", "--format", "c", "-o", str(tmp_path / "ctrl.c"),
-                                       "--prefix", "ctrl"])
+    result = CliRunner().invoke(
+        main, ["export", f"{kind}-{robot}", "--format", "c", "-o", str(tmp_path / "ctrl.c"), "--prefix", "ctrl"]
+    )
     assert result.exit_code == 0, result.output
     (tmp_path / "main.c").write_text(_MAIN_C)
     flags = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-O2"]
-    build = subprocess.run([_GCC, *flags, "-o", "prog", "main.c", "ctrl.c", "-lm"], cwd=tmp_path, capture_output=True,
-                           text=True)
+    build = subprocess.run(
+        [_GCC, *flags, "-o", "prog", "main.c", "ctrl.c", "-lm"], cwd=tmp_path, capture_output=True, text=True
+    )
     assert build.returncode == 0 and build.stderr == "", build.stderr
     stream, expected, actions = _record(kind, robot, 1800)  # 24 s: Om, Cm, Om again for the fusion
     run = subprocess.run([str(tmp_path / "prog")], input=stream.tobytes(), capture_output=True, check=True)
@@ -288,6 +296,7 @@ def test_a_controller_exports_only_as_c(tmp_path):
 
     from ens3.cli import main
 
-    result = CliRunner().invoke(main, ["export", "behavior-fusion-wd02", "--format", "json", "-o",
-                                       str(tmp_path / "c.json")])
+    result = CliRunner().invoke(
+        main, ["export", "behavior-fusion-wd02", "--format", "json", "-o", str(tmp_path / "c.json")]
+    )
     assert result.exit_code == 2 and "only as C" in result.output

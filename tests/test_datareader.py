@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import wave
 import warnings
+import wave
 from pathlib import Path
 
 import h5py
@@ -241,8 +241,13 @@ def test_missing_file_and_unknown_suffix(tmp_path):
 def test_round_trips_are_lossless_where_the_format_allows(tmp_path):
     rng = np.random.default_rng(0)
     inputs = rng.uniform(-1, 1, (50, 2))
-    buffer = SignalBuffer(inputs, targets=rng.uniform(-1, 1, (50, 1)), rate_hz=48000, description="round trip",
-                          labels={"touch": rng.random(50) > 0.5, "frequency_hz": rng.uniform(0, 1e3, 50)})
+    buffer = SignalBuffer(
+        inputs,
+        targets=rng.uniform(-1, 1, (50, 1)),
+        rate_hz=48000,
+        description="round trip",
+        labels={"touch": rng.random(50) > 0.5, "frequency_hz": rng.uniform(0, 1e3, 50)},
+    )
     for suffix in (".npy", ".csv"):
         save(buffer, tmp_path / f"a{suffix}")
         back = load(tmp_path / f"a{suffix}")
@@ -293,8 +298,11 @@ def test_a_save_that_is_interrupted_leaves_the_old_file_as_it_was(tmp_path, monk
 
 
 def test_map_to_unit_uses_each_columns_range_and_maps_constants_to_zero():
-    buffer = SignalBuffer(np.array([[0.0, 5.0, 7.0], [10.0, 15.0, 7.0], [5.0, 10.0, 7.0]]), targets=[1.0, 2.0, 3.0],
-                          labels={"k": np.arange(3)})
+    buffer = SignalBuffer(
+        np.array([[0.0, 5.0, 7.0], [10.0, 15.0, 7.0], [5.0, 10.0, 7.0]]),
+        targets=[1.0, 2.0, 3.0],
+        labels={"k": np.arange(3)},
+    )
     mapped = map_to_unit(buffer)
     np.testing.assert_array_equal(mapped.inputs, [[-1, -1, 0], [1, 1, 0], [0, 0, 0]])
     np.testing.assert_array_equal(mapped.targets[:, 0], [1, 2, 3])
@@ -473,7 +481,7 @@ def test_stepped_sweep_holds_each_frequency():
     label = buffer.labels["frequency_hz"]
     np.testing.assert_array_equal(np.unique(label), [100, 400, 700, 1000])
     for k, f in enumerate((100, 400, 700, 1000)):
-        assert _peak_hz(buffer.inputs[k * 2000:(k + 1) * 2000, 0], 8000) == pytest.approx(f, abs=4)
+        assert _peak_hz(buffer.inputs[k * 2000 : (k + 1) * 2000, 0], 8000) == pytest.approx(f, abs=4)
     assert np.max(np.abs(np.diff(buffer.inputs[:, 0]))) <= 2 * np.pi * 1000 / 8000 + 1e-9
 
 
@@ -483,7 +491,7 @@ def test_vary_amplitude_is_a_smooth_piecewise_constant_envelope():
     envelope = varied.labels["amplitude"]
     np.testing.assert_allclose(varied.inputs[:, 0], source.inputs[:, 0] * envelope)
     assert envelope.min() >= 0.2 and envelope.max() <= 1.0
-    middle = envelope[1200:2400 - 240]  # inside the first segment's plateau
+    middle = envelope[1200 : 2400 - 240]  # inside the first segment's plateau
     assert np.all(middle == middle[0])
     assert len(np.unique(np.round(envelope[::2400], 12))) >= 8  # ten segments, new level each
     assert np.max(np.abs(np.diff(envelope))) < 0.8 * np.pi / 240  # raised-cosine ramp over 240 samples
@@ -527,8 +535,9 @@ def test_whisker_bursts_ring_near_1400_and_5200_hz_while_touching():
 
 def test_stereo_delay_lead_and_levels_follow_the_schedule():
     rate, f = 2000, 200
-    buffer = synth.stereo(f, rate, segment_s=0.05, sides=(1, -1, 0, 1), delays_s=(1.25e-3, 0.6e-3, 0.0, 0.3e-3),
-                          level_ratio=0.5)
+    buffer = synth.stereo(
+        f, rate, segment_s=0.05, sides=(1, -1, 0, 1), delays_s=(1.25e-3, 0.6e-3, 0.0, 0.3e-3), level_ratio=0.5
+    )
     right, left = buffer.inputs[:, 0], buffer.inputs[:, 1]
     assert buffer.inputs.shape == (400, 2)
     t = np.arange(400) / rate
@@ -564,8 +573,17 @@ def test_stereo_like_fig_5_10b_and_refusing_overlong_delays():
 
 def test_package_exports():
     assert datareader.synth is synth
-    assert set(datareader.__all__) == {"SignalBuffer", "load", "save", "map_to_unit", "resample", "quantize",
-                                       "concatenate", "mix", "synth"}
+    assert set(datareader.__all__) == {
+        "SignalBuffer",
+        "load",
+        "save",
+        "map_to_unit",
+        "resample",
+        "quantize",
+        "concatenate",
+        "mix",
+        "synth",
+    }
 
 
 def test_a_truncated_wav_is_refused_naming_the_file(tmp_path):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from run_checks import same_run
 
 from ens3.backends import SerialBackend
 from ens3.checkpoint import load_checkpoint, save_checkpoint
@@ -15,14 +16,13 @@ from hinton.compiled import pack_dense
 from tasks import get_task
 from tasks.auditory import is_lowpass
 
-from run_checks import same_run
-
 TASK = get_task("auditory-lowpass")
 
 
 def short_run(seed: int = 3, backend=None, **params) -> Evolution:
-    return Evolution(TASK, task_params(TASK, {"population": 20, "evaluation_steps": 2400, **params}), seed,
-                     backend=backend)
+    return Evolution(
+        TASK, task_params(TASK, {"population": 20, "evaluation_steps": 2400, **params}), seed, backend=backend
+    )
 
 
 def test_a_generation_keeps_parents_unchanged_and_traces_lineage():
@@ -146,7 +146,11 @@ def test_an_edited_params_toml_is_applied_and_a_bad_edit_ignored(tmp_path):
     assert said == ["params.toml: selection_pressure 0.55 -> 1.5 from generation 1"]
     directory.params.write_text(text.replace("p_weight = 0.3", "p_weight = 7"))
     directory.reload_params(run, said.append)
-    assert said[-1].startswith("warning: ") and "p_weight" in said[-1] and said[-1].endswith("keeping the current parameters")
+    assert (
+        said[-1].startswith("warning: ")
+        and "p_weight" in said[-1]
+        and said[-1].endswith("keeping the current parameters")
+    )
     assert run.params.p_weight == 0.3 and run.params.selection_pressure == 1.5
     directory.params.write_text(text.replace("evaluation_steps = 2400", "evaluation_steps = 99999"))
     directory.reload_params(run, said.append)
@@ -236,8 +240,9 @@ def test_sound_direction_targets_follow_the_source_side():
     task = get_task("sound-direction")
     side = task.buffer.labels["side"]
     assert (len(task.buffer), task.n_inputs, task.n_outputs) == (7000, 2, 2)
-    np.testing.assert_array_equal(task.buffer.targets, np.column_stack([np.where(side > 0, 1.0, -1.0),
-                                                                          np.where(side < 0, 1.0, -1.0)]))
+    np.testing.assert_array_equal(
+        task.buffer.targets, np.column_stack([np.where(side > 0, 1.0, -1.0), np.where(side < 0, 1.0, -1.0)])
+    )
     assert set(side.tolist()) == {-1, 1}  # the source is always somewhere, as in Fig. 5.10b
     changes = np.flatnonzero(np.diff(side) != 0) + 1
     assert len(changes) > 10
@@ -254,13 +259,32 @@ def test_a_population_that_dies_out_stops_the_run_with_a_clear_error_and_the_gen
     from ens3.cli import main
 
     out = tmp_path / "run"
-    result = CliRunner().invoke(main, ["evolve", "auditory-lowpass", "--out", str(out), "--population", "2",
-                                       "--set", "keep_best=0", "--set", "evaluation_steps=500", "--generations", "60",
-                                       "--seed", "1", "--quiet"])  # fmt: skip
+    result = CliRunner().invoke(
+        main,
+        [
+            "evolve",
+            "auditory-lowpass",
+            "--out",
+            str(out),
+            "--population",
+            "2",
+            "--set",
+            "keep_best=0",
+            "--set",
+            "evaluation_steps=500",
+            "--generations",
+            "60",
+            "--seed",
+            "1",
+            "--quiet",
+        ],
+    )
     assert result.exit_code == 2, result.output
-    line = ("error: the population died out in generation 9: selection gave no individual an offspring, which "
-            f"keep_best = 0 allows. The checkpoint of generation 8 is intact: continue with elitism, ens3 resume {out} "
-            "--set keep_best=1\n")
+    line = (
+        "error: the population died out in generation 9: selection gave no individual an offspring, which "
+        f"keep_best = 0 allows. The checkpoint of generation 8 is intact: continue with elitism, ens3 resume {out} "
+        "--set keep_best=1\n"
+    )
     assert result.stderr == line
     saved = load_checkpoint(out / "checkpoint.h5")
     assert saved.generation == 8 and len(saved.population) >= 1

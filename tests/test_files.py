@@ -36,8 +36,11 @@ def test_a_system_error_names_the_target_not_the_temporary(tmp_path):
     with pytest.raises(OSError) as failed, replacing(path) as tmp:
         tmp.write_text("half")
         raise OSError(28, "No space left on device")
-    assert (failed.value.errno, failed.value.strerror, failed.value.filename) == (28, "No space left on device",
-                                                                                   str(path))  # fmt: skip
+    assert (failed.value.errno, failed.value.strerror, failed.value.filename) == (
+        28,
+        "No space left on device",
+        str(path),
+    )
     with pytest.raises(FileNotFoundError) as missing, replacing(tmp_path / "nowhere" / "x.txt") as tmp:
         tmp.write_text("x")  # the folder does not exist
     assert missing.value.filename == str(tmp_path / "nowhere" / "x.txt")

@@ -24,9 +24,19 @@ from hypothesis import strategies as st
 import hinton
 from ens3.cli import main
 from ens3.errors import Ens3Error
-from ens3.formats import FORMATS, FormatError, LossWarning, export, format_for_suffix, load_network
-from ens3.formats import c_code, drawing, evosun_xml, nerd_onn
-from ens3.neuromodule import Neuron, NeuroModule, Synapse
+from ens3.formats import (
+    FORMATS,
+    FormatError,
+    LossWarning,
+    c_code,
+    drawing,
+    evosun_xml,
+    export,
+    format_for_suffix,
+    load_network,
+    nerd_onn,
+)
+from ens3.neuromodule import NeuroModule, Neuron, Synapse
 from tasks import load_module, module_names, resolve_network
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -51,13 +61,16 @@ def random_module(seed: int, n_inputs: int | None = None) -> NeuroModule:
     for neuron_id, role in zip(ids, roles):
         counts[role] += 1
         computing = role != "input"
-        neurons.append(Neuron(
-            neuron_id, role,
-            bias=float(rng.uniform(-1, 1)) if computing else 0.0,
-            decay=float(rng.uniform(0, 0.9)) if computing and rng.random() < 0.5 else 0.0,
-            label=f"{role[0].upper()}{counts[role]}" if rng.random() < 0.8 else None,
-            fixed=bool(rng.random() < 0.2),
-        ))  # fmt: skip
+        neurons.append(
+            Neuron(
+                neuron_id,
+                role,
+                bias=float(rng.uniform(-1, 1)) if computing else 0.0,
+                decay=float(rng.uniform(0, 0.9)) if computing and rng.random() < 0.5 else 0.0,
+                label=f"{role[0].upper()}{counts[role]}" if rng.random() < 0.8 else None,
+                fixed=bool(rng.random() < 0.2),
+            )
+        )
     order = rng.permutation(len(neurons))
     neurons = [neurons[k] for k in order]
     synapses = []
@@ -136,8 +149,13 @@ def _main_c(count: int) -> str:
             "    return 0;",
             "}",
         ]
-    lines += ["int main(int argc, char **argv)", "{", "    long steps;", "    if (argc < 2) return 3;",
-              "    steps = atol(argv[1]);"]  # fmt: skip
+    lines += [
+        "int main(int argc, char **argv)",
+        "{",
+        "    long steps;",
+        "    if (argc < 2) return 3;",
+        "    steps = atol(argv[1]);",
+    ]
     for k in range(count):
         lines.append(f'    if (run{k}("in{k}.bin", "out{k}.bin", steps)) return 10 + {k};')
     lines += ["    return 0;", "}"]
@@ -152,7 +170,11 @@ def test_c_export_compiles_strictly_and_reproduces_hinton(tmp_path):
         written = export(module, "c", tmp_path / f"net{k}.c", prefix=f"net{k}")
         assert written == [tmp_path / f"net{k}.c", tmp_path / f"net{k}.h"]
         header = written[1].read_text()
-        for macro, value in (("N_INPUTS", module.n_inputs), ("N_OUTPUTS", module.n_outputs), ("N_NEURONS", module.n_neurons)):
+        for macro, value in (
+            ("N_INPUTS", module.n_inputs),
+            ("N_OUTPUTS", module.n_outputs),
+            ("N_NEURONS", module.n_neurons),
+        ):
             assert f"#define NET{k}_{macro} {value}\n" in header
         assert f"void net{k}_step(net{k}_state *s, const double *inputs, double *outputs);" in header
         source = written[0].read_text()
@@ -162,10 +184,15 @@ def test_c_export_compiles_strictly_and_reproduces_hinton(tmp_path):
         _inputs_for(k, module).tofile(tmp_path / f"in{k}.bin")
     (tmp_path / "main.c").write_text(_main_c(len(CODE_MODULES)))
     for src in sources:  # each translation unit on its own, also under -pedantic
-        subprocess.run([GCC, *STRICT, "-pedantic", "-c", str(src), "-o", str(src.with_suffix(".o"))], check=True,
-                       capture_output=True, cwd=tmp_path)  # fmt: skip
-    build = subprocess.run([GCC, *STRICT, "-o", "prog", "main.c", *map(str, sources), "-lm"], capture_output=True,
-                           text=True, cwd=tmp_path)  # fmt: skip
+        subprocess.run(
+            [GCC, *STRICT, "-pedantic", "-c", str(src), "-o", str(src.with_suffix(".o"))],
+            check=True,
+            capture_output=True,
+            cwd=tmp_path,
+        )
+    build = subprocess.run(
+        [GCC, *STRICT, "-o", "prog", "main.c", *map(str, sources), "-lm"], capture_output=True, text=True, cwd=tmp_path
+    )
     assert build.returncode == 0, build.stderr
     assert build.stderr == ""  # warning-free
     subprocess.run([str(tmp_path / "prog"), str(STEPS)], check=True, cwd=tmp_path)
@@ -193,11 +220,14 @@ def test_c_names_follow_the_file_and_the_prefix(tmp_path):
 
 
 INJECTING = NeuroModule(
-    (Neuron(0, "input", label="*/ x = 1; /*"), Neuron(1, "output", bias=0.5, label="/*/"),
-     Neuron(2, "hidden", label="a*//b")),
+    (
+        Neuron(0, "input", label="*/ x = 1; /*"),
+        Neuron(1, "output", bias=0.5, label="/*/"),
+        Neuron(2, "hidden", label="a*//b"),
+    ),
     (Synapse(0, 1, 1.0), Synapse(2, 1, 0.5), Synapse(0, 2, -1.0)),
     name="*/ int y; /*",
-)  # fmt: skip
+)
 INPUTS_ONLY = NeuroModule((Neuron(0, "input"), Neuron(1, "input")), (), name="inputs-only")
 
 
@@ -251,7 +281,7 @@ def _check_python_export(tmp_path, indices) -> float:
         source = path.read_text()
         assert re.findall(r"^(?:import|from) (\w+)", source, re.M) == ["math"]  # dependency-free
         ctrl = _import_file(path, f"ens3_generated_{k}")
-        assert (ctrl.N_INPUTS, ctrl.N_OUTPUTS, ctrl.N_NEURONS) == (module.n_inputs, module.n_outputs, module.n_neurons)
+        assert (module.n_inputs, module.n_outputs, module.n_neurons) == (ctrl.N_INPUTS, ctrl.N_OUTPUTS, ctrl.N_NEURONS)
         assert list(ctrl.LABELS) == module.labels()
         x = _inputs_for(k, module)
         states, outputs = _run_python_controller(ctrl, x)
@@ -296,11 +326,16 @@ def modules(draw):
     roles = draw(st.lists(st.sampled_from(["input", "hidden", "output"]), min_size=n, max_size=n))
     ids = draw(st.lists(st.integers(0, 10_000), min_size=n, max_size=n, unique=True))
     neurons = [
-        Neuron(i, role, bias=0.0 if role == "input" else draw(finite),
-               decay=0.0 if role == "input" else draw(st.sampled_from([0.0, 0.0, 0.5, 1.0, 0.123456789])),
-               label=draw(labels), fixed=draw(st.booleans()))
+        Neuron(
+            i,
+            role,
+            bias=0.0 if role == "input" else draw(finite),
+            decay=0.0 if role == "input" else draw(st.sampled_from([0.0, 0.0, 0.5, 1.0, 0.123456789])),
+            label=draw(labels),
+            fixed=draw(st.booleans()),
+        )
         for i, role in zip(ids, roles)
-    ]  # fmt: skip
+    ]
     pairs = [(s.id, t.id) for s in neurons for t in neurons if t.role != "input"]
     chosen = draw(st.lists(st.sampled_from(pairs), unique=True, max_size=12)) if pairs else []
     synapses = [Synapse(s, t, draw(finite), fixed=draw(st.booleans())) for s, t in chosen]
@@ -339,18 +374,33 @@ def test_files_round_trip_for_random_and_library_networks(tmp_path, fmt, suffix)
 def test_evosun_xml_is_what_isee_reads(tmp_path):
     """Neurons in ISEE's order (inputs, outputs, hidden), Source = position, static = fixed, Kappa = decay."""
     module = NeuroModule(
-        (Neuron(7, "hidden", bias=0.5, decay=0.25, label="H"), Neuron(3, "output", bias=-1.0, fixed=True),
-         Neuron(1, "input", label="I")),
+        (
+            Neuron(7, "hidden", bias=0.5, decay=0.25, label="H"),
+            Neuron(3, "output", bias=-1.0, fixed=True),
+            Neuron(1, "input", label="I"),
+        ),
         (Synapse(1, 7, 0.01), Synapse(7, 3, 32.0, fixed=True), Synapse(3, 3, 0.27), Synapse(3, 7, -2.0)),
-    )  # fmt: skip
+    )
     text = evosun_xml.to_xml(module)
     root = __import__("xml.etree.ElementTree", fromlist=["x"]).fromstring(text.encode())
     assert root.tag == "Net" and root.attrib == {"Transferfunction": "tanh", "SynapseMode": "conventional"}
     layers = [(n.get("Layer"), n.get("Bias"), n.get("Process"), n.get("Kappa")) for n in root.findall("Neuron")]
-    assert layers == [("input", "0.0", "dynamic", None), ("output", "-1.0", "static", None), ("hidden", "0.5", "dynamic", "0.25")]
+    assert layers == [
+        ("input", "0.0", "dynamic", None),
+        ("output", "-1.0", "static", None),
+        ("hidden", "0.5", "dynamic", "0.25"),
+    ]
     synapses = [[(s.get("Source"), s.get("Strength"), s.get("Process")) for s in n.findall("Synapse")] for n in root]
-    assert synapses == [[], [("1", "0.27", "dynamic"), ("2", "32.0", "static")], [("0", "0.01", "dynamic"), ("1", "-2.0", "dynamic")]]
-    assert "<Neuron" in text and "/>\n  </Neuron>" in text and "<Neuron Bias=\"0.0\" Layer=\"input\" Process=\"dynamic\">\n  </Neuron>" in text
+    assert synapses == [
+        [],
+        [("1", "0.27", "dynamic"), ("2", "32.0", "static")],
+        [("0", "0.01", "dynamic"), ("1", "-2.0", "dynamic")],
+    ]
+    assert (
+        "<Neuron" in text
+        and "/>\n  </Neuron>" in text
+        and '<Neuron Bias="0.0" Layer="input" Process="dynamic">\n  </Neuron>' in text
+    )
 
 
 def _strip_ens3_comment(text: str) -> str:
@@ -405,19 +455,26 @@ def test_a_net_as_isee_writes_it(tmp_path):
     module = load_network(path)
     assert module.name == "isee"
     assert [(n.id, n.role, n.bias, n.decay, n.label, n.fixed) for n in module.neurons] == [
-        (0, "input", 0.0, 0.0, "I1", True), (1, "output", -0.1, 0.5, "O1", False), (2, "hidden", 6.7, 0.0, "H1", False),
+        (0, "input", 0.0, 0.0, "I1", True),
+        (1, "output", -0.1, 0.5, "O1", False),
+        (2, "hidden", 6.7, 0.0, "H1", False),
     ]  # fmt: skip  (consistent = may vary, may not be deleted: not ens3's fixed)
     assert [(s.source, s.target, s.weight, s.fixed) for s in module.synapses] == [
-        (0, 1, 1e-4, True), (1, 1, 2.45, False), (2, 1, -35.0, False), (1, 2, -1.0, False)
+        (0, 1, 1e-4, True),
+        (1, 1, 2.45, False),
+        (2, 1, -35.0, False),
+        (1, 2, -1.0, False),
     ]
 
 
 def _evolution_file() -> str:
     def net(bias: float, weight: float) -> str:
-        return (f'<Net Transferfunction="tanh" SynapseMode="conventional" OutputPerformance="0" SystemPerformance="0">'
-                f'<Neuron Bias="0" Layer="input" Process="dynamic"> </Neuron>'
-                f'<Neuron Bias="{bias}" Layer="output" Process="dynamic"><Synapse Source="0" Strength="{weight}" '
-                f'Process="dynamic"/></Neuron></Net>')  # fmt: skip
+        return (
+            f'<Net Transferfunction="tanh" SynapseMode="conventional" OutputPerformance="0" SystemPerformance="0">'
+            f'<Neuron Bias="0" Layer="input" Process="dynamic"> </Neuron>'
+            f'<Neuron Bias="{bias}" Layer="output" Process="dynamic"><Synapse Source="0" Strength="{weight}" '
+            f'Process="dynamic"/></Neuron></Net>'
+        )
 
     generations = []
     fitness = [[(1.0, 11), (2.5, 12), (0.5, 13)], [(2.5, 12), (3.75, 21), (3.0, 22)]]
@@ -427,18 +484,28 @@ def _evolution_file() -> str:
             f"{net(f / 10, pin)}</EvoObject>"
             for k, (f, pin) in enumerate(individuals)
         )
-        generations.append(f'<Generation Index="{g}"><Population Name="pop1" Index="0"><Comment> run </Comment>'
-                           f"{objects}</Population></Generation>")  # fmt: skip
-    return ('<?xml version="1.0" encoding="LATIN1"?>\n<!DOCTYPE Evolution [\n<!ELEMENT Evolution (Generation+)>\n'
-            '<!ATTLIST Generation Index CDATA #REQUIRED>\n]>\n<Evolution>\n' + "\n".join(generations) + "\n</Evolution>\n")  # fmt: skip
+        generations.append(
+            f'<Generation Index="{g}"><Population Name="pop1" Index="0"><Comment> run </Comment>'
+            f"{objects}</Population></Generation>"
+        )
+    return (
+        '<?xml version="1.0" encoding="LATIN1"?>\n<!DOCTYPE Evolution [\n<!ELEMENT Evolution (Generation+)>\n'
+        "<!ATTLIST Generation Index CDATA #REQUIRED>\n]>\n<Evolution>\n" + "\n".join(generations) + "\n</Evolution>\n"
+    )
 
 
 def test_an_isee_evolution_file_gives_its_best_individual(tmp_path):
     path = tmp_path / "run.xml"
     path.write_bytes(_evolution_file().encode("latin-1"))
     best = load_network(path)
-    assert best.meta["isee"] == {"generation": 1, "population": "pop1", "index": 1, "system_fitness": 3.75,
-                                 "raw_fitness": 4.75, "pin": 21}  # fmt: skip
+    assert best.meta["isee"] == {
+        "generation": 1,
+        "population": "pop1",
+        "index": 1,
+        "system_fitness": 3.75,
+        "raw_fitness": 4.75,
+        "pin": 21,
+    }
     assert best.synapses[0].weight == 21.0 and best.neurons[1].bias == 0.375 and best.name == "run-gen1-pop1-1"
     assert load_network(path, "rank:2").meta["isee"]["pin"] == 22  # K-th best of the last generation
     assert load_network(path, "id:13").meta["isee"]["system_fitness"] == 0.5
@@ -462,14 +529,16 @@ def test_individuals_of_different_populations_get_different_names(tmp_path):
 
 # --- refusing malformed files --------------------------------------------------------------------
 
-GOOD_NET = ('<Net Transferfunction="tanh" SynapseMode="conventional">\n'
-            '  <Neuron Bias="0" Layer="input" Process="dynamic">\n  </Neuron>\n'
-            '  <Neuron Bias="0.5" Layer="output" Process="dynamic">\n'
-            '    <Synapse Source="0" Strength="1.5" Process="dynamic"/>\n  </Neuron>\n</Net>\n')  # fmt: skip
+GOOD_NET = (
+    '<Net Transferfunction="tanh" SynapseMode="conventional">\n'
+    '  <Neuron Bias="0" Layer="input" Process="dynamic">\n  </Neuron>\n'
+    '  <Neuron Bias="0.5" Layer="output" Process="dynamic">\n'
+    '    <Synapse Source="0" Strength="1.5" Process="dynamic"/>\n  </Neuron>\n</Net>\n'
+)
 
 BAD_XML = [
     (GOOD_NET.replace("</Net>", ""), "not well-formed XML (line 8, column 1: no element found)"),
-    (GOOD_NET.replace("<Neuron Bias=\"0.5\"", "<Neuron Bias=\"0.5\" Bias=\"1\""), "not well-formed XML (line 4"),
+    (GOOD_NET.replace('<Neuron Bias="0.5"', '<Neuron Bias="0.5" Bias="1"'), "not well-formed XML (line 4"),
     ("<Network/>", "line 1: <Network> is not EvoSun XML"),
     (GOOD_NET.replace('Bias="0.5" ', ""), "line 4: <Neuron> has no Bias attribute"),
     (GOOD_NET.replace('Bias="0.5"', 'Bias="half"'), "line 4: <Neuron>: Bias='half' is not a number"),
@@ -484,15 +553,32 @@ BAD_XML = [
     (GOOD_NET.replace('Process="dynamic"/>', 'Process="frozen"/>'), "line 5: <Synapse>: Process='frozen'"),
     (GOOD_NET.replace('"tanh"', '"sigm"'), "line 1: <Net>: Transferfunction='sigm'; ens3 runs tanh networks only"),
     (GOOD_NET.replace('"conventional"', '"dynamic"'), "SynapseMode='dynamic'"),
-    (GOOD_NET.replace("  </Neuron>\n  <Neuron Bias=\"0.5\"", '    <Synapse Source="1" Strength="1" Process="dynamic"/>\n'
-                      '  </Neuron>\n  <Neuron Bias="0.5"'), "synapse into input neuron"),  # fmt: skip
-    (GOOD_NET.replace("<Synapse Source=\"0\" Strength=\"1.5\" Process=\"dynamic\"/>",
-                      '<Synapse Source="0" Strength="1.5" Process="dynamic"/><Synapse Source="0" Strength="1" '
-                      'Process="dynamic"/>'), "a second synapse from neuron 0"),  # fmt: skip
-    ('<?xml version="1.0"?>\n<!DOCTYPE Net [\n<!ENTITY a "aaaa">\n]>\n<Net/>', "line 3: the document declares the entity 'a'"),
+    (
+        GOOD_NET.replace(
+            '  </Neuron>\n  <Neuron Bias="0.5"',
+            '    <Synapse Source="1" Strength="1" Process="dynamic"/>\n  </Neuron>\n  <Neuron Bias="0.5"',
+        ),
+        "synapse into input neuron",
+    ),
+    (
+        GOOD_NET.replace(
+            '<Synapse Source="0" Strength="1.5" Process="dynamic"/>',
+            '<Synapse Source="0" Strength="1.5" Process="dynamic"/><Synapse Source="0" Strength="1" '
+            'Process="dynamic"/>',
+        ),
+        "a second synapse from neuron 0",
+    ),
+    (
+        '<?xml version="1.0"?>\n<!DOCTYPE Net [\n<!ENTITY a "aaaa">\n]>\n<Net/>',
+        "line 3: the document declares the entity 'a'",
+    ),
     ('<Net Transferfunction="tanh" SynapseMode="conventional"></Net>', "line 1: <Net> holds no <Neuron>"),
-    ('<Evolution><Generation Index="0"><Population Name="p" Index="0"><EvoObject Index="0">'
-     + GOOD_NET + "</EvoObject></Population></Generation></Evolution>", "line 1: <EvoObject> has no SysPerf attribute"),  # fmt: skip
+    (
+        '<Evolution><Generation Index="0"><Population Name="p" Index="0"><EvoObject Index="0">'
+        + GOOD_NET
+        + "</EvoObject></Population></Generation></Evolution>",
+        "line 1: <EvoObject> has no SysPerf attribute",
+    ),
     ("", "not well-formed XML (line 1, column 1: no element found)"),
 ]
 
@@ -512,17 +598,36 @@ BAD_ONN = [
     (GOOD_ONN.replace("NERD XML V1.0", "NERD XML V2.0"), "version='NERD XML V2.0'; expected \"NERD XML V1.0\""),
     (GOOD_ONN.replace('<neuron id="1"', '<neuron id="x"'), "<neuron>: id='x' is not a non-negative integer"),
     (GOOD_ONN.replace('<synapse source="0"', '<synapse source="5"'), "names source neuron 5, which the net lacks"),
-    (GOOD_ONN.replace('<prop name="TYPE_OUTPUT" value=""/>', '<prop name="TYPE_OUTPUT" value=""/><prop name="TYPE_INPUT"/>'),
-     "tagged both TYPE_INPUT and TYPE_OUTPUT"),  # fmt: skip
-    (GOOD_ONN.replace('<defaultTransferFunction name="tanh"/>', '<defaultTransferFunction name="ramp"/>').replace(
-        '<transferFunction name="tanh"/>', ""), "transfer function 'ramp'; ens3 runs tanh only"),  # fmt: skip
-    (GOOD_ONN.replace('<activationFunction name="AdditiveTD"/>', '<activationFunction name="SignalGenerator"/>', 1),
-     "activation function 'SignalGenerator'"),  # fmt: skip
-    (GOOD_ONN.replace('<synapseFunction name="SimpleUpdateFunction"/>', '<synapse source="0" strength="1" id="77"/>', 1),
-     "a synapse ending on a synapse"),  # fmt: skip
+    (
+        GOOD_ONN.replace(
+            '<prop name="TYPE_OUTPUT" value=""/>', '<prop name="TYPE_OUTPUT" value=""/><prop name="TYPE_INPUT"/>'
+        ),
+        "tagged both TYPE_INPUT and TYPE_OUTPUT",
+    ),
+    (
+        GOOD_ONN.replace('<defaultTransferFunction name="tanh"/>', '<defaultTransferFunction name="ramp"/>').replace(
+            '<transferFunction name="tanh"/>', ""
+        ),
+        "transfer function 'ramp'; ens3 runs tanh only",
+    ),
+    (
+        GOOD_ONN.replace('<activationFunction name="AdditiveTD"/>', '<activationFunction name="SignalGenerator"/>', 1),
+        "activation function 'SignalGenerator'",
+    ),
+    (
+        GOOD_ONN.replace(
+            '<synapseFunction name="SimpleUpdateFunction"/>', '<synapse source="0" strength="1" id="77"/>', 1
+        ),
+        "a synapse ending on a synapse",
+    ),
     (GOOD_ONN.replace('strength="2.45"', 'strength="2.45" enabled="false"'), "a disabled synapse"),
-    (GOOD_ONN.replace('<prop name="TYPE_OUTPUT" value=""/>', '<prop name="TYPE_OUTPUT" value=""/><prop name="ens3.decay" value="lots"/>'),
-     "property ens3.decay='lots' is not a finite number"),  # fmt: skip
+    (
+        GOOD_ONN.replace(
+            '<prop name="TYPE_OUTPUT" value=""/>',
+            '<prop name="TYPE_OUTPUT" value=""/><prop name="ens3.decay" value="lots"/>',
+        ),
+        "property ens3.decay='lots' is not a finite number",
+    ),
     (GOOD_ONN.replace('<neuron id="0" bias="0.0"', '<neuron id="0" bias="0.3"'), "bias on an input neuron"),
     ("<net version='NERD XML V1.0'><neuron", "not well-formed XML (line 1"),
 ]
@@ -537,8 +642,10 @@ def test_malformed_nerd_onn_is_refused_naming_the_problem(tmp_path, text, messag
     assert str(caught.value).startswith(f"{path}: ") and message in str(caught.value), str(caught.value)
 
 
-@pytest.mark.parametrize("text, value", [(" 1.5 ", 1.5), ("1.5d", 1.5), ("-2F", -2.0), ("1.E-4", 1e-4), (".5", 0.5),
-                                         ("0x1.8p1", 3.0), ("+0X1P-2d", 0.25)])  # fmt: skip
+@pytest.mark.parametrize(
+    "text, value",
+    [(" 1.5 ", 1.5), ("1.5d", 1.5), ("-2F", -2.0), ("1.E-4", 1e-4), (".5", 0.5), ("0x1.8p1", 3.0), ("+0X1P-2d", 0.25)],
+)
 def test_numbers_read_as_javas_parse_double_reads_them(text, value):
     assert evosun_xml.from_text(GOOD_NET.replace('Strength="1.5"', f'Strength="{text}"')).synapses[0].weight == value
 
@@ -645,16 +752,20 @@ def test_the_automatic_renderer_falls_back_to_matplotlib_when_graphviz_fails(tmp
     result = invoke("export", "simple-auditory", "-o", tmp_path / "c.svg")
     assert result.exit_code == 0 and result.stdout.strip() == str(tmp_path / "c.svg"), result.stderr
     assert result.stderr.splitlines() == [
-        "warning: Graphviz could not draw simple-auditory: Error: in routesplines, illegal values of prev 1 and next 1; "
-        "drawn with matplotlib instead"
+        (
+            "warning: Graphviz could not draw simple-auditory: Error: in routesplines, illegal values of prev 1 "
+            "and next 1; "
+            "drawn with matplotlib instead"
+        )
     ]
     assert "<svg" in (tmp_path / "c.svg").read_text()
 
 
 def test_every_format_is_registered_with_its_suffix():
     assert list(FORMATS) == ["json", "evosun-xml", "nerd-onn", "c", "python", "dot", "svg", "png"]
-    assert [format_for_suffix(f"x{s}") for s in (".json", ".xml", ".onn", ".c", ".py", ".dot", ".svg", ".png", ".txt")] == [
-        "json", "evosun-xml", "nerd-onn", "c", "python", "dot", "svg", "png", None]  # fmt: skip
+    assert [
+        format_for_suffix(f"x{s}") for s in (".json", ".xml", ".onn", ".c", ".py", ".dot", ".svg", ".png", ".txt")
+    ] == ["json", "evosun-xml", "nerd-onn", "c", "python", "dot", "svg", "png", None]
 
 
 # --- command line --------------------------------------------------------------------------------
@@ -678,14 +789,21 @@ def test_cli_exports_c_as_a_pair_that_compiles(tmp_path):
     assert result.exit_code == 0, result.stderr
     assert result.stdout.split() == [str(tmp_path / "out" / "net.c"), str(tmp_path / "out" / "net.h")]
     header = (tmp_path / "out" / "net.h").read_text()
-    assert "#define ENS3_NET_N_INPUTS 1" in header and "void ens3_net_step(ens3_net_state *s, const double *inputs" in header
+    assert (
+        "#define ENS3_NET_N_INPUTS 1" in header
+        and "void ens3_net_step(ens3_net_state *s, const double *inputs" in header
+    )
     subprocess.run([GCC, *STRICT, "-c", "net.c"], check=True, cwd=tmp_path / "out")
     result = invoke("export", "advanced-auditory", "--format", "c", "--prefix", "audio", "-o", tmp_path / "a.c")
     assert result.exit_code == 0 and "void audio_step(audio_state *s" in (tmp_path / "a.h").read_text()
-    assert_user_error(invoke("export", "simple-auditory", "--format", "c", "--prefix", "my-net", "-o", tmp_path / "b.c"),
-                      "--prefix 'my-net': use a C identifier")  # fmt: skip
-    assert_user_error(invoke("export", "simple-auditory", "--format", "c", "--prefix", "_Net", "-o", tmp_path / "b.c"),
-                      "starting with a letter")  # fmt: skip
+    assert_user_error(
+        invoke("export", "simple-auditory", "--format", "c", "--prefix", "my-net", "-o", tmp_path / "b.c"),
+        "--prefix 'my-net': use a C identifier",
+    )
+    assert_user_error(
+        invoke("export", "simple-auditory", "--format", "c", "--prefix", "_Net", "-o", tmp_path / "b.c"),
+        "starting with a letter",
+    )
 
 
 def test_cli_exports_a_whole_controller_as_c_by_default_and_names_the_controllers(tmp_path):
@@ -744,15 +862,19 @@ def test_cli_takes_the_best_of_an_isee_evolution_file(tmp_path):
     (tmp_path / "x.csv").write_text("x\n0.5\n-0.5\n")
     result = invoke("run", run, "--inputs", tmp_path / "x.csv", "--rate", "100")
     assert result.exit_code == 0 and "run-gen1-pop1-1: 2 steps" in result.stdout
-    assert_user_error(invoke("export", "simple-auditory", "--individual", "rank:2", "-o", tmp_path / "n.json"),
-                      "--individual rank:2 needs a checkpoint, a run directory or an ISEE <Evolution> file")  # fmt: skip
+    assert_user_error(
+        invoke("export", "simple-auditory", "--individual", "rank:2", "-o", tmp_path / "n.json"),
+        "--individual rank:2 needs a checkpoint, a run directory or an ISEE <Evolution> file",
+    )
 
 
 def test_cli_refuses_malformed_files_in_one_line(tmp_path):
     bad = tmp_path / "bad.xml"
     bad.write_text(GOOD_NET.replace('Strength="1.5"', 'Strength="strong"'))
     (tmp_path / "x.csv").write_text("x\n0.5\n")
-    assert_user_error(invoke("run", bad, "--inputs", tmp_path / "x.csv"), "line 5: <Synapse>: Strength='strong' is not a number")
+    assert_user_error(
+        invoke("run", bad, "--inputs", tmp_path / "x.csv"), "line 5: <Synapse>: Strength='strong' is not a number"
+    )
     assert_user_error(invoke("export", bad, "--format", "c", "-o", tmp_path / "n.c"), "is not a number")
     assert_user_error(invoke("export", tmp_path / "missing.onn", "-o", tmp_path / "n.json"), "no such network file")
 
@@ -762,15 +884,30 @@ def test_cli_warns_what_nerd_cannot_run(tmp_path):
     NeuroModule((Neuron(0, "input"), Neuron(1, "output", decay=0.5, label="O1")), (Synapse(0, 1, 1.0),)).save(leaky)
     result = invoke("export", leaky, "-o", tmp_path / "leaky.onn")
     assert result.exit_code == 0
-    assert result.stderr.startswith("warning: NERD's AdditiveTD neurons have no decay: the decay of O1") and result.stdout.strip().endswith("leaky.onn")
+    assert result.stderr.startswith(
+        "warning: NERD's AdditiveTD neurons have no decay: the decay of O1"
+    ) and result.stdout.strip().endswith("leaky.onn")
 
 
 def test_cli_exports_an_evolved_individual_from_a_run_directory(tmp_path):
     from ens3.checkpoint import load_checkpoint
 
     run = tmp_path / "run"
-    result = invoke("evolve", "auditory-lowpass", "--generations", "2", "--seed", "3", "--out", run, "--population", "6",
-                    "--set", "evaluation_steps=600", "--quiet")  # fmt: skip
+    result = invoke(
+        "evolve",
+        "auditory-lowpass",
+        "--generations",
+        "2",
+        "--seed",
+        "3",
+        "--out",
+        run,
+        "--population",
+        "6",
+        "--set",
+        "evaluation_steps=600",
+        "--quiet",
+    )
     assert result.exit_code == 0, result.stderr
     best = load_checkpoint(run / "checkpoint.h5").best.to_module(0)
     result = invoke("export", run, "--individual", "best", "-o", tmp_path / "best.xml")

@@ -11,12 +11,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import hinton
-from hinton import _kernels
 from datareader.buffer import SignalBuffer
-from ens3 import Neuron, NeuroModule, Synapse
+from ens3 import NeuroModule, Neuron, Synapse
 from ens3.errors import SignalError, SimulatorError
+from hinton import _kernels
 from tasks import load_module
-
 
 _tanh = _kernels.tanh.py_func  # the kernels' transfer function, checked against libm's below
 
@@ -60,8 +59,14 @@ def chain(w1=0.5, w2=2.0, bias=0.0):
 
 def test_transfer_function_is_tanh_to_within_2_ulp():
     rng = np.random.default_rng(0)
-    x = np.concatenate([rng.uniform(-1, 1, 20000), rng.uniform(-25, 25, 20000), rng.normal(0, 1e-6, 2000),
-                        [0.0, -0.0, 0.625, -0.625, np.nextafter(0.625, 1), 19.1, 40.0, -800.0, 1e-300]])  # fmt: skip
+    x = np.concatenate(
+        [
+            rng.uniform(-1, 1, 20000),
+            rng.uniform(-25, 25, 20000),
+            rng.normal(0, 1e-6, 2000),
+            [0.0, -0.0, 0.625, -0.625, np.nextafter(0.625, 1), 19.1, 40.0, -800.0, 1e-300],
+        ]
+    )
     ours = hinton.execute(NeuroModule((Neuron(0, "input"), Neuron(1, "output")), (Synapse(0, 1, 1.0),)), x)[:, 1]
     exact = np.array([math.tanh(v) for v in x])
     assert np.all(np.abs(ours - exact) <= 2 * np.spacing(np.abs(exact)))
@@ -126,11 +131,14 @@ def networks(draw, n_inputs=None, n_outputs=None):
     for position in order:
         role = roles[position]
         computing = role != "input"
-        neurons.append(Neuron(
-            ids[position], role,
-            bias=draw(weight) if computing else 0.0,
-            decay=draw(st.sampled_from([0.0, 0.0, draw(st.floats(0, 1))])) if computing else 0.0,
-        ))  # fmt: skip
+        neurons.append(
+            Neuron(
+                ids[position],
+                role,
+                bias=draw(weight) if computing else 0.0,
+                decay=draw(st.sampled_from([0.0, 0.0, draw(st.floats(0, 1))])) if computing else 0.0,
+            )
+        )
     pairs = [(a.id, b.id) for a in neurons for b in neurons if b.role != "input"]  # self-connections included
     chosen = draw(st.lists(st.sampled_from(pairs), unique=True, max_size=len(pairs))) if pairs else []
     synapses = [Synapse(source, target, draw(weight)) for source, target in chosen]
@@ -283,7 +291,9 @@ class _Broken(_Echo):
 @pytest.mark.parametrize("answer, got", [(np.zeros(2), "2 value(s)"), (None, "None")])
 def test_run_names_the_sensor_count_when_a_simulator_answers_wrongly(answer, got):
     module = NeuroModule((Neuron(0, "input"), Neuron(1, "output")), (Synapse(0, 1, 1.0),))
-    with pytest.raises(SimulatorError, match=rf"step\(\) returned {re.escape(got)} but the simulator has n_sensors = 1"):
+    with pytest.raises(
+        SimulatorError, match=rf"step\(\) returned {re.escape(got)} but the simulator has n_sensors = 1"
+    ):
         hinton.run(module, _Broken(answer), 3)
 
 
@@ -312,7 +322,8 @@ def test_kernels_are_cached_on_disk(tmp_path):
         "from tasks import load_module\n"
         "m = load_module('advanced-auditory')\n"
         "hinton.execute(m, np.zeros(10)); hinton.execute_population([m, m], np.zeros(10))\n"
-        "print(sum(_kernels.run_traces.stats.cache_hits.values()), sum(_kernels.run_population.stats.cache_hits.values()))\n"
+        "print(sum(_kernels.run_traces.stats.cache_hits.values()), "
+        "sum(_kernels.run_population.stats.cache_hits.values()))\n"
     )
     env = {**__import__("os").environ, "NUMBA_CACHE_DIR": str(tmp_path)}
     first = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, check=True)
@@ -323,7 +334,9 @@ def test_kernels_are_cached_on_disk(tmp_path):
 
 
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(seed=st.integers(0, 2**32 - 1), P=st.integers(1, 6), k=st.integers(0, 2), m=st.integers(1, 2), h=st.integers(0, 3))
+@given(
+    seed=st.integers(0, 2**32 - 1), P=st.integers(1, 6), k=st.integers(0, 2), m=st.integers(1, 2), h=st.integers(0, 3)
+)
 def test_pack_dense_equals_the_same_networks_in_slot_order(seed, P, k, m, h):
     rng = np.random.default_rng(seed)
     C = k + m + h
@@ -387,9 +400,30 @@ def _kernel_tanh(values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray
 
 def test_transfer_function_is_the_same_in_python_on_floats_and_in_simd_lanes():
     rng = np.random.default_rng(4)
-    x = np.concatenate([rng.uniform(-1, 1, 3000), rng.uniform(-30, 30, 3000), rng.normal(0, 1e-8, 300),
-                        rng.uniform(0.6, 0.65, 300), [0.0, -0.0, 0.625, -0.625, np.nextafter(0.625, 0), 19.06, 20.0,
-                        -20.0, 1e300, -1e300, 5e-324, np.inf, -np.inf, np.nan]])  # fmt: skip
+    x = np.concatenate(
+        [
+            rng.uniform(-1, 1, 3000),
+            rng.uniform(-30, 30, 3000),
+            rng.normal(0, 1e-8, 300),
+            rng.uniform(0.6, 0.65, 300),
+            [
+                0.0,
+                -0.0,
+                0.625,
+                -0.625,
+                np.nextafter(0.625, 0),
+                19.06,
+                20.0,
+                -20.0,
+                1e300,
+                -1e300,
+                5e-324,
+                np.inf,
+                -np.inf,
+                np.nan,
+            ],
+        ]
+    )
     scalar, vector, vector2 = _kernel_tanh(x)
     python = np.array([_tanh(float(v)) for v in x])
     for other in (vector, vector2, python):
@@ -410,7 +444,9 @@ def test_fused_multiply_add_twin_rounds_once():
         return _kernels._fma(a, b, c)
 
     rng = np.random.default_rng(5)
-    pool = np.concatenate([rng.normal(0, 1, 200), rng.normal(0, 1e-300, 20), rng.normal(0, 1e200, 20), [0.0, -0.0, 1.0]])
+    pool = np.concatenate(
+        [rng.normal(0, 1, 200), rng.normal(0, 1e-300, 20), rng.normal(0, 1e200, 20), [0.0, -0.0, 1.0]]
+    )
     for a, b, c in rng.choice(pool, (3000, 3)):
         ours = _kernels._fma(a, b, c)
         assert ours == compiled(a, b, c) and math.copysign(1, ours) == math.copysign(1, compiled(a, b, c))
@@ -489,8 +525,10 @@ def test_the_error_refuses_targets_of_the_wrong_shape():
 
 
 def test_inputs_that_are_not_real_numbers_are_refused_as_such():
-    for values, message in ((None, "inputs must be real numbers, got None"),
-                            (np.array([1 + 2j, 3j]), "inputs must be real numbers, got complex numbers")):
+    for values, message in (
+        (None, "inputs must be real numbers, got None"),
+        (np.array([1 + 2j, 3j]), "inputs must be real numbers, got complex numbers"),
+    ):
         with pytest.raises(SignalError, match=message):
             hinton.execute(chain(), values)
     with pytest.raises(SignalError, match="targets must be real numbers, got complex numbers"):

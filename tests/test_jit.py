@@ -5,8 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit as numba_njit
 
-import ens3.jit as jit
-from ens3 import selection
+from ens3 import jit, selection
 
 
 def _locator(dispatcher):

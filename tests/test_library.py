@@ -53,8 +53,9 @@ def test_vrn_shifts_an_oscillation_by_180_degrees_and_y_0_stops_it():
 
 def _holding_time(module, self_weight: float) -> int:
     """Steps O1 stays positive after an obstacle on the right (I1 = +1) disappears (I1 = −1)."""
-    module = module.with_(synapses=tuple(
-        Synapse(s.source, s.target, self_weight) if s.source == s.target else s for s in module.synapses))  # fmt: skip
+    module = module.with_(
+        synapses=tuple(Synapse(s.source, s.target, self_weight) if s.source == s.target else s for s in module.synapses)
+    )
     i1 = np.concatenate([np.ones(30), -np.ones(300)])
     out = hinton.execute(module, np.column_stack([i1, -np.ones_like(i1)]))[30:, 2]
     return int(np.argmax(out < 0))
@@ -148,8 +149,14 @@ def test_wd02_controller_trots_turns_and_stops():
 def test_wd06_controller_is_the_same_core_with_a_tripod_gait():
     """Fig. 5.35: only motor neurons are added; (R1, L2, R3) against (L1, R2, L3)."""
     wd02, wd06 = load_module("modular-controller-wd02"), load_module("modular-controller-wd06")
-    core = lambda m: sorted((s.weight, m.labels()[m.index_of(s.source)], m.labels()[m.index_of(s.target)])
-                            for s in m.synapses if not m.labels()[m.index_of(s.target)].startswith("M"))  # fmt: skip
+
+    def core(m):
+        return sorted(
+            (s.weight, m.labels()[m.index_of(s.source)], m.labels()[m.index_of(s.target)])
+            for s in m.synapses
+            if not m.labels()[m.index_of(s.target)].startswith("M")
+        )
+
     assert core(wd02) == core(wd06)
     forward = _motor_signals("modular-controller-wd06", -1.0, -1.0)
     tripod = [1, -1, 1, -1, 1, -1]  # right front, middle, hind, left front, middle, hind

@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from ens3 import FORMAT, Neuron, NeuroModule, Synapse
+from ens3 import FORMAT, NeuroModule, Neuron, Synapse
 from ens3.errors import NetworkError
 from ens3.neuromodule import empty
 
@@ -77,29 +77,61 @@ def _broken(change):
 INVALID = [
     ("unknown format", lambda d: d.update(format="ens3.neuromodule/9"), r"unknown format 'ens3.neuromodule/9'"),
     ("missing format", lambda d: d.pop("format"), r"unknown format None"),
-    ("synapse into an input", lambda d: d["synapses"].append({"source": 1, "target": 0, "weight": 1.0}),
-     r"synapse #4 \(1 -> 0\): synapse into input neuron 0"),
-    ("unknown source id", lambda d: d["synapses"].append({"source": 7, "target": 1, "weight": 1.0}),
-     r"synapse #4 \(7 -> 1\): unknown source neuron id 7"),
-    ("unknown target id", lambda d: d["synapses"].append({"source": 0, "target": 8, "weight": 1.0}),
-     r"synapse #4 \(0 -> 8\): unknown target neuron id 8"),
-    ("duplicate synapse", lambda d: d["synapses"].append({"source": 0, "target": 1, "weight": 3.0}),
-     r"synapse #4 \(0 -> 1\): duplicate synapse"),
-    ("nan weight", lambda d: d["synapses"][1].update(weight=math.nan), r"synapse #1 \(1 -> 1\): weight must be a finite"),
+    (
+        "synapse into an input",
+        lambda d: d["synapses"].append({"source": 1, "target": 0, "weight": 1.0}),
+        r"synapse #4 \(1 -> 0\): synapse into input neuron 0",
+    ),
+    (
+        "unknown source id",
+        lambda d: d["synapses"].append({"source": 7, "target": 1, "weight": 1.0}),
+        r"synapse #4 \(7 -> 1\): unknown source neuron id 7",
+    ),
+    (
+        "unknown target id",
+        lambda d: d["synapses"].append({"source": 0, "target": 8, "weight": 1.0}),
+        r"synapse #4 \(0 -> 8\): unknown target neuron id 8",
+    ),
+    (
+        "duplicate synapse",
+        lambda d: d["synapses"].append({"source": 0, "target": 1, "weight": 3.0}),
+        r"synapse #4 \(0 -> 1\): duplicate synapse",
+    ),
+    (
+        "nan weight",
+        lambda d: d["synapses"][1].update(weight=math.nan),
+        r"synapse #1 \(1 -> 1\): weight must be a finite",
+    ),
     ("inf bias", lambda d: d["neurons"][2].update(bias=math.inf), r"neuron #2 \(id 1\): bias must be a finite"),
     ("nan decay", lambda d: d["neurons"][1].update(decay=math.nan), r"neuron #1 \(id 5\): decay must be a finite"),
     ("bias on an input", lambda d: d["neurons"][0].update(bias=0.5), r"neuron #0 \(id 0\): bias on an input neuron"),
     ("decay on an input", lambda d: d["neurons"][0].update(decay=0.5), r"neuron #0 \(id 0\): decay on an input neuron"),
-    ("decay out of range", lambda d: d["neurons"][1].update(decay=1.5), r"neuron #1 \(id 5\): decay must lie in \[0, 1\]"),
-    ("duplicate neuron id", lambda d: d["neurons"].append({"id": 5, "role": "hidden"}), r"neuron #3 \(id 5\): duplicate neuron id 5"),
-    ("negative id", lambda d: d["neurons"].append({"id": -1, "role": "hidden"}), r"neuron #3: id must be a non-negative"),
+    (
+        "decay out of range",
+        lambda d: d["neurons"][1].update(decay=1.5),
+        r"neuron #1 \(id 5\): decay must lie in \[0, 1\]",
+    ),
+    (
+        "duplicate neuron id",
+        lambda d: d["neurons"].append({"id": 5, "role": "hidden"}),
+        r"neuron #3 \(id 5\): duplicate neuron id 5",
+    ),
+    (
+        "negative id",
+        lambda d: d["neurons"].append({"id": -1, "role": "hidden"}),
+        r"neuron #3: id must be a non-negative",
+    ),
     ("non-integer id", lambda d: d["neurons"][1].update(id=5.5), r"neuron #1: \"id\" must be an integer"),
     ("unknown role", lambda d: d["neurons"][1].update(role="sensor"), r"neuron #1 \(id 5\): unknown role 'sensor'"),
     ("unknown neuron key", lambda d: d["neurons"][1].update(bais=1.0), r"neuron #1 has unknown key\(s\) 'bais'"),
     ("unknown synapse key", lambda d: d["synapses"][0].update(weigth=1.0), r"synapse #0 has unknown key\(s\) 'weigth'"),
     ("missing weight", lambda d: d["synapses"][0].pop("weight"), r"synapse #0 has no \"weight\""),
     ("string weight", lambda d: d["synapses"][0].update(weight="1.0"), r"synapse #0: \"weight\" must be a number"),
-    ("fixed not a bool", lambda d: d["synapses"][0].update(fixed="yes"), r"synapse #0: \"fixed\" must be true or false"),
+    (
+        "fixed not a bool",
+        lambda d: d["synapses"][0].update(fixed="yes"),
+        r"synapse #0: \"fixed\" must be true or false",
+    ),
     ("unknown transfer", lambda d: d.update(transfer="sigmoid"), r"unknown transfer function 'sigmoid'"),
     ("neurons not a list", lambda d: d.update(neurons={}), r"\"neurons\" must be a list"),
     ("no neurons", lambda d: (d.update(neurons=[]), d.update(synapses=[])), r"the network has no neurons"),
@@ -121,16 +153,16 @@ def test_invalid_documents_are_refused_naming_the_entry(case, change, message, t
 
 def test_not_json_and_missing_file(tmp_path):
     path = tmp_path / "net.json"
-    path.write_text("{\"format\": ")
+    path.write_text('{"format": ')
     with pytest.raises(NetworkError, match=r"net.json: not valid JSON \(line 1"):
         NeuroModule.load(path)
     path.write_text("[" * 100_000 + "]" * 100_000)
     with pytest.raises(NetworkError, match=r"net.json: not valid JSON \(nested too deeply"):
         NeuroModule.load(path)
-    path.write_bytes(b"{\"format\": \xe9}")
+    path.write_bytes(b'{"format": \xe9}')
     with pytest.raises(NetworkError, match=r"net.json: cannot read the network file \(.utf-8"):
         NeuroModule.load(path)
-    with pytest.raises(NetworkError, match="nope.json: no such network file"):
+    with pytest.raises(NetworkError, match=r"nope.json: no such network file"):
         NeuroModule.load(tmp_path / "nope.json")
     with pytest.raises(NetworkError, match="expected a JSON object"):
         NeuroModule.from_dict([1, 2])

@@ -8,29 +8,43 @@ import numpy as np
 import pytest
 from numba import njit
 
-from ens3 import Neuron, NeuroModule, Synapse
+from ens3 import NeuroModule, Neuron, Synapse
 from ens3.params import Params
 from ens3.population import Population
 from ens3.selection import average_ranks, expected_offspring, ranking, select, select_generation
 from ens3.streams import normal, poisson, run_key
 from ens3.variation import _perturb, breed, mutate
 
-NOTHING = dict(p_weight=0.0, p_bias=0.0, p_insert_synapse=0.0, p_insert_neuron=0.0, p_delete_synapse=0.0,
-               p_delete_neuron=0.0, decay=False)  # fmt: skip
+NOTHING = dict(
+    p_weight=0.0,
+    p_bias=0.0,
+    p_insert_synapse=0.0,
+    p_insert_neuron=0.0,
+    p_delete_synapse=0.0,
+    p_delete_neuron=0.0,
+    decay=False,
+)
 
 
 def network() -> NeuroModule:
     """I1, I2 -> H (fixed bias) -> O, with one fixed synapse and one fixed hidden neuron."""
     return NeuroModule(
         (
-            Neuron(0, "input"), Neuron(1, "input"), Neuron(2, "output", bias=0.5),
-            Neuron(3, "hidden", bias=-0.2), Neuron(4, "hidden", bias=0.3, fixed=True),
+            Neuron(0, "input"),
+            Neuron(1, "input"),
+            Neuron(2, "output", bias=0.5),
+            Neuron(3, "hidden", bias=-0.2),
+            Neuron(4, "hidden", bias=0.3, fixed=True),
         ),
         (
-            Synapse(0, 3, 1.0), Synapse(1, 3, -1.0, fixed=True), Synapse(3, 2, 2.0), Synapse(2, 2, 0.5),
-            Synapse(4, 2, 0.7), Synapse(0, 4, 0.4),
+            Synapse(0, 3, 1.0),
+            Synapse(1, 3, -1.0, fixed=True),
+            Synapse(3, 2, 2.0),
+            Synapse(2, 2, 0.5),
+            Synapse(4, 2, 0.7),
+            Synapse(0, 4, 0.4),
         ),
-    )  # fmt: skip
+    )
 
 
 def mutated(copies: int = 20, module: NeuroModule | None = None, **rates) -> tuple[Population, Population]:
@@ -83,7 +97,7 @@ def test_bias_change_skips_inputs_and_fixed_neurons():
 def test_decay_change_only_when_decay_is_on_and_stays_in_0_1():
     _, off = mutated(p_decay=1.0, sigma_decay=5.0)
     assert not off.decay.any()
-    before, on = mutated(decay=True, p_decay=1.0, sigma_decay=5.0)
+    _, on = mutated(decay=True, p_decay=1.0, sigma_decay=5.0)
     assert (on.decay[:, [2, 3]] != 0).any() and not on.decay[:, [0, 1, 4]].any()
     assert ((on.decay >= 0) & (on.decay <= 1)).all()
 
@@ -93,7 +107,9 @@ def test_insert_synapses_fills_every_allowed_pair():
     alive = before.alive[0]
     for i in range(before.capacity):
         for j in range(before.capacity):
-            allowed = alive[i] and alive[j] and i >= 2 and not before.neuron_fixed[0, i] and not before.neuron_fixed[0, j]
+            allowed = (
+                alive[i] and alive[j] and i >= 2 and not before.neuron_fixed[0, i] and not before.neuron_fixed[0, j]
+            )
             if allowed:
                 assert after.connected[:, i, j].all(), (i, j)
             else:
@@ -124,17 +140,21 @@ def test_delete_synapses_keeps_fixed_ones_and_those_of_fixed_neurons():
 
 
 def test_delete_neurons_spares_fixed_neurons_and_neurons_with_fixed_synapses():
-    module = network().with_(neurons=network().neurons + (Neuron(5, "hidden"),),
-                             synapses=network().synapses + (Synapse(5, 2, 1.0), Synapse(0, 5, 1.0)))  # fmt: skip
-    before, after = mutated(module=module, p_delete_neuron=1.0)
+    module = network().with_(
+        neurons=network().neurons + (Neuron(5, "hidden"),),
+        synapses=network().synapses + (Synapse(5, 2, 1.0), Synapse(0, 5, 1.0)),
+    )
+    _, after = mutated(module=module, p_delete_neuron=1.0)
     assert after.alive[:, 4].all()  # the fixed neuron
     assert after.alive[:, 3].all()  # H1: it carries the fixed synapse I2 -> H1
     assert not after.alive[:, 5].any() and not after.connected[:, 5, :].any() and not after.connected[:, :, 5].any()
 
 
 def test_clean_up_removes_hidden_neurons_left_with_self_connections_only():
-    module = network().with_(neurons=network().neurons + (Neuron(5, "hidden", bias=1.0),),
-                             synapses=network().synapses + (Synapse(5, 5, 1.0),))  # fmt: skip
+    module = network().with_(
+        neurons=network().neurons + (Neuron(5, "hidden", bias=1.0),),
+        synapses=network().synapses + (Synapse(5, 5, 1.0),),
+    )
     _, after = mutated(module=module)
     assert not after.alive[:, 5].any() and not after.connected[:, 5, 5].any()
     assert after.alive[:, 3:5].all()
@@ -145,8 +165,13 @@ def test_mutation_depends_only_on_the_run_key_and_the_id():
     population = Population.from_module(network(), 20, 5)
     population.ids = np.arange(100, 120)
     reversed_order = population.take(np.arange(19, -1, -1))
-    mutate(reversed_order, Params(**{**NOTHING, "p_weight": 0.5, "p_insert_synapse": 0.3, "p_insert_neuron": 0.3,
-                                     "p_delete_synapse": 0.2}), run_key(7))  # fmt: skip
+    mutate(
+        reversed_order,
+        Params(
+            **{**NOTHING, "p_weight": 0.5, "p_insert_synapse": 0.3, "p_insert_neuron": 0.3, "p_delete_synapse": 0.2}
+        ),
+        run_key(7),
+    )
     np.testing.assert_array_equal(reversed_order.take(np.arange(19, -1, -1)).weights, a.weights)
     assert len({a.weights[k].tobytes() for k in range(20)}) == 20  # every id has its own stream
 
@@ -190,9 +215,11 @@ def test_reproducing_a_selected_generation_leaves_out_who_got_no_offspring():
     survivors = selected.survivors(selected.offspring)
     np.testing.assert_array_equal(everyone.ids, [10, 7, 30, 100, 101, 102, 103, 104, 105])
     for name in ("parent_ids", "ages", "weights", "connected", "raw_fitness"):
-        np.testing.assert_array_equal(getattr(everyone, name),
-                                      getattr(breed(survivors, Params(**NOTHING), run_key(7), first_id=100), name),
-                                      err_msg=name)  # fmt: skip
+        np.testing.assert_array_equal(
+            getattr(everyone, name),
+            getattr(breed(survivors, Params(**NOTHING), run_key(7), first_id=100), name),
+            err_msg=name,
+        )
 
 
 def test_take_and_survivors_copy_whole_individuals():
@@ -249,7 +276,9 @@ def test_average_ranks_are_scipys_ties_and_nan_included():
 
     rng = np.random.default_rng(4)
     for _ in range(200):
-        f = rng.choice([np.nan, -0.0, 0.0, 1.0, 2.5, -3.0, 7.0], size=int(rng.integers(1, 12)), p=[0.02] + [0.98 / 6] * 6)
+        f = rng.choice(
+            [np.nan, -0.0, 0.0, 1.0, 2.5, -3.0, 7.0], size=int(rng.integers(1, 12)), p=[0.02] + [0.98 / 6] * 6
+        )
         expected = rankdata(-f, method="average") - 1.0
         np.testing.assert_array_equal(average_ranks(f), expected if not np.isnan(f).any() else np.full(f.size, np.nan))
 
@@ -257,19 +286,29 @@ def test_average_ranks_are_scipys_ties_and_nan_included():
 def test_rank_mode_is_invariant_to_fitness_scale():
     f = np.array([0.1, 5.0, 2.0, 2.0, -3.0])
     np.testing.assert_array_equal(average_ranks(f), [3.0, 0.0, 1.5, 1.5, 4.0])
-    counts = [select(v, np.arange(5), target_size=50, pressure=1.0, keep_best=0, mode="rank",
-                     rng=np.random.default_rng(3))[0] for v in (f, 100 * f + 7)]  # fmt: skip
+    counts = [
+        select(v, np.arange(5), target_size=50, pressure=1.0, keep_best=0, mode="rank", rng=np.random.default_rng(3))[0]
+        for v in (f, 100 * f + 7)
+    ]
     np.testing.assert_array_equal(*counts)
 
 
 def test_poisson_counts_average_to_lambda_and_elitism_keeps_the_best():
     f = np.array([1.0, 0.0, 0.0, 0.0, -10.0])
     rng = np.random.default_rng(0)
-    draws = np.array([select(f, np.arange(5), target_size=10, pressure=0.05, keep_best=0,
-                             mode="poisson", rng=rng)[0] for _ in range(4000)])  # fmt: skip
+    draws = np.array(
+        [
+            select(f, np.arange(5), target_size=10, pressure=0.05, keep_best=0, mode="poisson", rng=rng)[0]
+            for _ in range(4000)
+        ]
+    )
     np.testing.assert_allclose(draws.mean(axis=0), expected_offspring(f, 10, 0.05), rtol=0.05)
-    elite = np.array([select(f, np.arange(5), target_size=1, pressure=0.55, keep_best=2,
-                             mode="poisson", rng=rng)[0] for _ in range(500)])  # fmt: skip
+    elite = np.array(
+        [
+            select(f, np.arange(5), target_size=1, pressure=0.55, keep_best=2, mode="poisson", rng=rng)[0]
+            for _ in range(500)
+        ]
+    )
     assert (elite[:, 0] >= 1).all() and (elite[:, 1] >= 1).all()  # ties (0.0, 0.0, 0.0) go to the lowest id
     assert (elite[:, 4] == 0).mean() > 0.9
 
@@ -312,8 +351,15 @@ def test_selecting_a_generation_penalises_size_and_draws_what_select_draws(mode)
     np.testing.assert_array_equal(everyone.system_fitness, raw - 0.25 * hidden - 0.125 * synapses)
     np.testing.assert_array_equal(chosen.hidden, hidden)
     np.testing.assert_array_equal(chosen.synapses, synapses)
-    counts, best = select(everyone.system_fitness, everyone.ids, target_size=6, pressure=params.selection_pressure,
-                          keep_best=2, mode=mode, rng=np.random.default_rng(5))  # fmt: skip
+    counts, best = select(
+        everyone.system_fitness,
+        everyone.ids,
+        target_size=6,
+        pressure=params.selection_pressure,
+        keep_best=2,
+        mode=mode,
+        rng=np.random.default_rng(5),
+    )
     assert chosen.best == best
     np.testing.assert_array_equal(everyone.offspring, counts)  # S's counts, in place
     assert chosen.parents == np.count_nonzero(counts >= 1)

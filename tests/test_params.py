@@ -153,9 +153,7 @@ def test_from_dict_reports_every_problem_at_once():
 
 
 def test_boundaries_are_allowed():
-    p = Params.from_dict(
-        {"p_weight": 0, "p_bias": 1, "keep_best": 0, "max_hidden": 0, "selection_pressure": 0}
-    )
+    p = Params.from_dict({"p_weight": 0, "p_bias": 1, "keep_best": 0, "max_hidden": 0, "selection_pressure": 0})
     assert (p.p_weight, p.p_bias, p.selection_pressure) == (0.0, 1.0, 0.0)
 
 
@@ -241,8 +239,13 @@ def test_load_refusals_name_the_file(tmp_path):
     with pytest.raises(ParameterError, match=r"invalid TOML: .*line 2"):
         load_params(path)
     path.write_text("polulation = 50\n", encoding="utf-8")
-    with pytest.raises(ParameterError, match=rf"{re.escape(str(path))}: unknown parameter "
-                       r"'polulation' \(did you mean 'population'\?\)"):
+    with pytest.raises(
+        ParameterError,
+        match=(
+            rf"{re.escape(str(path))}: unknown parameter "
+            r"'polulation' \(did you mean 'population'\?\)"
+        ),
+    ):
         load_params(path)
     path.write_text('p_weight = "0.5"\n', encoding="utf-8")
     with pytest.raises(ParameterError, match=r"p\.toml: p_weight must be a number in \[0, 1\]"):
@@ -286,13 +289,23 @@ def test_parse_set_values():
     [
         ("population", r"--set population: expected key=value"),
         ("=3", r"--set =3: expected key=value"),
-        ("popultion=3", r"--set popultion=3: unknown parameter 'popultion' \(did you mean "
-                        r"'population'\?\)"),
+        (
+            "popultion=3",
+            (
+                r"--set popultion=3: unknown parameter 'popultion' \(did you mean "
+                r"'population'\?\)"
+            ),
+        ),
         ("population=0", r"--set population=0: population must be an integer in \[1, 10000\], got 0"),
         ("population=true", r"--set population=true: population must be an integer in \[1, 10000\], got true"),
         ("max_hidden=2.5", r"max_hidden must be an integer in \[0, 100\], got 2\.5"),
-        ("p_weight=abc", r"--set p_weight=abc: p_weight must be a number in \[0, 1\], got the "
-                         r"string 'abc'"),
+        (
+            "p_weight=abc",
+            (
+                r"--set p_weight=abc: p_weight must be a number in \[0, 1\], got the "
+                r"string 'abc'"
+            ),
+        ),
         ('p_weight="0.5"', r"p_weight must be a number in \[0, 1\], got the string '0\.5'"),
         ("p_weight=1.01", r"p_weight must be a number in \[0, 1\], got 1\.01"),
         ("limit_bias=0", r"limit_bias must be a number > 0"),
@@ -328,6 +341,6 @@ def test_docs_table_matches_the_declarations():
 def test_a_whole_number_is_an_integer_of_any_kind_but_never_a_bool():
     import numpy as np
 
-    assert is_whole(3) and is_whole(np.int64(3)) and is_whole(np.uint8(3), 1, 3) and is_whole(-2**70)
+    assert is_whole(3) and is_whole(np.int64(3)) and is_whole(np.uint8(3), 1, 3) and is_whole(-(2**70))
     assert not any(is_whole(v) for v in (True, False, 3.0, "3", None, np.float64(3)))
     assert not is_whole(0, 1) and not is_whole(33, 1, 32) and is_whole(32, 1, 32) and is_whole(0, 0)

@@ -25,8 +25,21 @@ def ens3(*args):
 @pytest.fixture(scope="module")
 def sim_run(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("evaluate") / "oa"
-    result = ens3("evolve", "obstacle-avoidance-wd02", "--generations", 3, "--population", 4, "--set",
-                  "evaluation_steps=20", "--set", "cost_synapse=0.01", "--out", out, "--quiet")  # fmt: skip
+    result = ens3(
+        "evolve",
+        "obstacle-avoidance-wd02",
+        "--generations",
+        3,
+        "--population",
+        4,
+        "--set",
+        "evaluation_steps=20",
+        "--set",
+        "cost_synapse=0.01",
+        "--out",
+        out,
+        "--quiet",
+    )
     assert result.exit_code == 0, result.output
     return out
 
@@ -36,7 +49,9 @@ def test_the_best_ever_and_every_parent_meet_the_same_seeds_and_are_ranked_by_me
     ranked = reevaluate(checkpoint, OBSTACLE, 3)
     parents, best = checkpoint.population, checkpoint.best
     ids = [c.id for c in ranked]
-    assert sorted(ids) == sorted(set(parents.ids.tolist()) | {int(best.ids[0])}) == sorted(candidates_of(checkpoint).ids)
+    assert (
+        sorted(ids) == sorted(set(parents.ids.tolist()) | {int(best.ids[0])}) == sorted(candidates_of(checkpoint).ids)
+    )
     assert [c.id for c in ranked if c.best_ever] == [int(best.ids[0])]
     means = [c.mean for c in ranked]
     assert means == sorted(means, reverse=True) and all(c.scores.shape == (3,) for c in ranked)
@@ -70,8 +85,22 @@ def test_ens3_evaluate_prints_the_ranking_and_how_to_export_the_first(sim_run, t
 
 def test_a_deterministic_run_or_a_missing_one_is_refused(tmp_path):
     buffer_run = tmp_path / "lowpass"
-    assert ens3("evolve", "auditory-lowpass", "--generations", 1, "--population", 4, "--set",
-                "evaluation_steps=600", "--out", buffer_run, "--quiet").exit_code == 0  # fmt: skip
+    assert (
+        ens3(
+            "evolve",
+            "auditory-lowpass",
+            "--generations",
+            1,
+            "--population",
+            4,
+            "--set",
+            "evaluation_steps=600",
+            "--out",
+            buffer_run,
+            "--quiet",
+        ).exit_code
+        == 0
+    )
     refused = ens3("evaluate", buffer_run)
     assert refused.exit_code == 2 and "is deterministic" in refused.output and "rank:K" in refused.output
     missing = ens3("evaluate", tmp_path / "nothing")

@@ -13,7 +13,7 @@ import pytest
 from ens3.config import task_params
 from ens3.evaluation import Outcome, guard, sub_seed
 from ens3.evolution import Evolution
-from ens3.neuromodule import Neuron, NeuroModule
+from ens3.neuromodule import NeuroModule, Neuron
 from ens3.variation import mirror_slots
 from tasks import get_task, load_module
 from tasks.sim_task import Episode
@@ -67,8 +67,9 @@ def test_an_episode_start_pose_overrides_the_arena_start():
 
 def test_an_episode_may_have_its_own_length_and_score():
     episode = Episode("open", seconds=0.2, score=lambda m: m.seconds)
-    task = dataclasses.replace(OBSTACLE, episodes=(episode, Episode("open")), seconds=0.1,
-                               score=lambda m: -len(m.contact))  # fmt: skip
+    task = dataclasses.replace(
+        OBSTACLE, episodes=(episode, Episode("open")), seconds=0.1, score=lambda m: -len(m.contact)
+    )
     assert task.steps(0, episode) == 15 and task.steps(0) == task.steps(0, Episode("open")) == 8
     scores, bad = task.evaluate_network(OBSTACLE.start, 1, 0, {})
     assert not bad and scores == [pytest.approx(0.2), -8]
@@ -93,8 +94,9 @@ def test_every_evaluation_starts_from_a_pose_of_its_own_drawn_from_its_seed():
     assert dataclasses.replace(OBSTACLE, start_jitter=(0.0, 0.0)).start_for(_StandsAt, 7) is None
     expected = OBSTACLE.start_for(_StandsAt, sub_seed(7, 0))  # the seed of an individual's first episode
     for column in range(3):
-        task = dataclasses.replace(OBSTACLE, episodes=(Episode("obstacles", _StandsAt.start),),
-                                   score=lambda m, c=column: m.trajectory[0, c])  # fmt: skip
+        task = dataclasses.replace(
+            OBSTACLE, episodes=(Episode("obstacles", _StandsAt.start),), score=lambda m, c=column: m.trajectory[0, c]
+        )
         (start,), _ = task.evaluate_network(OBSTACLE.start, 7, 1, {})
         assert (math.degrees(start) if column == 2 else start) == pytest.approx(expected[column], abs=1e-3)
 
@@ -108,8 +110,11 @@ def test_no_obstacle_episode_starts_touching_an_obstacle_even_moved_as_far_as_th
         for dx, dy, turn in itertools.product((-1, 0, 1), repeat=3):
             robot.reset(0, (x + dx * metres, y + dy * metres, yaw + turn * degrees))
             p.performCollisionDetection(physicsClientId=client)
-            gaps = [point[8] for body in robot.obstacle_bodies
-                    for point in p.getClosestPoints(robot.body, body, 0.05, physicsClientId=client)]  # fmt: skip
+            gaps = [
+                point[8]
+                for body in robot.obstacle_bodies
+                for point in p.getClosestPoints(robot.body, body, 0.05, physicsClientId=client)
+            ]
             assert min(gaps, default=1.0) > 0.005, (dx, dy, turn)
 
 
@@ -157,8 +162,10 @@ def test_episodes_that_blow_up_get_the_penalty_and_are_counted(monkeypatch, caps
 
     task = dataclasses.replace(OBSTACLE, episodes=OBSTACLE_EPISODES[:1])
     if fault == "exception":
+
         def step(self, motors):
             raise _Boom("the physics server went away")
+
         monkeypatch.setattr(Robot, "step", step)
     elif fault == "nan":
         monkeypatch.setattr(Robot, "base_position", lambda self: np.full(3, np.nan))
@@ -288,8 +295,21 @@ def test_the_shipped_run_configuration_evolves_from_the_command_line(tmp_path, n
     from ens3.cli import main
 
     config = Path(__file__).resolve().parent.parent / "runs" / f"{name}.toml"
-    result = CliRunner().invoke(main, ["evolve", str(config), "--generations", "1", "--population", "2",
-                                       "--set", "evaluation_steps=6", "--out", str(tmp_path / "run")])
+    result = CliRunner().invoke(
+        main,
+        [
+            "evolve",
+            str(config),
+            "--generations",
+            "1",
+            "--population",
+            "2",
+            "--set",
+            "evaluation_steps=6",
+            "--out",
+            str(tmp_path / "run"),
+        ],
+    )
     assert result.exit_code == 0, result.output
     assert "process with 2 worker(s)" in result.output  # as the configuration says
     c = load_checkpoint(tmp_path / "run")

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from ens3 import Evolution, Neuron, NeuroModule, Synapse
+from ens3 import Evolution, NeuroModule, Neuron, Synapse
 from ens3.cli import main
 from ens3.config import task_params
 from ens3.errors import ParameterError
@@ -18,13 +18,23 @@ from ens3.streams import run_key
 from ens3.variation import mirror_slots, mutate, symmetrize
 from tasks import get_task
 
-ALL = dict(p_weight=0.5, p_bias=0.5, p_insert_synapse=0.3, p_insert_neuron=0.3, p_delete_synapse=0.1,
-           p_delete_neuron=0.1, connectivity=0.7, decay=True, p_decay=0.5)  # fmt: skip
+ALL = dict(
+    p_weight=0.5,
+    p_bias=0.5,
+    p_insert_synapse=0.3,
+    p_insert_neuron=0.3,
+    p_delete_synapse=0.1,
+    p_delete_neuron=0.1,
+    connectivity=0.7,
+    decay=True,
+    p_decay=0.5,
+)
 
 
 def empty(k: int = 2, m: int = 2) -> NeuroModule:
-    return NeuroModule(tuple(Neuron(i, "input") for i in range(k)) + tuple(Neuron(k + j, "output") for j in range(m)),
-                       ())  # fmt: skip
+    return NeuroModule(
+        tuple(Neuron(i, "input") for i in range(k)) + tuple(Neuron(k + j, "output") for j in range(m)), ()
+    )
 
 
 def mirrored(population: Population) -> Population:
@@ -58,11 +68,14 @@ def grown(params: Params, generations: int = 6, copies: int = 30, k: int = 2, m:
     return runs
 
 
-@pytest.mark.parametrize(("k", "m", "capacity", "expected"), [
-    (2, 2, 6, [1, 0, 3, 2, 5, 4]),
-    (3, 1, 7, [2, 1, 0, 3, 5, 4, 6]),  # the middle input and an odd last hidden slot mirror themselves
-    (1, 2, 3, [0, 2, 1]),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    ("k", "m", "capacity", "expected"),
+    [
+        (2, 2, 6, [1, 0, 3, 2, 5, 4]),
+        (3, 1, 7, [2, 1, 0, 3, 5, 4, 6]),  # the middle input and an odd last hidden slot mirror themselves
+        (1, 2, 3, [0, 2, 1]),
+    ],
+)
 def test_the_mirror_reverses_inputs_and_outputs_and_pairs_the_hidden_slots(k, m, capacity, expected):
     labels = Population.from_module(empty(k, m), 1, max_hidden=capacity - k - m).labels
     slots = mirror_slots(k, m, labels)
@@ -94,7 +107,7 @@ def test_sound_tropism_evolves_a_mirrored_direction_stage_with_its_filters_fixed
 def test_every_mutated_network_is_its_own_mirror_image(k, m, max_hidden):
     free, symmetric = grown(Params(**ALL, max_hidden=max_hidden), k=k, m=m)
     assert_symmetric(symmetric)
-    assert symmetric.connected.sum() > 100 and symmetric.alive[:, k + m:].sum() > 10  # it grew
+    assert symmetric.connected.sum() > 100 and symmetric.alive[:, k + m :].sum() > 10  # it grew
     with pytest.raises(AssertionError):
         assert_symmetric(free)
 
@@ -119,8 +132,10 @@ def test_the_first_side_carries_the_mutations_the_mirror_follows():
 def test_a_synapse_between_the_sides_goes_with_the_neuron_the_mirror_removes():
     """H2 alive without H1, wired O1 ← H2 (the first side of that synapse pair): the mirror removes H2, and the
     synapse with it."""
-    module = NeuroModule((*empty().neurons, Neuron(4, "hidden"), Neuron(5, "hidden")),
-                         (Synapse(1, 4, 0.5), Synapse(4, 3, 2.0), Synapse(0, 5, 0.5), Synapse(5, 2, 2.0)))
+    module = NeuroModule(
+        (*empty().neurons, Neuron(4, "hidden"), Neuron(5, "hidden")),
+        (Synapse(1, 4, 0.5), Synapse(4, 3, 2.0), Synapse(0, 5, 0.5), Synapse(5, 2, 2.0)),
+    )
     population = Population.from_module(module, 2, max_hidden=2)
     population.alive[:, 4] = False  # H1 gone with its synapses, as a deletion on the first side leaves it
     population.connected[:, 4, :] = population.connected[:, :, 4] = False

@@ -11,12 +11,16 @@ pytest.importorskip("pybullet")
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
 
-import trace_contacts  # noqa: E402
+import trace_contacts
 
 
 def test_the_mode_is_read_from_the_two_outputs():
     assert [trace_contacts.mode(o) for o in ((-1, -1), (1, 1), (1, -1), (-1, 1))] == [
-        "forward", "back", "turn-left", "turn-right"]  # O1 (right) on: turn left, away from it
+        "forward",
+        "back",
+        "turn-left",
+        "turn-right",
+    ]  # O1 (right) on: turn left, away from it
 
 
 def test_a_trace_names_the_links_that_start_touching():

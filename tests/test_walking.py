@@ -6,6 +6,7 @@ behaviour with generous margins."""
 from __future__ import annotations
 
 import importlib.util
+import itertools
 import sys
 from pathlib import Path
 
@@ -33,7 +34,7 @@ def test_speed_grows_with_the_size_of_the_vrn_y_input_and_is_zero_at_zero(robot)
     assert rows[0.0]["speed_mps"] < 0.015
     for sign in (-1.0, 1.0):
         along = [-sign * rows[sign * a]["forward_mps"] for a in (0.0, 0.2, 0.6, 1.0)]  # forward for y < 0
-        assert all(b > a - 0.01 for a, b in zip(along, along[1:])), along  # monotone, 1 cm/s tolerance
+        assert all(b > a - 0.01 for a, b in itertools.pairwise(along)), along  # monotone, 1 cm/s tolerance
         assert along[-1] > FULL_SPEED_MPS[robot]
 
 
@@ -101,8 +102,7 @@ def test_wd06_started_in_the_deadlock_gets_out_in_the_end():
     """WD06 turns back and forth in the 70 cm wide dead end: turning toward a side wall, the leg sensor on that side
     sees it and the preprocessing turns the other way. The first four seeds, up to 150 s each (measured: 120, 78 and
     72 s, seed 0 still in; seeds 0–23: 23 out in 21–121 s; docs/robots-measurements.md)."""
-    runs = [behaviours.escape("amos-wd06", "deadlock", max_seconds=150.0, seed=seed, inside=True)
-            for seed in range(4)]
+    runs = [behaviours.escape("amos-wd06", "deadlock", max_seconds=150.0, seed=seed, inside=True) for seed in range(4)]
     assert sum(e["escape_s"] is not None for e in runs) >= 2, runs  # measured 3 (the build before session 9: 4)
 
 
@@ -123,9 +123,14 @@ def test_wd06_keeps_its_legs_off_the_chair_legs_in_most_runs():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="AMOS-WD02, sensor seed 9: rear up on the cylinder at (1.0, 0.9), its head sensors see the "
-                          "floor, it keeps pushing and stands on its head, upside down to the end (seeds 0-23: 2 of 24; "
-                          "docs/robots-measurements.md); strict, so that a build that cures it says so", strict=True)
+@pytest.mark.xfail(
+    reason=(
+        "AMOS-WD02, sensor seed 9: rear up on the cylinder at (1.0, 0.9), its head sensors see the "
+        "floor, it keeps pushing and stands on its head, upside down to the end (seeds 0-23: 2 of 24; "
+        "docs/robots-measurements.md); strict, so that a build that cures it says so"
+    ),
+    strict=True,
+)
 def test_wd02_obstacle_avoidance_does_not_turn_over():
     (run,) = behaviours.contact_over_seeds("amos-wd02", seeds=(9,))
     assert run["falls"] == 0 and not run["fell"], run

@@ -54,5 +54,6 @@ def test_the_summary_counts_stuck_runs_and_escapes():
     assert battery.summarise("obstacles", rows).endswith("median 40.0 s, mean 41.7 s; over 30 s: 2; turned over: 1")
     escapes = [{"arena": "deadlock", "inside": True, "trapped": True, "escape_s": t} for t in (10.0, None, 20.0)]
     line = battery.summarise("escape", escapes).splitlines()[0]
-    assert line == ("deadlock from inside, 3 seeds: not trapped 0, out 2 in 10.0–20.0 s (median 15.0), "
-                    "still in after 60 s 1")
+    assert line == (
+        "deadlock from inside, 3 seeds: not trapped 0, out 2 in 10.0–20.0 s (median 15.0), still in after 60 s 1"
+    )

@@ -44,8 +44,9 @@ def test_the_battery_makes_the_runs_its_docstring_names():
     assert counts == {"chair": 15, "obstacles": 15, "escape": 24}
     assert len(battery.jobs_for("escape", range(15), escape_seeds=range(8, 24))) == 5 * 16
     rows = [{"leg_events": e, "pinned": p} for e, p in ((0, False), (3, True), (0, False))]
-    assert battery.summarise("chair", rows) == ("chair, 3 seeds: leg contact events median 0, most 3; runs without 2; "
-                                                "head pinned 1")
+    assert battery.summarise("chair", rows) == (
+        "chair, 3 seeds: leg contact events median 0, most 3; runs without 2; head pinned 1"
+    )
 
 
 def test_seeds_are_a_range_or_a_list():

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import contextlib
+import json
 import math
-import sys
 import subprocess
+import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -15,8 +16,9 @@ import pytest
 pytest.importorskip("pybullet")
 
 import hinton
-from ens3.errors import SimulatorError
+from ens3.errors import Ens3Error, SimulatorError
 from yars_compat import Robot, load_model
+from yars_compat.arenas import ArenaError, arena_names, load_arena, parse_arena
 
 DEG = math.pi / 180.0
 
@@ -85,8 +87,8 @@ def test_the_urdf_states_the_joints_of_spec_7(name):
     revolute = {j.get("name"): j for j in root.iter("joint") if j.get("type") == "revolute"}
     assert set(revolute) == set(JOINTS[name]) == {spec.name for spec in model.joints}
     assert len(revolute) == {"amos-wd02": 11, "amos-wd06": 21}[name]  # SPEC §7: active DOF
-    for name, (axis, lower, upper, effort) in JOINTS[name].items():
-        joint = revolute[name]
+    for joint_name, (axis, lower, upper, effort) in JOINTS[name].items():
+        joint = revolute[joint_name]
         assert tuple(float(v) for v in joint.find("axis").get("xyz").split()) == axis
         limit = joint.find("limit")
         assert float(limit.get("lower")) == pytest.approx(lower * DEG)
@@ -102,8 +104,10 @@ def test_the_loaded_body_has_the_joints_mass_and_size_of_spec_7(robot):
     import pybullet as p
 
     c = robot._client
-    info = {p.getJointInfo(robot.body, j, physicsClientId=c)[1].decode(): p.getJointInfo(robot.body, j, physicsClientId=c)
-            for j in range(p.getNumJoints(robot.body, physicsClientId=c))}
+    info = {
+        p.getJointInfo(robot.body, j, physicsClientId=c)[1].decode(): p.getJointInfo(robot.body, j, physicsClientId=c)
+        for j in range(p.getNumJoints(robot.body, physicsClientId=c))
+    }
     mass_kg, size, _, _ = FIGURES[robot.model.name]
     for name, (axis, lower, upper, effort) in JOINTS[robot.model.name].items():
         joint = info[name]
@@ -140,8 +144,19 @@ def held_in_the_air(robot: Robot):
     com, orientation = p.getBasePositionAndOrientation(robot.body, physicsClientId=c)
     lifted = (com[0], com[1], 0.3)
     p.resetBasePositionAndOrientation(robot.body, lifted, orientation, physicsClientId=c)
-    hold = p.createConstraint(robot.body, -1, -1, -1, p.JOINT_FIXED, (0, 0, 0), (0, 0, 0), lifted, (0, 0, 0, 1),
-                              orientation, physicsClientId=c)
+    hold = p.createConstraint(
+        robot.body,
+        -1,
+        -1,
+        -1,
+        p.JOINT_FIXED,
+        (0, 0, 0),
+        (0, 0, 0),
+        lifted,
+        (0, 0, 0, 1),
+        orientation,
+        physicsClientId=c,
+    )
     try:
         yield
     finally:
@@ -156,7 +171,7 @@ def test_motor_values_drive_the_joints_to_their_range_ends_and_middle(robot, val
     with held_in_the_air(robot):
         sensors = settle_without_reset(robot, 1.0, np.full(robot.n_motors, value))
     assert np.all(np.abs(robot.joint_angles() - expected) < 1.0 * DEG), np.degrees(robot.joint_angles())
-    assert np.allclose(sensors[robot.n_ir:-1], value, atol=0.02)
+    assert np.allclose(sensors[robot.n_ir : -1], value, atol=0.02)
 
 
 def test_positive_thoracic_moves_every_foot_forward_and_positive_basal_lifts_it(robot):
@@ -166,8 +181,9 @@ def test_positive_thoracic_moves_every_foot_forward_and_positive_basal_lifts_it(
         motors = np.array([value if spec.name.startswith(kind) else 0.0 for spec in robot.model.joints])
         with held_in_the_air(robot):
             settle_without_reset(robot, 0.5, motors)
-            return np.array([p.getLinkState(robot.body, link, physicsClientId=robot._client)[0]
-                             for link in robot.foot_links])
+            return np.array(
+                [p.getLinkState(robot.body, link, physicsClientId=robot._client)[0] for link in robot.foot_links]
+            )
 
     rest = feet("thoracic", 0.0)
     assert np.all(feet("thoracic", 0.5)[:, 0] > rest[:, 0] + 0.01)
@@ -179,8 +195,8 @@ def test_it_stands_on_flat_ground(robot):
     x0 = robot.base_position()
     sensors = settle(robot, np.zeros(robot.n_motors), 2.0)
     assert start[-1] == -1.0 and sensors[-1] == -1.0
-    assert np.allclose(sensors[robot.n_ir:-1], 0.0, atol=0.01)
-    assert np.all(sensors[:robot.n_ir] == -1.0)  # nothing in sight on bare ground
+    assert np.allclose(sensors[robot.n_ir : -1], 0.0, atol=0.01)
+    assert np.all(sensors[: robot.n_ir] == -1.0)  # nothing in sight on bare ground
     assert np.linalg.norm(robot.base_position() - x0) < 0.005
     assert robot.base_position()[2] == pytest.approx(FIGURES[robot.model.name][2], abs=0.005)
     assert robot.foot_contacts().all()
@@ -280,17 +296,18 @@ def test_the_modular_controller_runs_at_25_hz_held_over_three_robot_steps(robot)
 
 # -- arenas (ens3.arena/1) ------------------------------------------------------------------------------------------
 
-import json
-
-from yars_compat.arenas import ArenaError, arena_names, load_arena, parse_arena
-from ens3.errors import Ens3Error
-
 BUILTIN_ARENAS = {"open", "obstacles", "corner", "corridor", "deadlock", "chair-legs", "sound-source", "fusion"}
 
 
 def arena_dict(obstacles=(), start=(0.0, 0.0), yaw=0.0, walls=True, size=(3.0, 3.0), sources=()) -> dict:
-    return {"format": "ens3.arena/1", "size": list(size), "walls": walls, "obstacles": list(obstacles),
-            "sound_sources": list(sources), "start": {"position": list(start), "yaw_deg": yaw}}
+    return {
+        "format": "ens3.arena/1",
+        "size": list(size),
+        "walls": walls,
+        "obstacles": list(obstacles),
+        "sound_sources": list(sources),
+        "start": {"position": list(start), "yaw_deg": yaw},
+    }
 
 
 def wall_ahead(x_face: float, width: float = 2.0) -> dict:
@@ -352,21 +369,34 @@ REFUSALS = [
     (lambda d: d["start"].update(yaw_deg=float("nan")), r"start.yaw_deg: must be a finite number"),
     (lambda d: d.update(size=[3.0, -3.0]), r"size\[1\]: must be positive"),
     (lambda d: d["obstacles"][0].update(size=[0.1, -2.0, 0.3]), r"obstacles\[0\].size\[1\]: must be positive"),
-    (lambda d: d["obstacles"].append({"type": "cylinder", "center": [1.0, 1.0], "radius": -0.1, "height": 0.3}),
-     r"obstacles\[1\].radius: must be positive"),
-    (lambda d: d["obstacles"].append({"type": "cylinder", "center": [1.45, 0.0], "radius": 0.1, "height": 0.3}),
-     r"obstacles\[1\]: lies \(partly\) outside the 3 × 3 m arena"),
+    (
+        lambda d: d["obstacles"].append({"type": "cylinder", "center": [1.0, 1.0], "radius": -0.1, "height": 0.3}),
+        r"obstacles\[1\].radius: must be positive",
+    ),
+    (
+        lambda d: d["obstacles"].append({"type": "cylinder", "center": [1.45, 0.0], "radius": 0.1, "height": 0.3}),
+        r"obstacles\[1\]: lies \(partly\) outside the 3 × 3 m arena",
+    ),
     (lambda d: d["obstacles"][0].update(yaw_deg=90.0), r"obstacles\[0\]: lies \(partly\) outside"),
     (lambda d: d["start"].update(position=[1.6, 0.0]), r"start.position: \[1.6, 0.0\] is outside the arena"),
     (lambda d: d["start"].update(position=[0.7, 0.0]), r"start.position: \[0.7, 0.0\] is inside obstacles\[0\]"),
-    (lambda d: d["start"].update(position=[0.5, 0.0]), r"is 0.100 m from obstacles\[0\]; the start must be at least 0.15 m"),
+    (
+        lambda d: d["start"].update(position=[0.5, 0.0]),
+        r"is 0.100 m from obstacles\[0\]; the start must be at least 0.15 m",
+    ),
     (lambda d: d["obstacles"][0].update(size=[0.1, 10**400, 0.3]), r"size\[1\]: must be a finite number, got a huge"),
-    (lambda d: d["sound_sources"].append({"position": [0.0, 2.0], "frequency_hz": 200, "amplitude": 1, "on": []}),
-     r"sound_sources\[0\].position: \[0.0, 2.0\] is outside the arena"),
-    (lambda d: d["sound_sources"].append({"position": [0.0, 1.0], "frequency_hz": 0, "amplitude": 1, "on": []}),
-     r"sound_sources\[0\].frequency_hz: must be positive"),
-    (lambda d: d["sound_sources"].append({"position": [0, 1], "frequency_hz": 200, "amplitude": 1, "on": [[5, 2]]}),
-     r"sound_sources\[0\].on\[0\]: must be \[t0, t1\] with t1 > t0"),
+    (
+        lambda d: d["sound_sources"].append({"position": [0.0, 2.0], "frequency_hz": 200, "amplitude": 1, "on": []}),
+        r"sound_sources\[0\].position: \[0.0, 2.0\] is outside the arena",
+    ),
+    (
+        lambda d: d["sound_sources"].append({"position": [0.0, 1.0], "frequency_hz": 0, "amplitude": 1, "on": []}),
+        r"sound_sources\[0\].frequency_hz: must be positive",
+    ),
+    (
+        lambda d: d["sound_sources"].append({"position": [0, 1], "frequency_hz": 200, "amplitude": 1, "on": [[5, 2]]}),
+        r"sound_sources\[0\].on\[0\]: must be \[t0, t1\] with t1 > t0",
+    ),
     (lambda d: d.update(obstacles={}), r"obstacles: must be a list"),
 ]
 
@@ -384,16 +414,19 @@ def test_arena_files_that_are_not_arenas_are_refused(tmp_path):
     assert parse_arena(arena_dict(obstacles=[wall_ahead(0.6)])).obstacles[0].size == (0.1, 2.0, 0.3)
     with pytest.raises(ArenaError, match="no built-in arena named 'moon'; available: chair-legs, corner"):
         load_arena("moon")
-    with pytest.raises(ArenaError, match="missing.json: no such arena file"):
+    with pytest.raises(ArenaError, match=r"missing.json: no such arena file"):
         load_arena(str(tmp_path / "missing.json"))
     garbage = tmp_path / "garbage.json"
-    for text, message in (("{not json", "not valid JSON"), ("[" * 100_000 + "]" * 100_000, "not valid JSON"),
-                          ("[" + "9" * 5000 + "]", "not valid JSON")):
+    for text, message in (
+        ("{not json", "not valid JSON"),
+        ("[" * 100_000 + "]" * 100_000, "not valid JSON"),
+        ("[" + "9" * 5000 + "]", "not valid JSON"),
+    ):
         garbage.write_text(text)
         with pytest.raises(ArenaError, match=message):
             load_arena(str(garbage))
     garbage.write_bytes(b'{"format": "ens3.arena/1" \xe9}')
-    with pytest.raises(ArenaError, match="garbage.json: cannot read the arena file .*utf-8"):
+    with pytest.raises(ArenaError, match=r"garbage.json: cannot read the arena file .*utf-8"):
         load_arena(str(garbage))
     garbage.write_text("[1, 2]")
     with pytest.raises(ArenaError, match="an arena must be a JSON object, got a list"):
@@ -434,8 +467,9 @@ def test_wd02_head_sensors_read_a_wall_40_cm_ahead():
         assert np.allclose(readings, expected_wall_reading(exact, x_face), atol=1e-6)
         # along the rays at ±25°, 6° up, the wall is 0.40 / (cos 25° cos 6°) = 0.444 m away: 1 − 2 (0.444 − 0.10) /
         # 0.70 = 0.018 (standing level; the body's own pitch adds a little)
-        assert np.allclose(readings, 1 - 2 * (0.40 / (math.cos(25 * DEG) * math.cos(6 * DEG)) - 0.10) / 0.70,
-                           atol=0.005)
+        assert np.allclose(
+            readings, 1 - 2 * (0.40 / (math.cos(25 * DEG) * math.cos(6 * DEG)) - 0.10) / 0.70, atol=0.005
+        )
     with Robot("amos-wd02", arena=arena, seed=5) as noisy:
         noisy.reset()
         samples = np.array([noisy.sensors()[:2] for _ in range(400)])
@@ -448,8 +482,12 @@ def test_nothing_ahead_reads_minus_one_and_an_obstacle_right_front_raises_the_ri
     with Robot("amos-wd02", arena="open") as r:
         assert all(np.all(r.step(np.zeros(r.n_motors))[:2] == -1.0) for _ in range(20))
     # a post 30 cm along the right sensor's ray
-    post = {"type": "cylinder", "center": [0.141 + 0.3 * math.cos(25 * DEG), -0.06 - 0.3 * math.sin(25 * DEG)],
-            "radius": 0.05, "height": 0.3}
+    post = {
+        "type": "cylinder",
+        "center": [0.141 + 0.3 * math.cos(25 * DEG), -0.06 - 0.3 * math.sin(25 * DEG)],
+        "radius": 0.05,
+        "height": 0.3,
+    }
     with Robot("amos-wd02", arena=parse_arena(arena_dict(obstacles=[post]))) as r:
         right, left = r.reset()[:2]
         assert right > 0.0 and left == -1.0
@@ -462,8 +500,14 @@ def test_a_wd06_leg_sensor_moves_with_its_leg():
     chair_leg = {"type": "cylinder", "center": [0.091 + 0.15, -0.085], "radius": 0.02, "height": 0.45}
     with Robot("amos-wd06", arena=parse_arena(arena_dict(obstacles=[chair_leg])), ir_noise=0.0) as r:
         front_r = r.sensor_names.index("ir_front_r")
-        assert r.sensor_names[:6] == ["ir_head_r", "ir_front_r", "ir_middle_r", "ir_head_l", "ir_front_l",
-                                      "ir_middle_l"]
+        assert r.sensor_names[:6] == [
+            "ir_head_r",
+            "ir_front_r",
+            "ir_middle_r",
+            "ir_head_l",
+            "ir_front_l",
+            "ir_middle_l",
+        ]
         before = r.reset()[front_r]
         origin_before = r.ir.rays()[0][front_r]
         motors = np.zeros(r.n_motors)
@@ -554,16 +598,19 @@ def test_reset_in_an_arena_restores_the_start_pose_exactly():
 def test_reset_at_another_start_stands_the_machine_there_as_it_stands_at_its_own():
     arena = arena_dict(obstacles=[wall_ahead(0.9)], start=(-0.4, 0.3), yaw=90.0)
     elsewhere = (0.1, -0.2, 60.0)
-    with Robot("amos-wd02", arena=parse_arena(arena), seed=1) as r, \
-            Robot("amos-wd02", arena=parse_arena(arena | {"start": {"position": [0.1, -0.2], "yaw_deg": 60.0}}),
-                  seed=1) as built_there:
+    with (
+        Robot("amos-wd02", arena=parse_arena(arena), seed=1) as r,
+        Robot(
+            "amos-wd02", arena=parse_arena(arena | {"start": {"position": [0.1, -0.2], "yaw_deg": 60.0}}), seed=1
+        ) as built_there,
+    ):
         assert r.start == pytest.approx((-0.4, 0.3, 90.0)) and built_there.start == pytest.approx(elsewhere)
         at_own = r.reset(2)
         (x, y, z), _ = r.base_pose()
         moved = r.reset(2, start=elsewhere)
         assert r.base_pose()[0] == pytest.approx((0.1, -0.2, z), abs=1e-4)  # it settled within 0.1 mm of its start
         assert math.degrees(r.base_yaw()) == pytest.approx(60.0, abs=0.01)
-        assert np.array_equal(moved[r.n_ir:], at_own[r.n_ir:])  # the same posture: joint angles, upright
+        assert np.array_equal(moved[r.n_ir :], at_own[r.n_ir :])  # the same posture: joint angles, upright
         built_there.reset(2)
         walk = np.array([r.step(np.full(r.n_motors, 0.5)) for _ in range(75)])
         for _ in range(75):
@@ -619,7 +666,7 @@ def test_the_microphones_sit_on_the_fore_left_and_rear_right_legs_42_cm_apart():
         right_after, left_after = r.auditory.mic_positions()
         assert np.linalg.norm(left_after - left) > 0.03 and np.linalg.norm(right_after - right) < 0.005
     with pytest.raises(SimulatorError, match="auditory"):
-        Robot("amos-wd02").auditory_block
+        _ = Robot("amos-wd02").auditory_block
     with pytest.raises(SimulatorError, match="full_level_m"):
         Robot("amos-wd02", auditory={"full_level_m": -1.0})
     too_high = parse_arena(arena_dict(sources=[{**source(0.4), "frequency_hz": 1500}], walls=False))
@@ -692,19 +739,21 @@ def test_the_auditory_sensor_is_deterministic_and_its_motor_noise_follows_the_ga
     assert np.array_equal(first * 64, np.round(first * 64))  # 7 bits: steps of 1/64
     assert np.std(first) > 5 * np.std(still)  # the servos make the noise
     spectrum = np.abs(np.fft.rfft(first[:, 0]))
-    assert spectrum[len(spectrum) // 2:].sum() > 3 * spectrum[:len(spectrum) // 4].sum()  # high-frequency
+    assert spectrum[len(spectrum) // 2 :].sum() > 3 * spectrum[: len(spectrum) // 4].sum()  # high-frequency
 
 
-# -- the Gymnasium environments -----------------------------------------------------------------------------------------
+# -- the Gymnasium environments ---------------------------------------------------------------------------------
 
 gymnasium = pytest.importorskip("gymnasium")
 
 
 def test_importing_registers_the_environments_without_loading_pybullet():
-    code = ("import sys, yars_compat, gymnasium; assert 'pybullet' not in sys.modules; "
-            "assert 'yars_compat.gym_env' not in sys.modules; "
-            "env = gymnasium.make('ens3/AmosWD02-v0'); obs, info = env.reset(seed=0); assert obs.shape == (14,); "
-            "env.close()")
+    code = (
+        "import sys, yars_compat, gymnasium; assert 'pybullet' not in sys.modules; "
+        "assert 'yars_compat.gym_env' not in sys.modules; "
+        "env = gymnasium.make('ens3/AmosWD02-v0'); obs, info = env.reset(seed=0); assert obs.shape == (14,); "
+        "env.close()"
+    )
     subprocess.run([sys.executable, "-c", code], check=True)
     without_import = "import gymnasium; gymnasium.make('yars_compat:ens3/AmosWD06-v0').close()"  # docs/robots.md
     subprocess.run([sys.executable, "-c", without_import], check=True)
@@ -726,11 +775,11 @@ def test_the_environments_pass_the_gymnasium_checker(env_id, sensors, motors):
 def test_the_environment_rewards_forward_progress_and_truncates_after_the_episode_length():
     env = gymnasium.make("ens3/AmosWD02-v0", episode_steps=20, arena="sound-source", auditory=True)
     try:
-        obs, info = env.reset(seed=3)
+        _obs, info = env.reset(seed=3)
         start, heading = info["position"], np.array([math.cos(info["yaw"]), math.sin(info["yaw"])])
         total, steps, truncated = 0.0, 0, False
         while not truncated:
-            obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+            _, reward, terminated, truncated, info = env.step(env.action_space.sample())
             total += reward
             steps += 1
             assert not terminated and info["auditory"].shape[1] == 2
@@ -752,9 +801,12 @@ def test_the_environment_terminates_upside_down():
         env.reset(seed=0)
         robot = env.unwrapped.robot
         position, _ = robot._p.getBasePositionAndOrientation(robot.body, physicsClientId=robot._client)
-        robot._p.resetBasePositionAndOrientation(robot.body, (position[0], position[1], 0.2),
-                                                 robot._p.getQuaternionFromEuler((math.pi, 0.0, 0.0)),
-                                                 physicsClientId=robot._client)
+        robot._p.resetBasePositionAndOrientation(
+            robot.body,
+            (position[0], position[1], 0.2),
+            robot._p.getQuaternionFromEuler((math.pi, 0.0, 0.0)),
+            physicsClientId=robot._client,
+        )
         _, _, terminated, truncated, _ = env.step(np.zeros(21, dtype=np.float32))
         assert terminated and not truncated
     finally:

@@ -10,8 +10,21 @@ the Gymnasium environments ``ens3/AmosWD02-v0`` and ``ens3/AmosWD06-v0`` (yars_c
 
 from __future__ import annotations
 
-__all__ = ["AmosEnv", "GYM_ENVS", "Arena", "ArenaError", "ComposedController", "NetworkController", "Robot",
-           "arena_names", "load_arena", "load_model", "model_names", "parse_arena", "simulate"]
+__all__ = [
+    "GYM_ENVS",
+    "AmosEnv",
+    "Arena",
+    "ArenaError",
+    "ComposedController",
+    "NetworkController",
+    "Robot",
+    "arena_names",
+    "load_arena",
+    "load_model",
+    "model_names",
+    "parse_arena",
+    "simulate",
+]
 
 
 GYM_ENVS = {"ens3/AmosWD02-v0": "amos-wd02", "ens3/AmosWD06-v0": "amos-wd06"}

@@ -40,8 +40,10 @@ class Box:
         """The four corners of the box seen from above."""
         c, s = math.cos(math.radians(self.yaw_deg)), math.sin(math.radians(self.yaw_deg))
         hx, hy = self.size[0] / 2, self.size[1] / 2
-        return [(self.center[0] + c * dx - s * dy, self.center[1] + s * dx + c * dy)
-                for dx, dy in ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy))]
+        return [
+            (self.center[0] + c * dx - s * dy, self.center[1] + s * dx + c * dy)
+            for dx, dy in ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy))
+        ]
 
     def distance_to(self, point) -> float:
         """Distance (m) from a point on the ground to the box's footprint (0 inside)."""
@@ -84,8 +86,12 @@ class SoundSource:
         return any(t0 <= t < t1 for t0, t1 in self.on)
 
     def to_dict(self) -> dict:
-        return {"position": list(self.position), "frequency_hz": self.frequency_hz, "amplitude": self.amplitude,
-                "on": [list(i) for i in self.on]}
+        return {
+            "position": list(self.position),
+            "frequency_hz": self.frequency_hz,
+            "amplitude": self.amplitude,
+            "on": [list(i) for i in self.on],
+        }
 
 
 @dataclass(frozen=True)
@@ -109,21 +115,29 @@ class Arena:
     name: str = "arena"
 
     def contains(self, point, margin: float = 0.0) -> bool:
-        return (abs(point[0]) <= self.size[0] / 2 - margin + 1e-12
-                and abs(point[1]) <= self.size[1] / 2 - margin + 1e-12)
+        return abs(point[0]) <= self.size[0] / 2 - margin + 1e-12 and abs(point[1]) <= self.size[1] / 2 - margin + 1e-12
 
     def wall_boxes(self) -> tuple[Box, ...]:
         """The four walls (when :attr:`walls`): thin boxes whose inner faces are the arena's edges."""
         if not self.walls:
             return ()
         x, y, t, h = self.size[0] / 2, self.size[1] / 2, WALL_THICKNESS_M, WALL_HEIGHT_M
-        return (Box((x + t / 2, 0.0), (t, 2 * y + 2 * t, h)), Box((-x - t / 2, 0.0), (t, 2 * y + 2 * t, h)),
-                Box((0.0, y + t / 2), (2 * x, t, h)), Box((0.0, -y - t / 2), (2 * x, t, h)))
+        return (
+            Box((x + t / 2, 0.0), (t, 2 * y + 2 * t, h)),
+            Box((-x - t / 2, 0.0), (t, 2 * y + 2 * t, h)),
+            Box((0.0, y + t / 2), (2 * x, t, h)),
+            Box((0.0, -y - t / 2), (2 * x, t, h)),
+        )
 
     def to_dict(self) -> dict:
-        return {"format": FORMAT, "size": list(self.size), "walls": self.walls,
-                "obstacles": [o.to_dict() for o in self.obstacles],
-                "sound_sources": [s.to_dict() for s in self.sound_sources], "start": self.start.to_dict()}
+        return {
+            "format": FORMAT,
+            "size": list(self.size),
+            "walls": self.walls,
+            "obstacles": [o.to_dict() for o in self.obstacles],
+            "sound_sources": [s.to_dict() for s in self.sound_sources],
+            "start": self.start.to_dict(),
+        }
 
 
 # -- validation -----------------------------------------------------------------------------------------------------
@@ -183,8 +197,16 @@ def _shown(value) -> str:
 
 def _kind(value) -> str:
     """The JSON name of ``value``'s type (``a list``, ``null`` …), for "must be an object, got …"."""
-    names = {dict: "an object", list: "a list", tuple: "a list", str: "a string", bool: "true or false",
-             type(None): "null", int: "a number", float: "a number"}
+    names = {
+        dict: "an object",
+        list: "a list",
+        tuple: "a list",
+        str: "a string",
+        bool: "true or false",
+        type(None): "null",
+        int: "a number",
+        float: "a number",
+    }
     return names.get(type(value), type(value).__name__)
 
 
@@ -214,19 +236,26 @@ def parse_arena(data, source: str = "arena", name: str | None = None) -> Arena:
         kind = item.get("type")
         if kind == "box":
             ck.keys(where, item, {"type", "center", "size", "yaw_deg"})
-            obstacle = Box(ck.vector(f"{where}.center", item["center"], 2),
-                           ck.vector(f"{where}.size", item["size"], 3, positive=True),
-                           ck.number(f"{where}.yaw_deg", item["yaw_deg"]))
+            obstacle = Box(
+                ck.vector(f"{where}.center", item["center"], 2),
+                ck.vector(f"{where}.size", item["size"], 3, positive=True),
+                ck.number(f"{where}.yaw_deg", item["yaw_deg"]),
+            )
         elif kind == "cylinder":
             ck.keys(where, item, {"type", "center", "radius", "height"})
-            obstacle = Cylinder(ck.vector(f"{where}.center", item["center"], 2),
-                                ck.number(f"{where}.radius", item["radius"], positive=True),
-                                ck.number(f"{where}.height", item["height"], positive=True))
+            obstacle = Cylinder(
+                ck.vector(f"{where}.center", item["center"], 2),
+                ck.number(f"{where}.radius", item["radius"], positive=True),
+                ck.number(f"{where}.height", item["height"], positive=True),
+            )
         else:
             ck.fail(f"{where}.type", f"unknown obstacle type {kind!r} (expected 'box' or 'cylinder')")
         if not all(inside(p) for p in obstacle.footprint()):
-            ck.fail(where, f"lies (partly) outside the {size[0]:g} × {size[1]:g} m arena (which spans "
-                           f"±{half[0]:g} m in x and ±{half[1]:g} m in y)")
+            ck.fail(
+                where,
+                f"lies (partly) outside the {size[0]:g} × {size[1]:g} m arena (which spans "
+                f"±{half[0]:g} m in x and ±{half[1]:g} m in y)",
+            )
         obstacles.append(obstacle)
     sources = []
     for i, item in enumerate(ck.list("sound_sources", data["sound_sources"])):
@@ -241,9 +270,14 @@ def parse_arena(data, source: str = "arena", name: str | None = None) -> Arena:
             if not t1 > t0:
                 ck.fail(f"{where}.on[{k}]", f"must be [t0, t1] with t1 > t0, got {[t0, t1]}")
             intervals.append((t0, t1))
-        sources.append(SoundSource(position, ck.number(f"{where}.frequency_hz", item["frequency_hz"], positive=True),
-                                   ck.number(f"{where}.amplitude", item["amplitude"], non_negative=True),
-                                   tuple(intervals)))
+        sources.append(
+            SoundSource(
+                position,
+                ck.number(f"{where}.frequency_hz", item["frequency_hz"], positive=True),
+                ck.number(f"{where}.amplitude", item["amplitude"], non_negative=True),
+                tuple(intervals),
+            )
+        )
     start_d = ck.keys("start", data["start"], {"position", "yaw_deg"})
     start = Start(ck.vector("start.position", start_d["position"], 2), ck.number("start.yaw_deg", start_d["yaw_deg"]))
     if not inside(start.position):
@@ -252,8 +286,11 @@ def parse_arena(data, source: str = "arena", name: str | None = None) -> Arena:
         gap = obstacle.distance_to(start.position)
         if gap < START_CLEARANCE_M:
             where_is = "is inside" if gap == 0 else f"is {gap:.3f} m from"
-            ck.fail("start.position", f"{list(start.position)} {where_is} obstacles[{i}]; the start must be at least "
-                                      f"{START_CLEARANCE_M} m from every obstacle")
+            ck.fail(
+                "start.position",
+                f"{list(start.position)} {where_is} obstacles[{i}]; the start must be at least "
+                f"{START_CLEARANCE_M} m from every obstacle",
+            )
     return Arena(size, data["walls"], tuple(obstacles), tuple(sources), start, name or source)
 
 
@@ -276,6 +313,8 @@ def load_arena(name_or_path: str | Path | Arena | dict) -> Arena:
     elif "/" in text or text.lower().endswith(".json") or Path(text).is_file():
         path, name = Path(text), Path(text).stem
     else:
-        raise ArenaError(f"no built-in arena named {text!r}; available: {', '.join(arena_names())} "
-                         f"(or give the path of an arena .json file)")
+        raise ArenaError(
+            f"no built-in arena named {text!r}; available: {', '.join(arena_names())} "
+            f"(or give the path of an arena .json file)"
+        )
     return parse_arena(read_json(path, "arena file", ArenaError), str(path), name)

@@ -49,10 +49,11 @@ class MicMount:
 _WD02_STALK = 0.0577
 # AMOS-WD06 (our choice; the book's stereo sensor is on AMOS-WD02): at the basal joints of the same legs, 32 cm apart.
 MIC_MOUNTS: dict[str, tuple[MicMount, ...]] = {
-    "amos-wd02": (MicMount("mic_r", "femur_hr", (-_WD02_STALK, -_WD02_STALK, 0.0)),
-                  MicMount("mic_l", "femur_fl", (_WD02_STALK, _WD02_STALK, 0.0))),
-    "amos-wd06": (MicMount("mic_r", "femur_hr", (0.0, 0.0, 0.0)),
-                  MicMount("mic_l", "femur_fl", (0.0, 0.0, 0.0))),
+    "amos-wd02": (
+        MicMount("mic_r", "femur_hr", (-_WD02_STALK, -_WD02_STALK, 0.0)),
+        MicMount("mic_l", "femur_fl", (_WD02_STALK, _WD02_STALK, 0.0)),
+    ),
+    "amos-wd06": (MicMount("mic_r", "femur_hr", (0.0, 0.0, 0.0)), MicMount("mic_l", "femur_fl", (0.0, 0.0, 0.0))),
 }
 
 
@@ -64,12 +65,29 @@ def first_sample(step: int, rate_hz: float, sample_rate_hz: float) -> int:
 class StereoAuditory:
     """The two microphones of one robot; :meth:`advance` gives one control period's (k, 2) block (right, left)."""
 
-    def __init__(self, p, client: int, body: int, link_index: dict[str, int], mounts: tuple[MicMount, ...],
-                 sources, joint_indices, speed_limits, rate_hz: float, sample_rate_hz: float = 2000.0,
-                 full_level_m: float = 0.2, motor_noise: float = 0.2, ambient_noise: float = 0.005,
-                 quantize: bool = False, speed_of_sound: float = SPEED_OF_SOUND) -> None:
-        for key, value in (("sample_rate_hz", sample_rate_hz), ("full_level_m", full_level_m),
-                           ("speed_of_sound", speed_of_sound)):
+    def __init__(
+        self,
+        p,
+        client: int,
+        body: int,
+        link_index: dict[str, int],
+        mounts: tuple[MicMount, ...],
+        sources,
+        joint_indices,
+        speed_limits,
+        rate_hz: float,
+        sample_rate_hz: float = 2000.0,
+        full_level_m: float = 0.2,
+        motor_noise: float = 0.2,
+        ambient_noise: float = 0.005,
+        quantize: bool = False,
+        speed_of_sound: float = SPEED_OF_SOUND,
+    ) -> None:
+        for key, value in (
+            ("sample_rate_hz", sample_rate_hz),
+            ("full_level_m", full_level_m),
+            ("speed_of_sound", speed_of_sound),
+        ):
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"{key} must be a positive number, got {value!r}")
         for key, value in (("motor_noise", motor_noise), ("ambient_noise", ambient_noise)):
@@ -79,9 +97,11 @@ class StereoAuditory:
             raise ValueError("the stereo auditory sensor needs two microphone mounts")
         for k, source in enumerate(sources):  # a tone above half the sample rate would be heard as another one
             if source.frequency_hz >= sample_rate_hz / 2:
-                raise ValueError(f"sound_sources[{k}] sounds at {source.frequency_hz:g} Hz, at or above half the "
-                                 f"microphones' sample rate ({sample_rate_hz:g} Hz): give a lower frequency_hz or "
-                                 "a higher sample_rate_hz")
+                raise ValueError(
+                    f"sound_sources[{k}] sounds at {source.frequency_hz:g} Hz, at or above half the "
+                    f"microphones' sample rate ({sample_rate_hz:g} Hz): give a lower frequency_hz or "
+                    "a higher sample_rate_hz"
+                )
         self._p, self._client, self._body = p, client, body
         self.mounts = mounts
         self.names = [m.name for m in mounts]
@@ -140,8 +160,9 @@ class StereoAuditory:
             on = np.zeros(r.shape, dtype=bool)
             for t0, t1 in source.on:
                 on |= (emitted >= t0) & (emitted < t1)
-            out += np.where(on, self.level(r, source.amplitude) * np.sin(2.0 * math.pi * source.frequency_hz * emitted),
-                            0.0)
+            out += np.where(
+                on, self.level(r, source.amplitude) * np.sin(2.0 * math.pi * source.frequency_hz * emitted), 0.0
+            )
         return out
 
     def reset(self) -> None:

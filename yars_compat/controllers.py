@@ -69,8 +69,9 @@ class Hearing:
             self._filters = [labels.index("O1R"), labels.index("O1L")]
             self._direction = [labels.index("O1"), labels.index("O2")]
         except ValueError:
-            raise SimulatorError(f"{module.name}: the auditory network needs neurons O1R, O1L (filters) and O1, O2 "
-                                 "(direction)") from None
+            raise SimulatorError(
+                f"{module.name}: the auditory network needs neurons O1R, O1L (filters) and O1, O2 (direction)"
+            ) from None
         self.network = Executor(module)
         self.reset()
 
@@ -103,8 +104,17 @@ class ComposedController:
     ``stop_threshold`` default to the book's. After each step :attr:`action` (sound-tropism, behavior-fusion),
     :attr:`mode` ("Om"/"Cm", behavior-fusion) and :attr:`stopping` tell what the fusion decided."""
 
-    def __init__(self, robot, controller: str, *, modular=None, preprocessing=None, hearing=None,
-                 schedule: fusion.Schedule | None = None, stop_threshold: float = fusion.STOP_THRESHOLD) -> None:
+    def __init__(
+        self,
+        robot,
+        controller: str,
+        *,
+        modular=None,
+        preprocessing=None,
+        hearing=None,
+        schedule: fusion.Schedule | None = None,
+        stop_threshold: float = fusion.STOP_THRESHOLD,
+    ) -> None:
         from tasks import load_module
 
         if controller not in CONTROLLERS:
@@ -128,8 +138,9 @@ class ComposedController:
         self.hearing = None
         if controller in _HEARS:
             if robot.auditory is None:
-                raise SimulatorError(f"the {controller} controller needs the stereo auditory sensor: build the robot "
-                                     "with auditory=True")
+                raise SimulatorError(
+                    f"the {controller} controller needs the stereo auditory sensor: build the robot with auditory=True"
+                )
             self.hearing = Hearing(hearing)
         self.schedule = schedule or fusion.Schedule()
         self.stop_threshold = float(stop_threshold)
@@ -192,11 +203,15 @@ class NetworkController:
     def __init__(self, robot, module) -> None:
         n_in, n_out = module.n_inputs, module.n_outputs
         if n_in > robot.n_sensors:
-            raise SimulatorError(f"{module.name or 'the network'} has {n_in} inputs but {robot.model.name} has only "
-                                 f"{robot.n_sensors} sensors")
+            raise SimulatorError(
+                f"{module.name or 'the network'} has {n_in} inputs but {robot.model.name} has only "
+                f"{robot.n_sensors} sensors"
+            )
         if n_out > robot.n_motors:
-            raise SimulatorError(f"{module.name or 'the network'} has {n_out} outputs but {robot.model.name} has only "
-                                 f"{robot.n_motors} motors")
+            raise SimulatorError(
+                f"{module.name or 'the network'} has {n_out} outputs but {robot.model.name} has only "
+                f"{robot.n_motors} motors"
+            )
         self.robot = robot
         self.network = Executor(module)
         self.hold = steps_per_update(module, robot.rate_hz, robot.rate_hz)
@@ -305,8 +320,9 @@ def record(controller, robot, steps: int, each_step=None) -> Recording:
         if each_step is not None:
             each_step(t)
     sources = robot.arena.sound_sources if robot.arena is not None else ()
-    return Recording(trajectory, contact, upside, robot.rate_hz, tuple(sources[0].position) if sources else None,
-                     leg_contact)
+    return Recording(
+        trajectory, contact, upside, robot.rate_hz, tuple(sources[0].position) if sources else None, leg_contact
+    )
 
 
 @dataclass
@@ -330,14 +346,21 @@ class SimResult:
         displacement = float(np.linalg.norm(xy[-1] - xy[0]))
         x, y, yaw = self.trajectory[-1]
         out = {
-            "robot": self.robot, "controller": self.controller, "arena": self.arena, "seconds": self.seconds,
-            "seed": self.seed, "path_length_m": float(steps.sum()), "displacement_m": displacement,
+            "robot": self.robot,
+            "controller": self.controller,
+            "arena": self.arena,
+            "seconds": self.seconds,
+            "seed": self.seed,
+            "path_length_m": float(steps.sum()),
+            "displacement_m": displacement,
             "mean_speed_mps": displacement / self.seconds if self.seconds else 0.0,
             "final_pose": [float(x), float(y), math.degrees(float(yaw))],
             "heading_change_deg": math.degrees(float(yaw - self.trajectory[0, 2])),
-            "collisions": self.collisions, "leg_collisions": self.leg_collisions, "falls": self.falls,
+            "collisions": self.collisions,
+            "leg_collisions": self.leg_collisions,
+            "falls": self.falls,
             "fell": self.fell,
-        }  # fmt: skip
+        }
         if self.source_distance is not None:
             resting = at_rest(self.trajectory, (len(xy) - 1) / self.seconds)
             out["min_source_distance_m"] = float(self.source_distance.min())
@@ -346,8 +369,18 @@ class SimResult:
         return out
 
 
-def simulate(robot: str, controller, arena=None, seconds: float = 10.0, seed: int = 0, rate_hz: float = 75.0,
-             *, parts: dict | None = None, gui: bool = False, video=None) -> SimResult:
+def simulate(
+    robot: str,
+    controller,
+    arena=None,
+    seconds: float = 10.0,
+    seed: int = 0,
+    rate_hz: float = 75.0,
+    *,
+    parts: dict | None = None,
+    gui: bool = False,
+    video=None,
+) -> SimResult:
     """One episode of ``controller`` (a name in :data:`CONTROLLERS` or a NeuroModule run by
     :class:`NetworkController`) on ``robot`` in ``arena`` (a built-in name, a file, an Arena, or None for bare
     ground). ``parts`` replaces networks of a named controller (``modular``, ``preprocessing``, ``hearing``: see
@@ -366,8 +399,9 @@ def simulate(robot: str, controller, arena=None, seconds: float = 10.0, seed: in
         raise SimulatorError(f"unknown robot {robot!r}; choose one of {', '.join(ROBOTS)}")
     named = isinstance(controller, str)
     if named and controller not in CONTROLLERS:
-        raise SimulatorError(f"unknown controller {controller!r}; choose one of {', '.join(CONTROLLERS)} or give a "
-                             "network")
+        raise SimulatorError(
+            f"unknown controller {controller!r}; choose one of {', '.join(CONTROLLERS)} or give a network"
+        )
     if video is not None:
         check_video_path(video)
     arena_obj = None if arena is None else load_arena(arena)
@@ -375,8 +409,10 @@ def simulate(robot: str, controller, arena=None, seconds: float = 10.0, seed: in
     with Robot(robot, rate_hz=rate_hz, seed=seed, arena=arena_obj, auditory=hears, gui=gui) as r:
         steps = round(seconds * r.rate_hz) if 0 < seconds <= MAX_SECONDS else 0  # whole control steps
         if steps < 1:
-            raise SimulatorError(f"seconds must be at least one control step ({1 / r.rate_hz:.4g} s at "
-                                 f"{r.rate_hz:g} Hz) and at most {MAX_SECONDS:g} (a day), got {seconds}")
+            raise SimulatorError(
+                f"seconds must be at least one control step ({1 / r.rate_hz:.4g} s at "
+                f"{r.rate_hz:g} Hz) and at most {MAX_SECONDS:g} (a day), got {seconds}"
+            )
         ctrl = ComposedController(r, controller, **(parts or {})) if named else NetworkController(r, controller)
         ctrl.reset(seed)
         p, c = r._p, r._client
@@ -384,9 +420,23 @@ def simulate(robot: str, controller, arena=None, seconds: float = 10.0, seed: in
         ear = p.createCollisionShape(p.GEOM_CYLINDER, radius=0.001, height=2.0, physicsClientId=c) if sources else None
 
         def source_distance() -> float:  # 0, not PyBullet's negative penetration, with the source under the body
-            return max(0.0, min(min(point[8] for point in p.getClosestPoints(
-                bodyA=r.body, bodyB=-1, distance=100.0, collisionShapeB=ear,
-                collisionShapePositionB=[s.position[0], s.position[1], 1.0], physicsClientId=c)) for s in sources))
+            return max(
+                0.0,
+                min(
+                    min(
+                        point[8]
+                        for point in p.getClosestPoints(
+                            bodyA=r.body,
+                            bodyB=-1,
+                            distance=100.0,
+                            collisionShapeB=ear,
+                            collisionShapePositionB=[s.position[0], s.position[1], 1.0],
+                            physicsClientId=c,
+                        )
+                    )
+                    for s in sources
+                ),
+            )
 
         recorder = VideoRecorder(r, video) if video is not None else None
         distance = np.full(steps + 1, np.nan) if sources else None
@@ -414,9 +464,20 @@ def simulate(robot: str, controller, arena=None, seconds: float = 10.0, seed: in
         label = controller if named else (getattr(controller, "name", "") or "network")
         if parts:
             label += f" ({', '.join(f'{part}: {network.name or part}' for part, network in parts.items())})"
-        return SimResult(robot, label, str(name or "none"), steps / r.rate_hz, seed, rec.trajectory,
-                         rec.collisions(), rec.falls(), bool(rec.upside_down[-1]), distance,
-                         arena_obj, rec.leg_collisions())
+        return SimResult(
+            robot,
+            label,
+            str(name or "none"),
+            steps / r.rate_hz,
+            seed,
+            rec.trajectory,
+            rec.collisions(),
+            rec.falls(),
+            bool(rec.upside_down[-1]),
+            distance,
+            arena_obj,
+            rec.leg_collisions(),
+        )
 
 
 def plot_trajectory(result: SimResult, path) -> None:

@@ -11,6 +11,7 @@ heading (m). Terminated when the machine is upside down; truncated after ``episo
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -24,20 +25,30 @@ DEFAULT_EPISODE_STEPS = 750
 class AmosEnv(gym.Env):
     """One walking machine as a Gymnasium environment (see the module docstring)."""
 
-    metadata = {"render_modes": []}
+    metadata: ClassVar[dict] = {"render_modes": []}
 
-    def __init__(self, model: str = "amos-wd02", arena=None, rate_hz: float = 75.0, substeps: int = 4,
-                 episode_steps: int = DEFAULT_EPISODE_STEPS, ir_noise: float = 0.02, auditory: bool | dict = False,
-                 render_mode: str | None = None) -> None:
+    def __init__(
+        self,
+        model: str = "amos-wd02",
+        arena=None,
+        rate_hz: float = 75.0,
+        substeps: int = 4,
+        episode_steps: int = DEFAULT_EPISODE_STEPS,
+        ir_noise: float = 0.02,
+        auditory: bool | dict = False,
+        render_mode: str | None = None,
+    ) -> None:
         if render_mode is not None:
             raise ValueError(f"render_mode {render_mode!r} is not supported (only None)")
-        if isinstance(episode_steps, bool) or not isinstance(episode_steps, (int, float)) or not (
-                1 <= episode_steps < 2**63 and int(episode_steps) == episode_steps):
+        if (
+            isinstance(episode_steps, bool)
+            or not isinstance(episode_steps, (int, float))
+            or not (1 <= episode_steps < 2**63 and int(episode_steps) == episode_steps)
+        ):
             raise ValueError(f"episode_steps must be a positive integer, got {episode_steps!r}")
         self.render_mode = None
         self.episode_steps = int(episode_steps)
-        self.robot = Robot(model, rate_hz=rate_hz, substeps=substeps, arena=arena, ir_noise=ir_noise,
-                           auditory=auditory)
+        self.robot = Robot(model, rate_hz=rate_hz, substeps=substeps, arena=arena, ir_noise=ir_noise, auditory=auditory)
         self.metadata = {"render_modes": [], "render_fps": self.robot.rate_hz}
         self.action_space = spaces.Box(-1.0, 1.0, (self.robot.n_motors,), dtype=np.float32)
         self.observation_space = spaces.Box(-1.0, 1.0, (self.robot.n_sensors,), dtype=np.float32)
@@ -49,8 +60,11 @@ class AmosEnv(gym.Env):
         return np.clip(sensors, -1.0, 1.0).astype(np.float32)
 
     def _info(self) -> dict:
-        info = {"time": self.robot.time, "position": self.robot.base_position()[:2].copy(),
-                "yaw": self.robot.base_yaw()}
+        info = {
+            "time": self.robot.time,
+            "position": self.robot.base_position()[:2].copy(),
+            "yaw": self.robot.base_yaw(),
+        }
         if self.robot.auditory is not None:
             info["auditory"] = self.robot.auditory_block.copy()
         return info
@@ -81,4 +95,3 @@ class AmosEnv(gym.Env):
         robot = getattr(self, "robot", None)
         if robot is not None:
             robot.close()
-

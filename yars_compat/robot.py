@@ -15,6 +15,7 @@ obstacles as static bodies and puts the robot at the arena's start pose. The phy
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import sys
@@ -56,9 +57,17 @@ class Robot:
     stereo auditory sensor (docs/robots.md); its samples are in :attr:`auditory_block`, not in the sensor vector.
     ``gui=True`` opens PyBullet's window (needs a display)."""
 
-    def __init__(self, model: str | Model = "amos-wd02", rate_hz: float = 75.0, substeps: int = 4,
-                 seed: int | None = None, arena: str | Arena | None = None, ir_noise: float = 0.02,
-                 auditory: bool | dict = False, gui: bool = False) -> None:
+    def __init__(
+        self,
+        model: str | Model = "amos-wd02",
+        rate_hz: float = 75.0,
+        substeps: int = 4,
+        seed: int | None = None,
+        arena: str | Arena | None = None,
+        ir_noise: float = 0.02,
+        auditory: bool | dict = False,
+        gui: bool = False,
+    ) -> None:
         pybullet = _pybullet()
         if not rate_hz > 0 or not math.isfinite(rate_hz):
             raise SimulatorError(f"rate_hz must be a positive number, got {rate_hz}")
@@ -84,8 +93,10 @@ class Robot:
         self._auditory_options = auditory if isinstance(auditory, dict) else None
         self.auditory = None
         if gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
-            raise SimulatorError("the PyBullet window needs a display and DISPLAY is not set; render headless with "
-                                 "a video file instead (ens3 sim --video FILE.mp4)")
+            raise SimulatorError(
+                "the PyBullet window needs a display and DISPLAY is not set; render headless with "
+                "a video file instead (ens3 sim --video FILE.mp4)"
+            )
         self._client = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
         if self._client < 0:
             raise SimulatorError("could not start a PyBullet physics server")
@@ -100,16 +111,18 @@ class Robot:
     def _build(self) -> None:
         p, c = self._p, self._client
         p.resetSimulation(physicsClientId=c)
-        p.setPhysicsEngineParameter(fixedTimeStep=self.timestep, numSubSteps=0, deterministicOverlappingPairs=1,
-                                    physicsClientId=c)
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=self.timestep, numSubSteps=0, deterministicOverlappingPairs=1, physicsClientId=c
+        )
         p.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
         plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
         self.ground = p.createMultiBody(0.0, plane, physicsClientId=c)
         p.changeDynamics(self.ground, -1, lateralFriction=1.0, physicsClientId=c)
         self.obstacle_bodies = self._build_arena()
         flags = p.URDF_USE_INERTIA_FROM_FILE
-        self.body = p.loadURDF(str(self.model.urdf_path()), basePosition=(0.0, 0.0, 0.0), flags=flags,
-                               physicsClientId=c)
+        self.body = p.loadURDF(
+            str(self.model.urdf_path()), basePosition=(0.0, 0.0, 0.0), flags=flags, physicsClientId=c
+        )
         names = {}
         links = {}
         for j in range(p.getNumJoints(self.body, physicsClientId=c)):
@@ -142,16 +155,25 @@ class Robot:
         com = np.array([x, y, start_z]) + rotation @ self._inertial_offset
         p.resetBasePositionAndOrientation(self.body, tuple(com), orientation, physicsClientId=c)
         self.ir = IRSensors(p, c, self.body, links, IR_MOUNTS.get(self.model.name, ()), self.ir_noise)
-        self.sensor_names = (list(self.ir.names) + [f"angle_{spec.name}" for spec in self.model.joints]
-                             + ["upside_down"])
+        self.sensor_names = list(self.ir.names) + [f"angle_{spec.name}" for spec in self.model.joints] + ["upside_down"]
         if self._auditory_options is not None:
             mounts = MIC_MOUNTS.get(self.model.name)
             if mounts is None:
                 raise SimulatorError(f"{self.model.name} has no microphone mounts")
             sources = self.arena.sound_sources if self.arena is not None else ()
             try:
-                self.auditory = StereoAuditory(p, c, self.body, links, mounts, sources, self.joint_indices,
-                                               self._speeds, self._rate_hz, **self._auditory_options)
+                self.auditory = StereoAuditory(
+                    p,
+                    c,
+                    self.body,
+                    links,
+                    mounts,
+                    sources,
+                    self.joint_indices,
+                    self._speeds,
+                    self._rate_hz,
+                    **self._auditory_options,
+                )
             except (TypeError, ValueError) as exc:
                 raise SimulatorError(f"the auditory sensor: {exc}") from None
         self._n_ir = len(self.ir.names)
@@ -179,18 +201,31 @@ class Robot:
             if isinstance(obstacle, Box):
                 half = [s / 2 for s in obstacle.size]
                 shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
-                visual = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=(0.7, 0.7, 0.6, 1),
-                                             physicsClientId=c)
+                visual = p.createVisualShape(
+                    p.GEOM_BOX, halfExtents=half, rgbaColor=(0.7, 0.7, 0.6, 1), physicsClientId=c
+                )
                 height, yaw = obstacle.size[2], math.radians(obstacle.yaw_deg)
             else:
                 assert isinstance(obstacle, Cylinder)
-                shape = p.createCollisionShape(p.GEOM_CYLINDER, radius=obstacle.radius, height=obstacle.height,
-                                               physicsClientId=c)
-                visual = p.createVisualShape(p.GEOM_CYLINDER, radius=obstacle.radius, length=obstacle.height,
-                                             rgbaColor=(0.55, 0.35, 0.2, 1), physicsClientId=c)
+                shape = p.createCollisionShape(
+                    p.GEOM_CYLINDER, radius=obstacle.radius, height=obstacle.height, physicsClientId=c
+                )
+                visual = p.createVisualShape(
+                    p.GEOM_CYLINDER,
+                    radius=obstacle.radius,
+                    length=obstacle.height,
+                    rgbaColor=(0.55, 0.35, 0.2, 1),
+                    physicsClientId=c,
+                )
                 height, yaw = obstacle.height, 0.0
-            body = p.createMultiBody(0.0, shape, visual, (obstacle.center[0], obstacle.center[1], height / 2),
-                                     p.getQuaternionFromEuler((0.0, 0.0, yaw)), physicsClientId=c)
+            body = p.createMultiBody(
+                0.0,
+                shape,
+                visual,
+                (obstacle.center[0], obstacle.center[1], height / 2),
+                p.getQuaternionFromEuler((0.0, 0.0, yaw)),
+                physicsClientId=c,
+            )
             p.changeDynamics(body, -1, lateralFriction=0.5, physicsClientId=c)
             bodies.append(body)
         return bodies
@@ -303,8 +338,9 @@ class Robot:
         self._applied = np.array(motors, dtype=float)
         p, body, client = self._p, self.body, self._client
         control, mode = p.setJointMotorControl2, p.POSITION_CONTROL
-        for j, target, force, speed in zip(self._joint_list, self.targets_for(motors).tolist(), self._forces,
-                                           self._speeds):
+        for j, target, force, speed in zip(
+            self._joint_list, self.targets_for(motors).tolist(), self._forces, self._speeds
+        ):
             control(body, j, mode, targetPosition=target, force=force, maxVelocity=speed, physicsClientId=client)
 
     def joint_angles(self) -> np.ndarray:
@@ -375,8 +411,9 @@ class Robot:
         """Whether each foot touches the ground, in the model's foot order."""
         self._require_open()
         p, c = self._p, self._client
-        return np.array([bool(p.getContactPoints(self.body, self.ground, link, -1, physicsClientId=c))
-                         for link in self.foot_links])
+        return np.array(
+            [bool(p.getContactPoints(self.body, self.ground, link, -1, physicsClientId=c)) for link in self.foot_links]
+        )
 
     # -- lifetime ---------------------------------------------------------------------------------------------------
 
@@ -392,14 +429,12 @@ class Robot:
             finally:
                 self._client = None
 
-    def __enter__(self) -> "Robot":
+    def __enter__(self) -> Robot:
         return self
 
     def __exit__(self, *exc) -> None:
         self.close()
 
     def __del__(self) -> None:
-        try:
+        with contextlib.suppress(Exception):  # at interpreter exit PyBullet may be gone already
             self.close()
-        except Exception:
-            pass

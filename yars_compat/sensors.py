@@ -60,30 +60,36 @@ LEG_OUTWARD_DEG = 45.0
 _COXA_HALF_WIDTH, _WD06_COXA_LEN = 0.015, 0.025
 
 
-def _head(name: str, front: float, half_width: float, side: int, deg: float, lo: float, hi: float,
-          up_deg: float = 0.0) -> IRMount:
-    return IRMount(name, "head", (front + 0.001, side * (half_width - 0.015), 0.0),
-                   _heading(side * deg, up_deg), lo, hi)
+def _head(
+    name: str, front: float, half_width: float, side: int, deg: float, lo: float, hi: float, up_deg: float = 0.0
+) -> IRMount:
+    return IRMount(
+        name, "head", (front + 0.001, side * (half_width - 0.015), 0.0), _heading(side * deg, up_deg), lo, hi
+    )
 
 
 def _leg(name: str, leg: str, side: int, deg: float) -> IRMount:
-    return IRMount(name, f"coxa_{leg}", (_COXA_HALF_WIDTH + 0.001, side * _WD06_COXA_LEN, 0.0),
-                   _heading(side * deg), 0.04, 0.30)
+    return IRMount(
+        name, f"coxa_{leg}", (_COXA_HALF_WIDTH + 0.001, side * _WD06_COXA_LEN, 0.0), _heading(side * deg), 0.04, 0.30
+    )
 
 
 IR_MOUNTS: dict[str, tuple[IRMount, ...]] = {
     # AMOS-WD02: two 10–80 cm sensors on the head at ±25° to the body axis, right first (antenna-2: I1 right, I2 left)
-    "amos-wd02": tuple(_head(name, _WD02_HEAD_FRONT, _WD02_HALF_WIDTH, side, WD02_HEAD_ANGLE_DEG, 0.10, 0.80,
-                             WD02_HEAD_TILT_DEG)
-                       for name, side in (("ir_head_r", -1), ("ir_head_l", 1))),
+    "amos-wd02": tuple(
+        _head(name, _WD02_HEAD_FRONT, _WD02_HALF_WIDTH, side, WD02_HEAD_ANGLE_DEG, 0.10, 0.80, WD02_HEAD_TILT_DEG)
+        for name, side in (("ir_head_r", -1), ("ir_head_l", 1))
+    ),
     # AMOS-WD06: the right side first, then the left (antenna-6: I1–I3 right, I4–I6 left); on each side the 20–150 cm
     # head sensor, then the 4–30 cm sensors on the front and the middle leg
-    "amos-wd06": (_head("ir_head_r", _WD06_HEAD_FRONT, _WD06_HALF_WIDTH, -1, WD06_HEAD_ANGLE_DEG, 0.20, 1.50),
-                  _leg("ir_front_r", "fr", -1, LEG_OUTWARD_DEG),
-                  _leg("ir_middle_r", "mr", -1, LEG_OUTWARD_DEG),
-                  _head("ir_head_l", _WD06_HEAD_FRONT, _WD06_HALF_WIDTH, 1, WD06_HEAD_ANGLE_DEG, 0.20, 1.50),
-                  _leg("ir_front_l", "fl", 1, LEG_OUTWARD_DEG),
-                  _leg("ir_middle_l", "ml", 1, LEG_OUTWARD_DEG)),
+    "amos-wd06": (
+        _head("ir_head_r", _WD06_HEAD_FRONT, _WD06_HALF_WIDTH, -1, WD06_HEAD_ANGLE_DEG, 0.20, 1.50),
+        _leg("ir_front_r", "fr", -1, LEG_OUTWARD_DEG),
+        _leg("ir_middle_r", "mr", -1, LEG_OUTWARD_DEG),
+        _head("ir_head_l", _WD06_HEAD_FRONT, _WD06_HALF_WIDTH, 1, WD06_HEAD_ANGLE_DEG, 0.20, 1.50),
+        _leg("ir_front_l", "fl", 1, LEG_OUTWARD_DEG),
+        _leg("ir_middle_l", "ml", 1, LEG_OUTWARD_DEG),
+    ),
 }
 
 
@@ -94,8 +100,9 @@ def link_frames(p, client: int, body: int, links, forward_kinematics: bool):
     links = list(links)
     if not links:
         return np.zeros((0, 3)), np.zeros((0, 3, 3)), {}
-    states = p.getLinkStates(body, links, computeForwardKinematics=1 if forward_kinematics else 0,
-                             physicsClientId=client)
+    states = p.getLinkStates(
+        body, links, computeForwardKinematics=1 if forward_kinematics else 0, physicsClientId=client
+    )
     matrix = p.getMatrixFromQuaternion
     positions = np.array([state[4] for state in states])
     rotations = np.array([matrix(state[5]) for state in states]).reshape(-1, 3, 3)
@@ -105,8 +112,9 @@ def link_frames(p, client: int, body: int, links, forward_kinematics: bool):
 class IRSensors:
     """The IR sensors of one robot in one PyBullet world."""
 
-    def __init__(self, p, client: int, body: int, link_index: dict[str, int], mounts: tuple[IRMount, ...],
-                 noise: float) -> None:
+    def __init__(
+        self, p, client: int, body: int, link_index: dict[str, int], mounts: tuple[IRMount, ...], noise: float
+    ) -> None:
         self._p, self._client, self._body = p, client, body
         self.mounts = mounts
         self.names = [m.name for m in mounts]
@@ -166,8 +174,9 @@ class IRSensors:
             else:
                 through.append(i)
         if through:
-            behind = p.rayTestBatch(start[through].tolist(), end[through].tolist(), collisionFilterMask=_NOT_ROBOT,
-                                    physicsClientId=c)
+            behind = p.rayTestBatch(
+                start[through].tolist(), end[through].tolist(), collisionFilterMask=_NOT_ROBOT, physicsClientId=c
+            )
             for i, hit in zip(through, behind):
                 if hit[0] >= 0:  # something behind the robot's own links: find it as the casts from the hits do
                     distance[i] = self._cast_through(i, start[i], end[i], hits[i][2] * hi[i])

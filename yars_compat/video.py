@@ -38,11 +38,14 @@ class VideoRecorder:
         self.fps = robot.rate_hz / self.every
         self.width, self.height = size
         self._tmp = temporary_beside(self.path, keep_suffix=True)  # imageio picks the format by the suffix
-        kwargs = {"fps": self.fps, "macro_block_size": 8} if self.path.suffix.lower() == ".mp4" else \
-            {"duration": 1000.0 / self.fps, "loop": 0}
+        kwargs = (
+            {"fps": self.fps, "macro_block_size": 8}
+            if self.path.suffix.lower() == ".mp4"
+            else {"duration": 1000.0 / self.fps, "loop": 0}
+        )
         try:
             self._writer = imageio.get_writer(self._tmp, **kwargs)
-        except Exception as exc:  # imageio's errors name the missing backend
+        except Exception as exc:  # noqa: BLE001 - imageio's errors (of any type) name the missing backend
             raise SimulatorError(f"{self.path}: cannot write this video ({exc})") from None
         self._step = 0
 
@@ -54,13 +57,21 @@ class VideoRecorder:
     def _frame(self) -> np.ndarray:
         p, c = self.robot._p, self.robot._client
         target = self.robot.base_position()
-        view = p.computeViewMatrixFromYawPitchRoll(cameraTargetPosition=target.tolist(), distance=1.4,
-                                                   yaw=self._camera_yaw(), pitch=-35.0, roll=0.0, upAxisIndex=2,
-                                                   physicsClientId=c)
-        projection = p.computeProjectionMatrixFOV(fov=60.0, aspect=self.width / self.height, nearVal=0.05,
-                                                  farVal=20.0, physicsClientId=c)
-        _, _, rgba, _, _ = p.getCameraImage(self.width, self.height, view, projection,
-                                            renderer=p.ER_TINY_RENDERER, physicsClientId=c)
+        view = p.computeViewMatrixFromYawPitchRoll(
+            cameraTargetPosition=target.tolist(),
+            distance=1.4,
+            yaw=self._camera_yaw(),
+            pitch=-35.0,
+            roll=0.0,
+            upAxisIndex=2,
+            physicsClientId=c,
+        )
+        projection = p.computeProjectionMatrixFOV(
+            fov=60.0, aspect=self.width / self.height, nearVal=0.05, farVal=20.0, physicsClientId=c
+        )
+        _, _, rgba, _, _ = p.getCameraImage(
+            self.width, self.height, view, projection, renderer=p.ER_TINY_RENDERER, physicsClientId=c
+        )
         return np.asarray(rgba, dtype=np.uint8).reshape(self.height, self.width, 4)[:, :, :3]
 
     def _camera_yaw(self) -> float:

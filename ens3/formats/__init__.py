@@ -52,16 +52,24 @@ FORMATS: dict[str, Format] = {
     f.name: f
     for f in (
         Format("json", (".json",), "ens3.neuromodule/1, the canonical network file", _json),
-        Format("evosun-xml", (".xml",), "ISEE's EvoSun <Net> XML (also read by NERD)",
-               lambda m, p, prefix: evosun_xml.write(m, p)),
-        Format("nerd-onn", (".onn",), "NERD's .onn network XML (NERD XML V1.0)", lambda m, p, prefix: nerd_onn.write(m, p)),
+        Format(
+            "evosun-xml",
+            (".xml",),
+            "ISEE's EvoSun <Net> XML (also read by NERD)",
+            lambda m, p, prefix: evosun_xml.write(m, p),
+        ),
+        Format(
+            "nerd-onn", (".onn",), "NERD's .onn network XML (NERD XML V1.0)", lambda m, p, prefix: nerd_onn.write(m, p)
+        ),
         Format("c", (".c", ".h"), "C99 controller: FILE.c and FILE.h", c_code.write),
         Format("python", (".py",), "dependency-free Python controller module", python_code.write),
-        Format("dot", (".dot", ".gv"), "Graphviz DOT text of the drawing", lambda m, p, prefix: drawing.write_dot(m, p)),
+        Format(
+            "dot", (".dot", ".gv"), "Graphviz DOT text of the drawing", lambda m, p, prefix: drawing.write_dot(m, p)
+        ),
         Format("svg", (".svg",), "drawing as SVG (Graphviz if installed, else matplotlib)", _drawing("svg")),
         Format("png", (".png",), "drawing as PNG (Graphviz if installed, else matplotlib)", _drawing("png")),
     )
-}  # fmt: skip
+}
 
 
 def format_for_suffix(path: str | os.PathLike[str]) -> str | None:

@@ -65,8 +65,26 @@ def tanh_constants() -> dict[str, str]:
     """
     from hinton import _kernels as k
 
-    names = ("P0", "P1", "P2", "Q0", "Q1", "Q2", "EP0", "EP1", "EP2", "EQ0", "EQ1", "EQ2", "EQ3", "LN2_HI",
-             "LN2_LO", "2_OVER_LN2", "MAGIC", "Z_MAX")  # fmt: skip
+    names = (
+        "P0",
+        "P1",
+        "P2",
+        "Q0",
+        "Q1",
+        "Q2",
+        "EP0",
+        "EP1",
+        "EP2",
+        "EQ0",
+        "EQ1",
+        "EQ2",
+        "EQ3",
+        "LN2_HI",
+        "LN2_LO",
+        "2_OVER_LN2",
+        "MAGIC",
+        "Z_MAX",
+    )
     values = {name: float(getattr(k, f"_{name}")) for name in names}
     values["NEG_LN2_HI"], values["NEG_LN2_LO"] = -values.pop("LN2_HI"), -values.pop("LN2_LO")
     return {name: literal(value) for name, value in values.items()}
@@ -76,8 +94,9 @@ def check_prefix(prefix: str) -> str:
     """Refuse a prefix that is not a C (and Python) identifier, or that C reserves (a leading underscore): it
     names the generated functions, types and macros."""
     if not _IDENTIFIER.match(prefix) or keyword.iskeyword(prefix):
-        raise Ens3Error(f"--prefix {prefix!r}: use a C identifier (letters, digits and underscores, starting with "
-                        "a letter)")
+        raise Ens3Error(
+            f"--prefix {prefix!r}: use a C identifier (letters, digits and underscores, starting with a letter)"
+        )
     return prefix
 
 

@@ -189,7 +189,9 @@ def xml_text(text: str, what: str) -> str:
     """``text`` if XML 1.0 can hold it; else a :class:`FormatError` naming ``what`` and the character."""
     bad = _NOT_XML.search(text)
     if bad:
-        raise FormatError(f"{what} {text!r} holds the character {bad.group()!r}, which XML cannot hold; rename it first")
+        raise FormatError(
+            f"{what} {text!r} holds the character {bad.group()!r}, which XML cannot hold; rename it first"
+        )
     return text
 
 

@@ -22,8 +22,8 @@ import re
 from pathlib import Path
 
 from ens3.errors import Ens3Error
-from ens3.formats._plan import check_prefix, code_comment, literal, plan, tanh_constants
 from ens3.files import write_text
+from ens3.formats._plan import check_prefix, code_comment, literal, plan, tanh_constants
 from ens3.neuromodule import NeuroModule
 
 NAME = "c"
@@ -173,8 +173,10 @@ def _check_header_name(header_name: str) -> None:
     """Refuse a header file name that ``#include "…"`` cannot spell: a quote, a backslash, a control character,
     or ``??`` (C99 reads ``??/`` and the other trigraphs even there)."""
     if _HEADER_NAME_BAD.search(header_name):
-        raise Ens3Error(f"{header_name!r}: a C header's name goes into #include \"...\"; "
-                        "rename it without quotes, backslashes, control characters or '??'")
+        raise Ens3Error(
+            f'{header_name!r}: a C header\'s name goes into #include "..."; '
+            "rename it without quotes, backslashes, control characters or '??'"
+        )
 
 
 def _c_sum(u) -> list[str]:

@@ -9,6 +9,7 @@ matplotlib otherwise (or when asked to, or, with a :class:`RendererWarning`, whe
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 import shutil
@@ -102,8 +103,12 @@ def to_dot(module: NeuroModule) -> str:
         # invisible chain that keeps the row's order, break its edge routing ("in routesplines, illegal
         # values of prev 1 and next 1", Graphviz 2.43, one random network in ten)
         lateral = s.source != s.target and row[s.source] == row[s.target]
-        attrs = [f"{'xlabel' if lateral else 'label'}={_dot_string(_number(s.weight))}", f'color="{colour}"',
-                 f'fontcolor="{colour}"', f"arrowhead={head}"]  # fmt: skip
+        attrs = [
+            f"{'xlabel' if lateral else 'label'}={_dot_string(_number(s.weight))}",
+            f'color="{colour}"',
+            f'fontcolor="{colour}"',
+            f"arrowhead={head}",
+        ]
         if s.fixed:
             attrs.append("penwidth=2.4")
         if s.source != s.target and row[s.source] >= row[s.target]:
@@ -112,7 +117,7 @@ def to_dot(module: NeuroModule) -> str:
     # keep hidden neurons between inputs and outputs even when no synapse says so
     ordered = [[n.id for n in module.neurons if n.role == role] for role in ("input", "hidden", "output")]
     layers = [ids for ids in ordered if ids]
-    for lower, upper in zip(layers, layers[1:]):
+    for lower, upper in itertools.pairwise(layers):
         for neuron_id in upper:
             lines.append(f"  n{lower[0]} -> n{neuron_id} [style=invis];")
     lines.append("}")
@@ -147,8 +152,9 @@ def _render_graphviz(dot: str, module: NeuroModule, path: Path, fmt: str) -> Non
     name = module.name or "the network"
     with replacing(path) as tmp:
         try:
-            done = subprocess.run([dot, f"-T{fmt}", "-o", str(tmp)], input=to_dot(module).encode(),
-                                  capture_output=True, timeout=60)  # fmt: skip
+            done = subprocess.run(
+                [dot, f"-T{fmt}", "-o", str(tmp)], input=to_dot(module).encode(), capture_output=True, timeout=60
+            )
         except subprocess.TimeoutExpired:
             raise Ens3Error(f"Graphviz could not draw {name}: no drawing after 60 s") from None
         if done.returncode != 0:
@@ -172,7 +178,9 @@ def _bezier(a: tuple[float, float], b: tuple[float, float], rad: float, steps: i
     return points
 
 
-def _outside(points: list[tuple[float, float]], a: tuple[float, float], b: tuple[float, float], gap: float) -> list[tuple[float, float]]:
+def _outside(
+    points: list[tuple[float, float]], a: tuple[float, float], b: tuple[float, float], gap: float
+) -> list[tuple[float, float]]:
     def far(p: tuple[float, float], c: tuple[float, float]) -> bool:
         return math.hypot(p[0] - c[0], p[1] - c[1]) >= _R + gap
 
@@ -228,31 +236,67 @@ def _render_matplotlib(module: NeuroModule, path: Path, fmt: str) -> None:
             label_at = points[int(0.6 * (len(points) - 1))]  # nearer the target: crossing synapses keep apart
         style = "-" if s.weight < 0 else "-|>"
         ax.add_patch(
-            FancyArrowPatch(path=MplPath(points), arrowstyle=style, mutation_scale=13, color=colour,
-                            linewidth=2.6 if s.fixed else 1.3, zorder=2)
-        )  # fmt: skip
+            FancyArrowPatch(
+                path=MplPath(points),
+                arrowstyle=style,
+                mutation_scale=13,
+                color=colour,
+                linewidth=2.6 if s.fixed else 1.3,
+                zorder=2,
+            )
+        )
         if s.weight < 0:
             ax.add_patch(Circle(points[-1], 0.045, color=colour, zorder=3))
-        ax.text(*label_at, _number(s.weight), color=colour, fontsize=8, ha="center", va="center", zorder=4,
-                bbox=dict(boxstyle="round,pad=0.12", facecolor="white", edgecolor="none", alpha=0.85))  # fmt: skip
+        ax.text(
+            *label_at,
+            _number(s.weight),
+            color=colour,
+            fontsize=8,
+            ha="center",
+            va="center",
+            zorder=4,
+            bbox=dict(boxstyle="round,pad=0.12", facecolor="white", edgecolor="none", alpha=0.85),
+        )
     for k, n in enumerate(module.neurons):
         centre = spot[n.id]
         ax.add_patch(Circle(centre, _R, facecolor=_FILL[n.role], edgecolor="black", linewidth=1.2, zorder=5))
         if n.fixed:
             ax.add_patch(Circle(centre, _R - 0.045, facecolor="none", edgecolor="black", linewidth=0.8, zorder=6))
         caption = _node_caption(module, k)
-        ax.text(centre[0], centre[1] + (0.06 if len(caption) > 1 else 0), caption[0], ha="center", va="center",
-                fontsize=9, fontweight="bold", zorder=7)  # fmt: skip
+        ax.text(
+            centre[0],
+            centre[1] + (0.06 if len(caption) > 1 else 0),
+            caption[0],
+            ha="center",
+            va="center",
+            fontsize=9,
+            fontweight="bold",
+            zorder=7,
+        )
         if len(caption) > 1:
-            ax.text(centre[0], centre[1] - 0.1, "\n".join(caption[1:]), ha="center", va="center", fontsize=6.5,
-                    zorder=7, linespacing=1.0)  # fmt: skip
+            ax.text(
+                centre[0],
+                centre[1] - 0.1,
+                "\n".join(caption[1:]),
+                ha="center",
+                va="center",
+                fontsize=6.5,
+                zorder=7,
+                linespacing=1.0,
+            )
     ax.set_xlim(min(xs) - 1.1, max(xs) + 1.1)
     ax.set_ylim(min(ys) - 0.6, max(ys) + 1.0)
     ax.set_aspect("equal")
     ax.axis("off")
     ax.set_title(module.name or "network", fontsize=11)
-    fig.text(0.5, 0.02, "red arrow: excitatory   blue dot: inhibitory   double rim / bold: fixed",
-             ha="center", fontsize=7, color="#555555")  # fmt: skip
+    fig.text(
+        0.5,
+        0.02,
+        "red arrow: excitatory   blue dot: inhibitory   double rim / bold: fixed",
+        ha="center",
+        fontsize=7,
+        color="#555555",
+    )
     try:
         with replacing(path) as tmp:
             fig.savefig(tmp, format=fmt, dpi=150, bbox_inches="tight")

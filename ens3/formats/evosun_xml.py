@@ -38,7 +38,7 @@ from ens3.formats._xml import (
     required,
     where,
 )
-from ens3.neuromodule import FORMAT, Neuron, NeuroModule, Synapse
+from ens3.neuromodule import FORMAT, NeuroModule, Neuron, Synapse
 
 NAME = "evosun-xml"
 _LAYERS = {"input": "input", "output": "output", "hidden": "hidden"}
@@ -82,13 +82,14 @@ def to_xml(module: NeuroModule) -> str:
     for s in module.synapses:
         incoming[s.target].append(s)
     lines = ['<?xml version="1.0" encoding="UTF-8"?>', _DOCTYPE]
-    lines.append(f'<Net{attr("Transferfunction", "tanh")}{attr("SynapseMode", "conventional")}>')
+    lines.append(f"<Net{attr('Transferfunction', 'tanh')}{attr('SynapseMode', 'conventional')}>")
     lines.append(f"  <!-- {_COMMENT_TAG} {blob} -->")
     for k in order:
         n = module.neurons[k]
         kappa = attr("Kappa", fmt_float(n.decay)) if n.decay != 0.0 else ""
         lines.append(
-            f"  <Neuron{attr('Bias', fmt_float(n.bias))}{kappa}{attr('Layer', n.role)}{attr('Process', _process(n.fixed))}>"
+            f"  <Neuron{attr('Bias', fmt_float(n.bias))}{kappa}{attr('Layer', n.role)}"
+            f"{attr('Process', _process(n.fixed))}>"
         )
         for s in sorted(incoming[n.id], key=lambda s: position[s.source]):
             lines.append(
@@ -199,7 +200,8 @@ def from_node(net: Node, source: str, default_name: str = "") -> NeuroModule:
             src = integer(source, syn, "Source")
             if src >= len(neuron_nodes):
                 raise FormatError(
-                    f"{where(source, syn)}: Source={src} but the net has only {len(neuron_nodes)} neurons (0…{len(neuron_nodes) - 1})"
+                    f"{where(source, syn)}: Source={src} but the net has only {len(neuron_nodes)} neurons "
+                    f"(0…{len(neuron_nodes) - 1})"
                 )
             if (src, target) in weights:
                 raise FormatError(f"{where(source, syn)}: a second synapse from neuron {src} into the same neuron")
@@ -258,7 +260,10 @@ def _kept(net: Node, n: int, pairs: set[tuple[int, int]]) -> dict[str, Any]:
             isinstance(neurons, list)
             and len(neurons) == n
             and all(
-                isinstance(e, list) and len(e) == 2 and isinstance(e[0], int) and not isinstance(e[0], bool)
+                isinstance(e, list)
+                and len(e) == 2
+                and isinstance(e[0], int)
+                and not isinstance(e[0], bool)
                 and (e[1] is None or isinstance(e[1], str))
                 for e in neurons
             )
@@ -296,24 +301,36 @@ def _individuals(root: Node, source: str, stem: str) -> list[Individual]:
                 elif "SystemPerformance" in net.attrib:
                     system = number(source, net, "SystemPerformance")
                 else:
-                    raise FormatError(f"{where(source, evo)} has no SysPerf attribute (nor its <Net> a SystemPerformance)")
+                    raise FormatError(
+                        f"{where(source, evo)} has no SysPerf attribute (nor its <Net> a SystemPerformance)"
+                    )
                 raw = number(source, evo, "OutPerf", default=number(source, net, "OutputPerformance", default=system))
                 pin = _optional_int(source, evo, "PIN", None)
                 module = from_node(net, source, default_name=stem)
                 meta = dict(module.meta)
                 meta["isee"] = {
-                    "generation": gen_index, "population": pop_name, "index": index,
-                    "system_fitness": system, "raw_fitness": raw, "pin": pin,
-                }  # fmt: skip
+                    "generation": gen_index,
+                    "population": pop_name,
+                    "index": index,
+                    "system_fitness": system,
+                    "raw_fitness": raw,
+                    "pin": pin,
+                }
                 if not module.name or module.name == stem:
                     module = module.with_(name=f"{stem}-gen{gen_index}-{pop_name}-{index}")
                 found.append(
                     Individual(
-                        generation=gen_index, population=pop_name, index=index, system_fitness=system,
-                        raw_fitness=raw, age=_optional_int(source, evo, "Age", None), pin=pin,
-                        parent_pin=_optional_int(source, evo, "ParentsPIN", None), module=module.with_(meta=meta),
+                        generation=gen_index,
+                        population=pop_name,
+                        index=index,
+                        system_fitness=system,
+                        raw_fitness=raw,
+                        age=_optional_int(source, evo, "Age", None),
+                        pin=pin,
+                        parent_pin=_optional_int(source, evo, "ParentsPIN", None),
+                        module=module.with_(meta=meta),
                     )
-                )  # fmt: skip
+                )
     if not found:
         raise FormatError(f"{where(source, root)} holds no <Generation>/<Population>/<EvoObject> with a <Net>")
     return found
@@ -334,7 +351,9 @@ def _choose(individuals: list[Individual], spec: str, source: str) -> NeuroModul
             last = max(ind.generation for ind in individuals)
             ranked = sorted((ind for ind in individuals if ind.generation == last), key=lambda ind: -ind.system_fitness)
             if not 1 <= number_ <= len(ranked):
-                raise FormatError(f"{source}: --individual rank:{number_}: the last generation ({last}) has ranks 1 to {len(ranked)}")
+                raise FormatError(
+                    f"{source}: --individual rank:{number_}: the last generation ({last}) has ranks 1 to {len(ranked)}"
+                )
             return ranked[number_ - 1].module
         matches = [ind for ind in individuals if ind.pin == number_]
         if not matches:

@@ -20,6 +20,7 @@ import warnings
 from pathlib import Path
 
 from ens3.errors import NetworkError
+from ens3.files import write_text
 from ens3.formats._xml import (
     FormatError,
     LossWarning,
@@ -33,8 +34,7 @@ from ens3.formats._xml import (
     where,
     xml_text,
 )
-from ens3.files import write_text
-from ens3.neuromodule import Neuron, NeuroModule, Synapse
+from ens3.neuromodule import NeuroModule, Neuron, Synapse
 
 NAME = "nerd-onn"
 VERSIONS = ("NERD XML V1.0", "ORCS XML V1.0")
@@ -56,12 +56,12 @@ def to_xml(module: NeuroModule) -> str:
     incoming: dict[int, list[tuple[int, Synapse]]] = {n.id: [] for n in module.neurons}
     for k, s in enumerate(module.synapses):
         incoming[s.target].append((base + k, s))
-    out = ['<?xml version="1.0" encoding="UTF-8"?>', f'<net{attr("version", VERSIONS[0])}>']
+    out = ['<?xml version="1.0" encoding="UTF-8"?>', f"<net{attr('version', VERSIONS[0])}>"]
     name = xml_text(module.name, "the network name")
     out += _properties("    ", [(NET_NAME, name), (NET_META, json.dumps(module.meta, ensure_ascii=True))])
-    out.append(f'    <defaultTransferFunction{attr("name", TRANSFER)}/>')
-    out.append(f'    <defaultActivationFunction{attr("name", ACTIVATION)}/>')
-    out.append(f'    <defaultSynapseFunction{attr("name", SYNAPSE_FUNCTION)}/>')
+    out.append(f"    <defaultTransferFunction{attr('name', TRANSFER)}/>")
+    out.append(f"    <defaultActivationFunction{attr('name', ACTIVATION)}/>")
+    out.append(f"    <defaultSynapseFunction{attr('name', SYNAPSE_FUNCTION)}/>")
     for n in module.neurons:
         x, y = where_[n.id]
         props = [(TYPE_INPUT, "")] if n.role == "input" else [(TYPE_OUTPUT, "")] if n.role == "output" else []
@@ -71,17 +71,18 @@ def to_xml(module: NeuroModule) -> str:
         if n.decay != 0.0:
             props.append((DECAY, fmt_float(n.decay)))
         label = xml_text(n.label or "", f"the label of neuron {n.id}")
-        out.append(f'    <neuron{attr("id", n.id)}{attr("bias", fmt_float(n.bias))}{attr("name", label)}>')
+        out.append(f"    <neuron{attr('id', n.id)}{attr('bias', fmt_float(n.bias))}{attr('name', label)}>")
         out += _properties("        ", props)
-        out.append(f'        <transferFunction{attr("name", TRANSFER)}/>')
-        out.append(f'        <activationFunction{attr("name", ACTIVATION)}/>')
+        out.append(f"        <transferFunction{attr('name', TRANSFER)}/>")
+        out.append(f"        <activationFunction{attr('name', ACTIVATION)}/>")
         for synapse_id, s in incoming[n.id]:
             out.append(
-                f'        <synapse{attr("source", s.source)}{attr("strength", fmt_float(s.weight))}{attr("id", synapse_id)}>'
+                f"        <synapse{attr('source', s.source)}{attr('strength', fmt_float(s.weight))}"
+                f"{attr('id', synapse_id)}>"
             )
             if s.fixed:
                 out += _properties("            ", [(PROTECTED, "")])
-            out.append(f'            <synapseFunction{attr("name", SYNAPSE_FUNCTION)}/>')
+            out.append(f"            <synapseFunction{attr('name', SYNAPSE_FUNCTION)}/>")
             out.append("        </synapse>")
         out.append("    </neuron>")
     out.append("</net>")
@@ -92,7 +93,7 @@ def _properties(indent: str, props: list[tuple[str, str]]) -> list[str]:
     if not props:
         return []
     lines = [f"{indent}<properties>"]
-    lines += [f'{indent}    <prop{attr("name", name)}{attr("value", value)}/>' for name, value in props]
+    lines += [f"{indent}    <prop{attr('name', name)}{attr('value', value)}/>" for name, value in props]
     lines.append(f"{indent}</properties>")
     return lines
 
@@ -128,7 +129,7 @@ def from_text(text: str | bytes, source: str = "network", default_name: str = ""
         raise FormatError(f"{where(source, root)} is not a NERD network; expected the root element <net>")
     version = root.attrib.get("version")
     if version not in VERSIONS:
-        raise FormatError(f"{where(source, root)}: version={version!r}; expected \"NERD XML V1.0\"")
+        raise FormatError(f'{where(source, root)}: version={version!r}; expected "NERD XML V1.0"')
     default_tf = _function(source, root, "defaultTransferFunction", TRANSFER)
     default_af = _function(source, root, "defaultActivationFunction", ACTIVATION)
     net_props = _props(source, root)
@@ -154,9 +155,15 @@ def from_text(text: str | bytes, source: str = "network", default_name: str = ""
             decay = _prop_number(source, node, DECAY, props[DECAY])
         name = node.attrib.get("name", "")
         neurons.append(
-            Neuron(neuron_id, role, bias=number(source, node, "bias", default=0.0), decay=decay,
-                   label=name or None, fixed=PROTECTED in props)
-        )  # fmt: skip
+            Neuron(
+                neuron_id,
+                role,
+                bias=number(source, node, "bias", default=0.0),
+                decay=decay,
+                label=name or None,
+                fixed=PROTECTED in props,
+            )
+        )
         for syn in node.find_all("synapse"):
             synapses.append(_synapse(source, syn, neuron_id))
     if not neurons:
@@ -164,7 +171,9 @@ def from_text(text: str | bytes, source: str = "network", default_name: str = ""
     known = {n.id for n in neurons}
     for _, s in synapses:
         if s.source not in known:
-            raise FormatError(f"{source}: the synapse {s.source} -> {s.target} names source neuron {s.source}, which the net lacks")
+            raise FormatError(
+                f"{source}: the synapse {s.source} -> {s.target} names source neuron {s.source}, which the net lacks"
+            )
     meta: dict = {}
     if NET_META in net_props:
         try:

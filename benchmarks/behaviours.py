@@ -56,8 +56,10 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from tasks.controllers import ComposedController  # noqa: E402
+from tasks.simulation import simulate  # noqa: E402
 from yars_compat.arenas import load_arena, parse_arena  # noqa: E402
-from yars_compat.controllers import ComposedController, record, simulate  # noqa: E402
+from yars_compat.recording import record  # noqa: E402
 from yars_compat.robot import Robot  # noqa: E402
 
 ROBOTS = ("amos-wd02", "amos-wd06")

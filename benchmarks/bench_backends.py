@@ -27,9 +27,9 @@ import time
 import numpy as np
 
 from ens3.backends import make_backend
-from ens3.config import task_params
 from ens3.evaluation import episode_seeds
 from ens3.evolution import Evolution
+from ens3.task import task_params
 from tasks import get_task
 
 TASK = get_task("obstacle-avoidance-wd02")

@@ -19,9 +19,9 @@ import numpy as np
 from numba import njit
 
 import hinton
-from ens3.config import task_params
 from ens3.evolution import Evolution
 from ens3.selection import select_generation
+from ens3.task import task_params
 from ens3.variation import breed
 from tasks import get_task
 

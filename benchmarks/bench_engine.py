@@ -31,9 +31,9 @@ import ens3.evaluation
 import ens3.evolution
 import hinton
 import tasks.buffer_task
-from ens3.config import task_params
 from ens3.evaluation import is_simulator_task
 from ens3.evolution import Evolution
+from ens3.task import task_params
 from tasks import get_task
 from tasks.auditory import is_lowpass
 

@@ -33,7 +33,7 @@ from tasks import get_task, load_module
 from tasks.sim_task import Episode
 from tasks.sound_tropism import TROPISM_HELD_BACK
 from tasks.walking import OBSTACLE_HELD_BACK, STUCK_M, WINDOW_S, locomotion_score, window_progress
-from yars_compat.controllers import Recording, record
+from yars_compat.recording import Recording, record
 
 LOCOMOTION_HELD_BACK = (
     Episode(None, (0.0, 0.0, 45.0)),

@@ -15,9 +15,9 @@ import time
 
 import numpy as np
 
-from ens3.config import task_params
 from ens3.evolution import Evolution
 from ens3.params import parse_set
+from ens3.task import task_params
 from tasks import get_task
 
 

@@ -14,8 +14,9 @@ import math
 
 import numpy as np
 
+from tasks.controllers import Hearing
+from tasks.simulation import simulate
 from yars_compat.arenas import parse_arena
-from yars_compat.controllers import Hearing, simulate
 from yars_compat.robot import Robot
 
 SOURCE = (0.0, 0.0)

@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from yars_compat.controllers import ComposedController  # noqa: E402
+from tasks.controllers import ComposedController  # noqa: E402
 from yars_compat.robot import Robot  # noqa: E402
 
 

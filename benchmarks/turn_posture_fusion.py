@@ -41,7 +41,7 @@ STARTS = (
 
 
 def run(module, arena, seed: int) -> dict:
-    from yars_compat.controllers import simulate
+    from tasks.simulation import simulate
 
     undo = use_module(module)
     try:

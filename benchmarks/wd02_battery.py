@@ -53,7 +53,7 @@ ESCAPES = tuple(
 
 def apply_variant(variant: dict) -> None:
     """Make this process run the variant: patch the controllers' tail command and the library's WD02 module."""
-    from yars_compat import controllers
+    from tasks import controllers
 
     if variant.get("tail") is not None:
         reset, tilt = controllers.ComposedController.reset, float(variant["tail"])
@@ -150,7 +150,7 @@ def run(job: tuple) -> dict:
     import behaviours
     import sound_behaviours
 
-    from yars_compat.controllers import simulate
+    from tasks.simulation import simulate
 
     test, arg = job
     if test == "obstacles":

@@ -5,10 +5,9 @@ The public surface: :class:`NeuroModule` (with :class:`Neuron`, :class:`Synapse`
 :mod:`ens3.errors`. Execution lives in :mod:`hinton`, signals in :mod:`datareader`.
 """
 
+from ens3._version import __version__
 from ens3.errors import Ens3Error
 from ens3.neuromodule import FORMAT, NeuroModule, Neuron, Synapse
-
-__version__ = "0.1.0"
 
 __all__ = ["FORMAT", "Ens3Error", "Evolution", "NeuroModule", "Neuron", "Synapse", "__version__"]
 

@@ -23,6 +23,7 @@ from typing import Any
 import h5py
 import numpy as np
 
+from ens3._version import __version__
 from ens3.errors import CheckpointError, Ens3Error, ParameterError
 from ens3.files import replacing
 from ens3.neuromodule import NeuroModule
@@ -68,12 +69,6 @@ _INT64 = np.iinfo(np.int64)
 _LAYOUT = {name: (a.dtype, a.ndim) for name, a in _empty(1, 1).items()}
 
 
-def _version() -> str:
-    import ens3  # late: ens3/__init__ may one day import this module
-
-    return ens3.__version__
-
-
 @dataclass(eq=False)
 class Checkpoint:
     """The state of a run after ``generation`` completed generations.
@@ -96,7 +91,7 @@ class Checkpoint:
     best_generation: int = -1
     param_log: list[tuple[int, str, str, str]] = field(default_factory=list)
     task_config: str = ""
-    ens3_version: str = field(default_factory=_version)
+    ens3_version: str = __version__
     created: str = ""
     updated: str = ""
     #: the update rate the networks were evaluated at (a Data Reader task's sample rate), None when not known
@@ -384,7 +379,7 @@ def _check_schema(f: h5py.File, path: Path) -> None:
         age = "an older" if int(version) < VERSION else "a newer"
         raise CheckpointError(
             f"{path}: checkpoint format version {int(version)} (written by {age} ens3, {writer}), but this ens3 "
-            f"({_version()}) reads versions {READABLE_VERSIONS[0]} to {VERSION} only; resume it with the ens3 that "
+            f"({__version__}) reads versions {READABLE_VERSIONS[0]} to {VERSION} only; resume it with the ens3 that "
             "wrote it"
         )
 

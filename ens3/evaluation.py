@@ -1,50 +1,34 @@
-"""What one evaluation of a population is, whichever backend runs it (docs/tasks.md, DESIGN.md).
+"""Evaluating individuals, whichever backend runs it: episode seeds, the penalty guard and a worker's state.
 
-A backend (``ens3.backends``) hands a task individuals, each with its *episode seed*; the task answers
-with raw fitness and a "penalised" flag per individual. The seed of an individual depends on the run's
-seed, the generation and the individual's id only (:func:`episode_seeds`), never on which worker or in
-which order it is evaluated, so every backend and every number of workers gives the same run bit for bit.
+A backend (``ens3.backends``) hands a task (:class:`ens3.task.Task`) individuals, each with its *episode seed*;
+the task answers with raw fitness and a "penalised" flag per individual. The seed of an individual depends on the
+run's seed, the generation and the individual's id only (:func:`episode_seeds`), never on which worker or in which
+order it is evaluated, so every backend and every number of workers gives the same run bit for bit.
 
-Two kinds of task plug in:
-
-- a *population task* (``tasks.buffer_task.BufferTask``) evaluates any set of networks in one kernel
-  call (``task.evaluate(packed, steps)``); a backend may cut the population into chunks;
-- a *simulator task* (``tasks.sim_task.SimTask``) has ``evaluate_individuals(population, seeds, steps,
-  resources, done)`` and evaluates one individual at a time in a world it keeps in ``resources``
-  (robots built once per worker and reset between episodes).
-
-Any non-finite fitness a task returns is replaced by the task's ``penalty`` (default
-:data:`DEFAULT_PENALTY`) and counted as penalised, so a broken evaluation never crashes a run.
+Any non-finite fitness a task returns is replaced by the task's ``penalty`` and counted as penalised
+(:func:`guard`), so an evaluation that blew up never stops a run. A task that *raises*, though, has a bug (a
+simulator failure is the task's to turn into its penalty): :class:`TaskFailed` stops the run, whose last checkpoint
+stays as it was.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any
+import traceback
 
 import numpy as np
 
+from ens3.errors import Ens3Error
 from ens3.population import Population
-from hinton.compiled import pack_dense
-
-#: the fitness a task without its own ``penalty`` gives an evaluation that produced no finite value
-DEFAULT_PENALTY = -1.0
-
-#: called after individuals are done: ``done(n)`` with how many more finished
-Done = Callable[[int], None]
+from ens3.task import Closable, Done, Outcome, Resources, Task
 
 
-@dataclass
-class Outcome:
-    """Raw fitness (finite) and whether the individual's evaluation was penalised, one value per individual."""
+class TaskFailed(RuntimeError):
+    """The task raised while evaluating: a bug in the task, not a failure of the simulator. ``details`` is the
+    traceback, from whichever process the task ran in."""
 
-    fitness: np.ndarray
-    penalised: np.ndarray
-
-    @classmethod
-    def empty(cls, n: int) -> Outcome:
-        return cls(np.full(n, np.nan), np.zeros(n, dtype=bool))
+    def __init__(self, message: str, details: str = "") -> None:
+        super().__init__(message)
+        self.details = details
 
 
 def episode_seeds(run_seed: int, generation: int, ids: np.ndarray) -> np.ndarray:
@@ -64,59 +48,43 @@ def sub_seed(seed: int, index: int) -> int:
     return int(np.random.SeedSequence([int(seed), int(index)]).generate_state(1, np.uint64)[0] >> np.uint64(1))
 
 
-def is_simulator_task(task: Any) -> bool:
-    """Whether ``task`` evaluates one individual at a time (a simulator task) rather than a whole population."""
-    return hasattr(task, "evaluate_individuals")
-
-
-def penalty_of(task: Any) -> float:
-    return float(getattr(task, "penalty", DEFAULT_PENALTY))
-
-
 def evaluate_local(
-    task: Any, population: Population, seeds: np.ndarray, steps: int, resources: dict, done: Done | None = None
+    task: Task, population: Population, seeds: np.ndarray, steps: int, resources: Resources, done: Done | None = None
 ) -> Outcome:
-    """Evaluate ``population`` in this process (what a worker does with its batch)."""
-    if is_simulator_task(task):
-        outcome = task.evaluate_individuals(population, seeds, steps, resources, done)
-    else:
-        packed = pack_dense(
-            population.alive,
-            population.bias,
-            population.decay,
-            population.weights,
-            population.connected,
-            population.n_inputs,
-            population.n_outputs,
-        )
-        outcome = Outcome(np.asarray(task.evaluate(packed, steps), dtype=np.float64), np.zeros(len(population), bool))
-        if done is not None:
-            done(len(population))
-    return guard(task, outcome)
+    """Evaluate ``population`` in this process (what a worker does with its batch), guarded."""
+    return guard(task, task.evaluate(population, seeds, steps, resources, done))
 
 
-def guard(task: Any, outcome: Outcome) -> Outcome:
+def guard(task: Task, outcome: Outcome) -> Outcome:
     """Replace non-finite fitness by the task's penalty and mark it penalised."""
     fitness, penalised = np.asarray(outcome.fitness, dtype=np.float64), np.asarray(outcome.penalised, dtype=bool)
     bad = ~np.isfinite(fitness)
     if not bad.any():  # every generation of a buffer task: no copies
         return Outcome(fitness, penalised)
-    return Outcome(np.where(bad, penalty_of(task), fitness), penalised | bad)
+    return Outcome(np.where(bad, task.penalty, fitness), penalised | bad)
 
 
 class WorkerState:
     """What a worker keeps between batches: the task and its simulator resources (robots …)."""
 
-    def __init__(self, task: Any) -> None:
+    def __init__(self, task: Task) -> None:
         self.task = task
-        self.resources: dict = {}
+        self.resources: Resources = {}
 
     def evaluate(self, population: Population, seeds: np.ndarray, steps: int, done: Done | None = None) -> Outcome:
-        return evaluate_local(self.task, population, seeds, steps, self.resources, done)
+        """The guarded outcome of ``population``; anything the task raises but a user error (an
+        :class:`ens3.errors.Ens3Error`) becomes :class:`TaskFailed`."""
+        try:
+            return evaluate_local(self.task, population, seeds, steps, self.resources, done)
+        except Ens3Error:
+            raise
+        except Exception as exc:
+            raise TaskFailed(
+                f"task {self.task.name!r} raised {type(exc).__name__}: {exc}", traceback.format_exc()
+            ) from exc
 
     def close(self) -> None:
         for resource in self.resources.values():
-            close = getattr(resource, "close", None)
-            if close is not None:
-                close()
+            if isinstance(resource, Closable):
+                resource.close()
         self.resources.clear()

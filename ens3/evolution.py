@@ -17,22 +17,21 @@ from datetime import datetime
 
 import numpy as np
 
-import ens3
+from ens3._version import __version__
 from ens3.backends import Backend, SerialBackend
 from ens3.checkpoint import HISTORY_COLUMNS, INT_COLUMNS, Checkpoint, load_checkpoint, save_checkpoint
-from ens3.errors import is_whole
-from ens3.evaluation import Done, Outcome, episode_seeds, is_simulator_task, penalty_of
+from ens3.errors import Ens3Error, TaskError, is_whole
+from ens3.evaluation import episode_seeds
 from ens3.neuromodule import NeuroModule
 from ens3.params import Params, changes
 from ens3.population import Population
 from ens3.selection import select_generation
 from ens3.streams import run_key
+from ens3.task import Done, Outcome, Task
 from ens3.variation import breed, check_mirrorable, symmetrize
-from tasks.buffer_task import BufferTask
-from tasks.registry import get_task
 
 
-class DiedOut(ens3.Ens3Error):
+class DiedOut(Ens3Error):
     """Selection gave nobody an offspring (possible only with ``keep_best = 0``): the run cannot go on."""
 
 
@@ -48,12 +47,12 @@ class Evolution:
     """An ENS³ run on a task: ``step()`` one generation, ``run(n)`` up to n completed generations."""
 
     def __init__(
-        self, task: BufferTask, params: Params, seed: int, *, task_config: str = "", backend: Backend | None = None
+        self, task: Task, params: Params, seed: int, *, task_config: str = "", backend: Backend | None = None
     ) -> None:
-        if not hasattr(task, "check"):
-            raise TypeError(f"task must be a task, e.g. tasks.get_task('auditory-lowpass'), got {task!r}")
+        if not isinstance(task, Task):
+            raise TypeError(f"task must be an ens3.task.Task, e.g. tasks.get_task('auditory-lowpass'), got {task!r}")
         if not isinstance(params, Params):
-            raise TypeError(f"params must be an ens3.params.Params, e.g. ens3.config.task_params(task), got {params!r}")
+            raise TypeError(f"params must be an ens3.params.Params, e.g. ens3.params.task_params(task), got {params!r}")
         if not is_whole(seed, 0):
             raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
         task.check(params)
@@ -157,11 +156,11 @@ class Evolution:
         value is unknown (NaN: first generation, or ``evaluation_steps`` changed) or may have been the
         penalty is run again. A simulator task seeds every episode anew each generation: everyone runs."""
         steps = self.params.evaluation_steps
-        if is_simulator_task(self.task):
+        if not self.task.deterministic:
             seeds = episode_seeds(self.seed, self.generation, everyone.ids)
             return self.backend.evaluate(self.task, everyone, seeds, steps, self.on_evaluated), len(everyone)
         fitness = everyone.raw_fitness  # the parents' from the last generation, NaN for the copies
-        penalty = penalty_of(self.task)
+        penalty = self.task.penalty
         known = fitness[:n]
         if np.isfinite(known).all() and not (known == penalty).any():  # the usual case: the copies run, as views
             todo, batch = slice(n, None), everyone.rows_from(n)
@@ -203,8 +202,8 @@ class Evolution:
     def best_module(self) -> NeuroModule:
         """The best individual ever seen (by system fitness), as a neuro-module."""
         if self.best is None:
-            raise ens3.Ens3Error("no generation has been evaluated yet")
-        rate = getattr(self.task, "network_rate_hz", None)  # a Data Reader task's; a simulator task's networks vary
+            raise Ens3Error("no generation has been evaluated yet")
+        rate = self.task.network_rate_hz
         return self.best.to_module(0, name=f"{self.task.name}-best", meta={"rate_hz": rate} if rate else None)
 
     # --- checkpoints -----------------------------------------------------------------------------
@@ -228,9 +227,9 @@ class Evolution:
             best=self.best,
             best_generation=self.best_generation,
             param_log=list(self.param_log),
-            ens3_version=ens3.__version__,
+            ens3_version=__version__,
             created=self.created,
-            network_rate_hz=getattr(self.task, "network_rate_hz", None),
+            network_rate_hz=self.task.network_rate_hz,
             target_generations=self.target_generations,
         )
 
@@ -239,14 +238,20 @@ class Evolution:
         save_checkpoint(path, self.checkpoint())
 
     @classmethod
-    def resume(cls, path: str | os.PathLike[str]) -> Evolution:
-        """The run a checkpoint (or run directory) holds, ready to continue."""
-        checkpoint = load_checkpoint(path)
-        return cls.from_checkpoint(checkpoint, get_task(checkpoint.task))
+    def resume(cls, path: str | os.PathLike[str], task: Task, backend: Backend | None = None) -> Evolution:
+        """The run the checkpoint (or run directory) at ``path`` holds, ready to continue on ``task``: the task the
+        run was made with (the checkpoint keeps its name: ``tasks.get_task(load_checkpoint(path).task)``)."""
+        return cls.from_checkpoint(load_checkpoint(path), task, backend)
 
     @classmethod
-    def from_checkpoint(cls, checkpoint: Checkpoint, task: BufferTask, backend: Backend | None = None) -> Evolution:
+    def from_checkpoint(cls, checkpoint: Checkpoint, task: Task, backend: Backend | None = None) -> Evolution:
         """Continue a run exactly where its checkpoint left it (on any backend: it is not part of the run)."""
+        if not isinstance(task, Task):
+            raise TypeError(f"task must be an ens3.task.Task, e.g. tasks.get_task({checkpoint.task!r}), got {task!r}")
+        if task.name != checkpoint.task:
+            raise TaskError(
+                f"the checkpoint holds a run of task {checkpoint.task!r}, not {task.name!r}; resume it with that task"
+            )
         run = cls.__new__(cls)
         run.task = task
         run.backend = backend or SerialBackend()

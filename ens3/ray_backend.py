@@ -3,8 +3,8 @@
 Ray is an optional extra (``pip install -e '.[ray]'``). ``RayBackend(workers, address=None)`` connects
 to the cluster at ``address`` (``ray start --head`` prints it; README, "Evaluation backends") or
 starts a private local Ray. Each actor keeps a :class:`ens3.evaluation.WorkerState` (its PyBullet
-worlds) across generations. An actor that dies is replaced and its batch sent again, as in
-:class:`ens3.backends.ProcessBackend`.
+worlds) across generations. The scheduling — retries, timeouts, replacing an actor that died — is the process
+backend's (:class:`ens3.scheduler.PooledBackend`); this module is the transport.
 """
 
 from __future__ import annotations
@@ -12,16 +12,15 @@ from __future__ import annotations
 import contextlib
 import os
 import socket
-import time
-from collections import deque
 from typing import Any
 
 import numpy as np
 
-from ens3.backends import DEFAULT_MAX_RETRIES, Backend, split
 from ens3.errors import ParameterError
-from ens3.evaluation import Done, Outcome, WorkerState
+from ens3.evaluation import WorkerState
 from ens3.population import Population
+from ens3.scheduler import DEFAULT_MAX_RETRIES, Answer, Failure, Job, PooledBackend, answer
+from ens3.task import Task
 
 
 def _ray() -> Any:
@@ -51,24 +50,24 @@ def check_reachable(address: str, timeout: float = 5.0) -> None:
 class _Actor:
     """The body of one Ray actor: a worker state fed batches."""
 
-    def __init__(self, task: Any) -> None:
+    def __init__(self, task: Task) -> None:
         import numba
 
         numba.set_num_threads(1)
         self.state = WorkerState(task)
 
-    def evaluate(self, population: Population, seeds: np.ndarray, steps: int) -> tuple[np.ndarray, np.ndarray]:
-        outcome = self.state.evaluate(population, seeds, steps)
-        return outcome.fitness, outcome.penalised
+    def evaluate(self, population: Population, seeds: np.ndarray, steps: int) -> Answer:
+        return answer(self.state, population, seeds, steps)
 
     def pid(self) -> int:
         return os.getpid()
 
 
-class RayBackend(Backend):
+class RayBackend(PooledBackend):
     """K Ray actors (one CPU each) evaluating batches; ``address`` None starts a local Ray."""
 
     name = "ray"
+    what = "Ray actor"
 
     def __init__(
         self,
@@ -82,11 +81,11 @@ class RayBackend(Backend):
         self.address = address
         self._ray = _ray()
         self._started_ray = False
-        self._task: Any = None
+        self._task: Task | None = None
         self._task_ref: Any = None
         self._actors: list[Any] = []
+        self._pending: dict[int, Any] = {}  # busy slot -> the object ref of its answer
         self._remote: Any = None
-        self.restarts = 0
 
     def _connect(self) -> None:
         ray = self._ray
@@ -105,10 +104,11 @@ class RayBackend(Backend):
             raise ParameterError(f"cannot start or reach {where}: {exc}") from None
         self._started_ray = True
 
-    def _new_actor(self) -> Any:
-        return self._remote.remote(self._task_ref)
+    def actor_pids(self) -> list[int]:
+        """The process ids of the actors (for monitoring, and for tests that kill one)."""
+        return self._ray.get([a.pid.remote() for a in self._actors])
 
-    def _ensure(self, task: Any) -> None:
+    def _start(self, task: Task) -> None:
         self._connect()
         if self._task is not task:
             self._kill_actors()
@@ -117,71 +117,39 @@ class RayBackend(Backend):
         if self._remote is None:
             self._remote = self._ray.remote(num_cpus=1, max_restarts=0, max_task_retries=0)(_Actor)
         while len(self._actors) < self.workers:
-            self._actors.append(self._new_actor())
+            self._actors.append(self._remote.remote(self._task_ref))
 
-    def actor_pids(self) -> list[int]:
-        """The process ids of the actors (for monitoring, and for tests that kill one)."""
-        return self._ray.get([a.pid.remote() for a in self._actors])
+    def _send(self, slot: int, job: Job) -> bool:
+        self._pending[slot] = self._actors[slot].evaluate.remote(job.population, job.seeds, job.steps)
+        return True  # an actor that is gone shows when its answer is awaited
 
-    def evaluate(
-        self, task: Any, population: Population, seeds: np.ndarray, steps: int, done: Done | None = None
-    ) -> Outcome:
+    def _receive(self, slots: list[int], timeout: float | None) -> list[tuple[int, Answer | None]]:
         ray = self._ray
-        self._ensure(task)
-        jobs = split(task, population, seeds, steps, self.workers)
-        outcome = Outcome.empty(len(population))
-        queue = deque(jobs)
-        attempts = [0] * len(jobs)
-        idle = list(range(len(self._actors)))
-        running: dict[Any, tuple[int, Any]] = {}  # object ref -> (actor slot, job)
-        sent: dict[Any, float] = {}  # object ref -> when it went out
+        refs = {self._pending[slot]: slot for slot in slots}
+        ready, _ = ray.wait(list(refs), num_returns=1, timeout=timeout)
+        answers: list[tuple[int, Answer | None]] = []
+        for ref in ready:
+            slot = refs[ref]
+            del self._pending[slot]
+            try:
+                answers.append((slot, ray.get(ref)))
+            except ray.exceptions.RayActorError:
+                answers.append((slot, None))
+            except ray.exceptions.RayTaskError as exc:  # the actor's own code failed, not the task
+                answers.append((slot, Failure(f"a Ray actor failed while evaluating: {exc}", str(exc))))
+        return answers
 
-        def dispatch() -> None:
-            while queue and idle:
-                k = idle.pop()
-                job = queue.popleft()
-                ref = self._actors[k].evaluate.remote(job.population, job.seeds, job.steps)
-                running[ref], sent[ref] = (k, job), time.monotonic()
-
-        def lost(k: int, job: Any, hung: bool = False) -> None:
-            ray.kill(self._actors[k], no_restart=True)
-            self._actors[k] = self._new_actor()
-            self.restarts += 1
-            self._count_loss(job, attempts, "Ray actor", hung)
-            queue.appendleft(job)
-            idle.append(k)
-
-        while queue or running:
-            dispatch()
-            ready, _ = ray.wait(list(running), num_returns=1, timeout=self._deadline_wait(sent))
-            finished = 0
-            for ref in ready:
-                k, job = running.pop(ref)
-                del sent[ref]
-                try:
-                    fitness, penalised = ray.get(ref)
-                except ray.exceptions.RayActorError:
-                    lost(k, job)
-                    continue
-                except ray.exceptions.RayTaskError as exc:
-                    raise RuntimeError(f"a Ray actor failed while evaluating (a bug):\n{exc}") from None
-                idle.append(k)
-                outcome.fitness[job.index], outcome.penalised[job.index] = fitness, penalised
-                finished += len(job.index)
-            for ref in self._overdue(sent):  # hung: kill the actor, and its batch goes out again
-                k, job = running.pop(ref)
-                del sent[ref]
-                lost(k, job, hung=True)
-            dispatch()
-            if finished and done is not None:
-                done(finished)
-        return outcome
+    def _replace(self, slot: int) -> None:
+        self._pending.pop(slot, None)
+        self._ray.kill(self._actors[slot], no_restart=True)
+        self._actors[slot] = self._remote.remote(self._task_ref)
 
     def _kill_actors(self) -> None:
         for actor in self._actors:
             with contextlib.suppress(ValueError, self._ray.exceptions.RayError):  # an actor already gone
                 self._ray.kill(actor, no_restart=True)
         self._actors = []
+        self._pending.clear()
 
     def close(self) -> None:
         if self._ray.is_initialized():

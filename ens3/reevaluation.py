@@ -10,16 +10,15 @@ fitness (``ens3 evaluate RUN``; the chosen one is exported with ``ens3 export RU
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from ens3.backends import Backend, SerialBackend
 from ens3.checkpoint import Checkpoint
 from ens3.errors import Ens3Error, is_whole
-from ens3.evaluation import Done, is_simulator_task
 from ens3.params import Params
 from ens3.population import Population, _system_fitness, concatenate
+from ens3.task import Done, Task
 
 
 @dataclass(frozen=True)
@@ -43,12 +42,12 @@ class Candidate:
 
 
 def reevaluate(
-    checkpoint: Checkpoint, task: Any, evaluations: int, backend: Backend | None = None, done: Done | None = None
+    checkpoint: Checkpoint, task: Task, evaluations: int, backend: Backend | None = None, done: Done | None = None
 ) -> list[Candidate]:
     """The best ever and the current parents of ``checkpoint``'s run on ``task``, each evaluated ``evaluations``
     times with episode seeds 0…evaluations−1, best mean system fitness first (ties: the older, lower id).
     ``done(n)`` is called as evaluations finish."""
-    if not is_simulator_task(task):
+    if task.deterministic:
         raise Ens3Error(
             f"task {task.name!r} is deterministic: the fitness in its checkpoint is exact, evaluating "
             "again would give the same; choose with ens3 export --individual rank:K"

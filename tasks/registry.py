@@ -15,9 +15,9 @@ from tasks.tactile import tactile
 from tasks.walking import locomotion_wd06, obstacle_avoidance_wd02
 
 #: a Data Reader task (the whole population in one kernel call) or a simulator task (docs/tasks.md)
-Task = BufferTask | SimTask
+BookTask = BufferTask | SimTask
 
-_TASKS: dict[str, Callable[[], Task]] = {
+_TASKS: dict[str, Callable[[], BookTask]] = {
     "auditory-lowpass": auditory_lowpass,
     "evolved-advanced-auditory": evolved_advanced_auditory,
     "locomotion-wd06": locomotion_wd06,
@@ -37,7 +37,7 @@ def task_summary(name: str) -> str:
     return SUMMARIES[name]
 
 
-def get_task(name: str) -> Task:
+def get_task(name: str) -> BookTask:
     """The task called ``name``, built afresh (its signals are synthesised deterministically)."""
     if name not in _TASKS:
         raise TaskError(f"no task named {name!r}; `ens3 tasks` lists them: {', '.join(task_names())}")

@@ -1,37 +1,42 @@
 """Evolution tasks in the walking-machine simulator (``yars_compat``): episodes, measurements, penalties.
 
-A :class:`SimTask` evolves one network of a :class:`yars_compat.controllers.ComposedController` (the
+A :class:`SimTask` evolves one network of a :class:`tasks.controllers.ComposedController` (the
 antenna preprocessing or the modular controller) while the rest of the controller stays the book's. Each
 individual runs the task's episodes (an arena and a start pose each, a few simulated seconds); its raw
 fitness is the mean of the episode scores (docs/tasks.md). Robots are built once per worker and kept in
 the worker's ``resources``; between episodes they are reset by restoring their saved state.
 
-An episode that blows up — a simulator exception, a non-finite pose, or (when the task says so) the
-machine upside down — scores the task's ``penalty`` and marks the individual as penalised.
+An episode that blows up — a PyBullet error, a non-finite pose, or (when the task says so) the machine upside
+down — scores the task's ``penalty`` and marks the individual as penalised. Any other exception is a bug and stops
+the run. Every evaluation draws fresh sensor noise and start poses: the task is not deterministic, and its
+individuals are evaluated one at a time (:class:`ens3.task.Task`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from importlib import resources as package_files
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from ens3.errors import ParameterError
-from ens3.evaluation import DEFAULT_PENALTY, Done, Outcome, sub_seed
+from ens3.evaluation import sub_seed
 from ens3.neuromodule import NeuroModule
+from ens3.params import Params
 from ens3.population import Population
+from ens3.task import DEFAULT_PENALTY, Done, Outcome, Resources
 
 #: the start jitter's random stream: ``default_rng((episode seed, this))``, apart from the sensors'
 #: ``default_rng(seed)``
 _JITTER_STREAM = 1
 
 if TYPE_CHECKING:  # yars_compat (and gymnasium with it) is imported only when an episode runs
-    from yars_compat.controllers import Recording
+    from yars_compat.recording import Recording
 
 
 @dataclass(frozen=True)
@@ -79,11 +84,16 @@ class SimTask:
     """Evolve the ``evolve`` network ("preprocessing", "modular" or "hearing": the auditory signal processing)
     of the ``controller`` on ``robot`` (built with the stereo auditory sensor when ``auditory``).
 
-    ``score`` turns an episode's :class:`yars_compat.controllers.Recording` into a number; ``seconds`` is the
+    ``score`` turns an episode's :class:`yars_compat.recording.Recording` into a number; ``seconds`` is the
     episode length when ``evaluation_steps`` is 0 (otherwise every episode is that many 75 Hz control steps); an
     :class:`Episode` may have its own of either. ``start`` is the first generation's network, ``defaults`` the
     task's parameter values. ``start_jitter`` (metres, degrees) moves every episode's start by up to that much in x
     and y and turns it by up to that much, uniformly and afresh for every evaluation (:meth:`start_for`)."""
+
+    deterministic: ClassVar[bool] = False
+    per_individual: ClassVar[bool] = True
+    #: the evolved networks run at the rate of the part they replace, which varies
+    network_rate_hz: ClassVar[float | None] = None
 
     name: str
     summary: str
@@ -110,7 +120,7 @@ class SimTask:
     def n_outputs(self) -> int:
         return self.start.n_outputs
 
-    def check(self, params: Any) -> None:
+    def check(self, params: Params) -> None:
         """Refuse parameters this task cannot run with."""
         if params.evaluation_steps > 75 * 600:
             raise ParameterError(
@@ -126,8 +136,8 @@ class SimTask:
 
     # --- evaluation (runs in a worker) --------------------------------------------------------
 
-    def evaluate_individuals(
-        self, population: Population, seeds: np.ndarray, steps: int, resources: dict, done: Done | None = None
+    def evaluate(
+        self, population: Population, seeds: np.ndarray, steps: int, resources: Resources, done: Done | None = None
     ) -> Outcome:
         """Raw fitness (mean episode score) and penalised flag of every individual."""
         outcome = Outcome.empty(len(population))
@@ -140,7 +150,12 @@ class SimTask:
         return outcome
 
     def evaluate_network(
-        self, network: NeuroModule, seed: int, steps: int, resources: dict, episodes: tuple[Episode, ...] | None = None
+        self,
+        network: NeuroModule,
+        seed: int,
+        steps: int,
+        resources: Resources,
+        episodes: tuple[Episode, ...] | None = None,
     ) -> tuple[list[float], bool]:
         """Every episode's score of ``network`` (episode e seeded with ``sub_seed(seed, e)``) and whether any
         was penalised. ``episodes`` replaces the task's (held-back arenas for a comparison)."""
@@ -154,16 +169,19 @@ class SimTask:
                 scores.append(score)
         return scores, penalised
 
-    def _episode(self, network: NeuroModule, episode: Episode, seed: int, steps: int, resources: dict) -> float | None:
+    def _episode(
+        self, network: NeuroModule, episode: Episode, seed: int, steps: int, resources: Resources
+    ) -> float | None:
         """One episode's score, or None when it blew up."""
-        from yars_compat.controllers import record
+        from yars_compat.recording import record
+        from yars_compat.robot import physics_errors
 
         robot = self._robot(episode, resources)
+        controller = self.controller_for(robot, network, resources)
         try:
-            controller = self.controller_for(robot, network, resources)
             controller.reset(seed, self.start_for(robot, seed))
             measure = record(controller, robot, steps)
-        except Exception:  # a simulator error: the world may be broken, build it again next time
+        except physics_errors():  # the world may be broken: build it again next time
             self._drop_robot(episode, resources)
             return None
         if not np.isfinite(measure.trajectory).all():  # the world may be broken too
@@ -192,9 +210,9 @@ class SimTask:
         score = float(scorer(recording))
         return score if math.isfinite(score) else None
 
-    def controller_for(self, robot: Any, network: NeuroModule, resources: dict | None = None) -> Any:
+    def controller_for(self, robot: Any, network: NeuroModule, resources: Resources | None = None) -> Any:
         """The book's composed controller on ``robot`` with ``network`` in place of the evolved part."""
-        from yars_compat.controllers import ComposedController
+        from tasks.controllers import ComposedController
 
         resources = {} if resources is None else resources
         modular = self._library(resources, f"modular-controller-{self.robot.removeprefix('amos-')}")
@@ -202,10 +220,10 @@ class SimTask:
 
     def parts(self, network: NeuroModule) -> dict[str, NeuroModule]:
         """``network`` as the part of the book's controller it evolves, the keyword ``ComposedController`` (and
-        :func:`yars_compat.controllers.simulate`) take it by: ``modular``, ``preprocessing`` or ``hearing``."""
+        :func:`tasks.simulation.simulate`) take it by: ``modular``, ``preprocessing`` or ``hearing``."""
         return {self.evolve: network}
 
-    def _robot(self, episode: Episode, resources: dict) -> Any:
+    def _robot(self, episode: Episode, resources: Resources) -> Any:
         key = ("robot", self.robot, episode.label, repr(episode.arena) if isinstance(episode.arena, Mapping) else "")
         robot = resources.get(key)
         if robot is None:
@@ -216,15 +234,15 @@ class SimTask:
             )
         return robot
 
-    def _drop_robot(self, episode: Episode, resources: dict) -> None:
+    def _drop_robot(self, episode: Episode, resources: Resources) -> None:
+        from yars_compat.robot import physics_errors
+
         for key in [k for k in resources if k[0] == "robot" and k[2] == episode.label]:
-            try:
+            with contextlib.suppress(physics_errors()):  # its physics server may have died with the world
                 resources.pop(key).close()
-            except Exception:
-                pass
 
     @staticmethod
-    def _library(resources: dict, name: str) -> NeuroModule:
+    def _library(resources: Resources, name: str) -> NeuroModule:
         key = ("module", name)
         if key not in resources:
             from tasks.library import load_module

@@ -2,7 +2,7 @@
 
 The book evolved the sound-direction network offline on recorded stereo signals (§5.1.1, Fig. 5.10–5.13) and then
 drove the machine with it (§5.3.2, sound tropism). Here the direction stage is evolved with the machine walking
-in the simulator: the controller is ``yars_compat.controllers.ComposedController(..., "sound-tropism")`` — the
+in the simulator: the controller is ``tasks.controllers.ComposedController(..., "sound-tropism")`` — the
 stereo auditory sensor at ≈ 2 kHz, the auditory signal processing (the evolved advanced auditory filters on each
 channel, then the direction stage), the fusion table's sound-tropism rows and the stop near the source, the modular
 controller — and only the direction stage's weights and biases change (docs/tasks.md).
@@ -19,7 +19,7 @@ from tasks.sim_task import Episode, SimTask
 from tasks.summaries import SUMMARIES
 
 if TYPE_CHECKING:
-    from yars_compat.controllers import Recording
+    from yars_compat.recording import Recording
 
 #: within this distance of the source (m, from the body's middle) and at rest at the end counts as stopped there (the
 #: book's stop threshold halts the machine about 0.5 m from the source)

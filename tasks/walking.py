@@ -18,7 +18,7 @@ from tasks.sim_task import Episode, SimTask
 from tasks.summaries import SUMMARIES
 
 if TYPE_CHECKING:
-    from yars_compat.controllers import Recording
+    from yars_compat.recording import Recording
 
 #: the window over which the obstacle-avoidance score measures progress (s)
 WINDOW_S = 1.0

@@ -15,7 +15,7 @@ import pytest
 from click.testing import CliRunner
 
 import hinton
-from ens3.cli_analyze import analyze
+from ens3.cli.analyze import analyze
 from ens3.neuromodule import NeuroModule, Neuron, Synapse
 from hinton import analysis as A
 from tasks import load_module

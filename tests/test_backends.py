@@ -10,7 +10,7 @@ import signal
 import socket
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import pytest
@@ -20,12 +20,12 @@ from run_checks import same_run
 from ens3.backends import EvaluationFailed, ProcessBackend, SerialBackend, make_backend
 from ens3.checkpoint import CLOCK_COLUMNS, HISTORY_COLUMNS, load_checkpoint
 from ens3.cli import main
-from ens3.config import task_params
 from ens3.errors import ParameterError
-from ens3.evaluation import Outcome, episode_seeds, evaluate_local
+from ens3.evaluation import episode_seeds
 from ens3.evolution import Evolution
 from ens3.population import ARRAYS
 from ens3.runner import RunDirectory
+from ens3.task import Outcome, task_params
 from tasks import get_task
 from tasks.walking import OBSTACLE_EPISODES
 
@@ -140,6 +140,9 @@ class PoisonedTask:
     """The buffer task, except that a worker process evaluating an individual with id ≥ ``poison`` dies
     (SIGKILL), every time: a simulator that always crashes on some network."""
 
+    deterministic: ClassVar[bool] = False  # evaluated like a simulator task: one individual per batch, seeded
+    per_individual: ClassVar[bool] = True
+
     inner: Any
     poison: int
 
@@ -148,10 +151,10 @@ class PoisonedTask:
             raise AttributeError(name)
         return getattr(self.inner, name)
 
-    def evaluate_individuals(self, population, seeds, steps, resources, done=None) -> Outcome:
+    def evaluate(self, population, seeds, steps, resources, done=None) -> Outcome:
         if multiprocessing.parent_process() is not None and (population.ids >= self.poison).any():
             os.kill(os.getpid(), signal.SIGKILL)
-        return evaluate_local(self.inner, population, seeds, steps, resources, done)
+        return self.inner.evaluate(population, seeds, steps, resources, done)
 
 
 def test_retries_exhausted_stop_the_run_with_a_clear_error_and_the_checkpoint_intact(tmp_path, capsys):
@@ -165,7 +168,7 @@ def test_retries_exhausted_stop_the_run_with_a_clear_error_and_the_checkpoint_in
         5,
         backend=ProcessBackend(2, max_retries=2),
     )
-    from ens3.cli import _drive
+    from ens3.cli.main import _drive
 
     with pytest.raises(SystemExit) as stopped:
         _drive(run, directory, 4, quiet=True)
@@ -177,6 +180,57 @@ def test_retries_exhausted_stop_the_run_with_a_clear_error_and_the_checkpoint_in
     assert saved.generation == 2
     np.testing.assert_array_equal(saved.population.weights, reference.population.weights)
     assert run.backend.worker_pids() == []  # the workers were stopped
+
+
+@dataclass(frozen=True, eq=False)
+class BuggyTask:
+    """The buffer task, except that evaluating an individual with id ≥ ``bug`` raises a TypeError: a bug in the
+    task, wherever it runs."""
+
+    inner: Any
+    bug: int
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("__") or name in ("inner", "bug"):
+            raise AttributeError(name)
+        return getattr(self.inner, name)
+
+    def evaluate(self, population, seeds, steps, resources, done=None) -> Outcome:
+        if (population.ids >= self.bug).any():
+            raise TypeError("unsupported operand type(s) for +: 'int' and 'str'")
+        return self.inner.evaluate(population, seeds, steps, resources, done)
+
+
+@pytest.mark.parametrize("backend", ["serial", "process", "ray"])
+def test_a_task_that_raises_stops_the_run_with_its_traceback_and_the_checkpoint_intact(
+    tmp_path, capsys, backend, request
+):
+    """Every backend the same: the worker's traceback, one line naming the generation, exit 3, workers stopped."""
+    if backend == "ray":
+        request.getfixturevalue("ray_session")
+    params = {"population": 6, "evaluation_steps": 600}
+    reference = evolve(BUFFER, params, 2)
+    directory = RunDirectory(tmp_path / "run")
+    directory.path.mkdir()
+    evaluator = make_backend(backend, None if backend == "serial" else 2)
+    run = Evolution(BuggyTask(BUFFER, bug=reference.next_id), task_params(BUFFER, params), 5, backend=evaluator)
+    from ens3.cli.main import _drive
+
+    with pytest.raises(SystemExit) as stopped:
+        _drive(run, directory, 4, quiet=True)
+    assert stopped.value.code == 3
+    *traceback, last = capsys.readouterr().err.strip().splitlines()
+    assert "Traceback (most recent call last)" in traceback[0] and "in evaluate" in "\n".join(traceback)
+    assert last == (
+        "error: generation 3 could not be evaluated: task 'auditory-lowpass' raised TypeError: unsupported "
+        "operand type(s) for +: 'int' and 'str'. The checkpoint of generation 2 is intact: "
+        f"ens3 resume {directory.path}"
+    )
+    np.testing.assert_array_equal(
+        load_checkpoint(directory.checkpoint).population.weights, reference.population.weights
+    )
+    if backend == "process":
+        assert evaluator.worker_pids() == []
 
 
 def test_retries_exhausted_raise_evaluation_failed_in_python():
@@ -311,6 +365,9 @@ class HangingTask:
     with id ≥ ``hang`` stalls (sleeps for an hour) — once, if ``marker`` is a path (the first to stall creates it),
     else every time."""
 
+    deterministic: ClassVar[bool] = False
+    per_individual: ClassVar[bool] = True
+
     inner: Any
     hang: int
     marker: str | None = None
@@ -321,7 +378,7 @@ class HangingTask:
             raise AttributeError(name)
         return getattr(self.inner, name)
 
-    def evaluate_individuals(self, population, seeds, steps, resources, done=None) -> Outcome:
+    def evaluate(self, population, seeds, steps, resources, done=None) -> Outcome:
         import time
 
         if os.getpid() != self.owner and (population.ids >= self.hang).any():
@@ -329,7 +386,7 @@ class HangingTask:
                 if self.marker is not None:
                     Path(self.marker).touch()
                 time.sleep(3600)
-        return evaluate_local(self.inner, population, seeds, steps, resources, done)
+        return self.inner.evaluate(population, seeds, steps, resources, done)
 
 
 def _hanging_run(backend, task, params) -> Evolution:

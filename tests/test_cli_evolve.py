@@ -62,8 +62,8 @@ def test_evolve_writes_a_run_directory(run_dir):
 
 
 def test_best_json_is_rewritten_only_when_the_best_changes(tmp_path, monkeypatch):
-    from ens3.config import task_params
     from ens3.runner import RunDirectory
+    from ens3.task import task_params
 
     task = get_task("auditory-lowpass")
     run = Evolution(task, task_params(task, {"population": 12, "evaluation_steps": 1200}), seed=9)
@@ -167,7 +167,7 @@ def test_resume_without_generations_goes_on_to_the_runs_own_total(run_dir, tmp_p
     result = invoke("resume", copy, "--set", "p_weight=0.5")  # evolved with --generations 4: nothing to do
     assert result.exit_code == 0 and "already at generation 4" in result.stderr
     assert (copy / "params.toml").read_text() == before  # nothing changed for a resume that did not run
-    run = Evolution.resume(copy)
+    run = Evolution.resume(copy, get_task("auditory-lowpass"))
     assert run.target_generations == 4
     run.target_generations = 6  # as if `--generations 6` had been stopped at generation 4
     run.save(copy / "checkpoint.h5")
@@ -595,14 +595,14 @@ def _evolve_failing_at_save(tmp_path, monkeypatch, failure: BaseException, gener
 
 SLOW_START = """
 import sys, time
-import ens3.config
+import ens3.cli.config
 from ens3.cli import main
 
 def load_config(source):
     print("loading", flush=True)
     time.sleep(60)
 
-ens3.config.load_config = load_config
+ens3.cli.config.load_config = load_config
 main(["evolve", "auditory-lowpass", "--out", sys.argv[1]])
 """
 
@@ -704,7 +704,7 @@ def test_a_run_that_is_being_evolved_cannot_be_resumed_beside_it(run_dir, tmp_pa
 
 
 def test_every_shipped_run_configuration_loads():
-    from ens3.config import load_config
+    from ens3.cli.config import load_config
 
     configs = sorted((Path(__file__).resolve().parent.parent / "runs").glob("*.toml"))
     assert configs

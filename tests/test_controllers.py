@@ -50,9 +50,10 @@ def test_the_turn_posture_variant_moves_the_hind_legs_only_while_turning():
 # --- the fusion logic (table 5.1, scheduling, stop) ------------------------------------------------------------------
 
 from ens3.errors import SimulatorError  # noqa: E402
-from yars_compat import fusion  # noqa: E402
+from tasks import fusion  # noqa: E402
+from tasks.controllers import ComposedController, Hearing  # noqa: E402
+from tasks.simulation import simulate  # noqa: E402
 from yars_compat.arenas import parse_arena  # noqa: E402
-from yars_compat.controllers import ComposedController, Hearing, simulate  # noqa: E402
 from yars_compat.robot import Robot  # noqa: E402
 
 

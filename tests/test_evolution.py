@@ -8,10 +8,9 @@ from run_checks import same_run
 
 from ens3.backends import SerialBackend
 from ens3.checkpoint import load_checkpoint, save_checkpoint
-from ens3.config import task_params
-from ens3.evaluation import penalty_of
 from ens3.evolution import Evolution
 from ens3.runner import RunDirectory
+from ens3.task import task_params
 from hinton.compiled import pack_dense
 from tasks import get_task
 from tasks.auditory import is_lowpass
@@ -60,7 +59,7 @@ class CountingBackend(SerialBackend):
 
 def _fresh_fitness(run: Evolution, steps: int) -> np.ndarray:
     p = run.population
-    return TASK.evaluate(pack_dense(p.alive, p.bias, p.decay, p.weights, p.connected, p.n_inputs, p.n_outputs), steps)
+    return TASK.fitness_of(pack_dense(p.alive, p.bias, p.decay, p.weights, p.connected, p.n_inputs, p.n_outputs), steps)
 
 
 def test_parents_keep_their_fitness_which_is_what_running_them_again_gives():
@@ -85,7 +84,7 @@ def test_a_parent_that_may_have_got_the_penalty_runs_again():
     backend = CountingBackend()
     run = short_run(backend=backend)
     run.step()
-    run.population.raw_fitness[[0, 2]] = [penalty_of(TASK), np.nan]
+    run.population.raw_fitness[[0, 2]] = [TASK.penalty, np.nan]
     parents = len(run.population)
     run.step()
     assert backend.counts[-1] == run.history["population"][-1] - parents + 2
@@ -181,7 +180,7 @@ def test_save_and_resume_through_the_public_api(tmp_path):
     run = ens3.Evolution(TASK, task_params(TASK, {"population": 10, "evaluation_steps": 600}), seed=2)
     run.run(2)
     run.save(tmp_path / "run.h5")
-    again = ens3.Evolution.resume(tmp_path / "run.h5")
+    again = ens3.Evolution.resume(tmp_path / "run.h5", TASK)
     assert again.generation == 2 and again.task.name == "auditory-lowpass"
     run.run(4)
     again.run(4)
@@ -191,7 +190,7 @@ def test_save_and_resume_through_the_public_api(tmp_path):
 def test_the_python_api_refuses_what_is_not_a_run_naming_it():
     params = task_params(TASK)
     for args, error, message in (
-        (("auditory-lowpass", params, 1), TypeError, "task must be a task, e.g. tasks.get_task"),
+        (("auditory-lowpass", params, 1), TypeError, "task must be an ens3.task.Task, e.g. tasks.get_task"),
         ((TASK, {"population": 10}, 1), TypeError, "params must be an ens3.params.Params"),
         ((TASK, params, -1), ValueError, "seed must be a non-negative integer, got -1"),
         ((TASK, params, 1.5), ValueError, "seed must be a non-negative integer, got 1.5"),

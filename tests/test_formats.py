@@ -23,6 +23,7 @@ from hypothesis import strategies as st
 
 import hinton
 from ens3.cli import main
+from ens3.cli.networks import resolve_network
 from ens3.errors import Ens3Error
 from ens3.formats import (
     FORMATS,
@@ -37,7 +38,7 @@ from ens3.formats import (
     nerd_onn,
 )
 from ens3.neuromodule import NeuroModule, Neuron, Synapse
-from tasks import load_module, module_names, resolve_network
+from tasks import load_module, module_names
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "examples" / "sine-100-1000hz-48k.wav"

@@ -1,4 +1,4 @@
-"""The book's walking behaviours in PyBullet (yars_compat.controllers) and ``ens3 sim``."""
+"""The book's walking behaviours in PyBullet (tasks.controllers) and ``ens3 sim``."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ from click.testing import CliRunner
 
 from ens3.cli import main
 from tasks import load_module
+from tasks.simulation import simulate
 from yars_compat.arenas import parse_arena
-from yars_compat.controllers import simulate
 
 ROBOTS = ["amos-wd02", "amos-wd06"]
 
@@ -159,12 +159,12 @@ def test_cli_sim_bad_input_exits_2_with_one_line(args, message):
 
 
 def test_cli_sim_interrupted_says_so_in_one_line_with_exit_130(monkeypatch):
-    import yars_compat.controllers
+    import tasks.simulation
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(yars_compat.controllers, "simulate", interrupted)
+    monkeypatch.setattr(tasks.simulation, "simulate", interrupted)
     result = CliRunner().invoke(main, ["sim", "--robot", "amos-wd02", "--controller", "forward"], prog_name="ens3")
     assert result.exit_code == 130
     assert result.output.strip().splitlines() == [
@@ -303,7 +303,7 @@ def test_cli_sim_bad_output_options_exit_2(args, message, monkeypatch, tmp_path)
 @pytest.mark.parametrize("behaviour", ["forward", "backward", "left"])
 def test_wd02_head_sensors_do_not_see_the_floor_while_walking(behaviour):
     """Walking backward pitches WD02 nose-down; level sensors would read the floor as an obstacle on both sides."""
-    from yars_compat.controllers import ComposedController
+    from tasks.controllers import ComposedController
     from yars_compat.robot import Robot
 
     with Robot("amos-wd02", arena="open", ir_noise=0.0) as r:

@@ -10,16 +10,17 @@ import math
 import numpy as np
 import pytest
 
-from ens3.config import task_params
-from ens3.evaluation import Outcome, guard, sub_seed
+from ens3.backends import make_backend
+from ens3.evaluation import TaskFailed, guard, sub_seed
 from ens3.evolution import Evolution
 from ens3.neuromodule import NeuroModule, Neuron
+from ens3.task import Outcome, task_params
 from ens3.variation import mirror_slots
 from tasks import get_task, load_module
 from tasks.sim_task import Episode
 from tasks.walking import OBSTACLE_EPISODES, OBSTACLE_HELD_BACK, locomotion_score, obstacle_score
 from yars_compat import Robot
-from yars_compat.controllers import Recording
+from yars_compat.recording import Recording
 
 OBSTACLE = get_task("obstacle-avoidance-wd02")
 LOCOMOTION = get_task("locomotion-wd06")
@@ -146,10 +147,6 @@ def test_the_book_networks_score_as_expected():
     assert not bad and book > 0.4 and -0.8 <= still < 0  # measured (8 s): 0.81 and −0.69; stuck costs 0.1 a second
 
 
-class _Boom(RuntimeError):
-    pass
-
-
 def _short_run(task, generations=1):
     run = Evolution(task, task_params(task, {"population": 3, "evaluation_steps": 20}), 2)
     run.run(generations)
@@ -158,13 +155,13 @@ def _short_run(task, generations=1):
 
 @pytest.mark.parametrize("fault", ["exception", "nan", "upside-down"])
 def test_episodes_that_blow_up_get_the_penalty_and_are_counted(monkeypatch, capsys, fault):
-    from yars_compat.robot import Robot
+    from yars_compat.robot import Robot, physics_errors
 
     task = dataclasses.replace(OBSTACLE, episodes=OBSTACLE_EPISODES[:1])
     if fault == "exception":
 
         def step(self, motors):
-            raise _Boom("the physics server went away")
+            raise physics_errors()[0]("the physics server went away")
 
         monkeypatch.setattr(Robot, "step", step)
     elif fault == "nan":
@@ -174,8 +171,8 @@ def test_episodes_that_blow_up_get_the_penalty_and_are_counted(monkeypatch, caps
     run = _short_run(task)
     n = run.history["population"][0]
     assert run.history["penalised"] == [n]
+    from ens3.cli.progress import Progress
     from ens3.evolution import Generation
-    from ens3.progress import Progress
 
     Progress(1, quiet=True).generation(run, Generation(1, {k: v[0] for k, v in run.history.items()}))
     assert "warning: every individual of generation 1 blew up" in capsys.readouterr().err
@@ -183,6 +180,21 @@ def test_episodes_that_blow_up_get_the_penalty_and_are_counted(monkeypatch, caps
     monkeypatch.undo()
     run.run(2)  # the robots rebuilt, the run goes on normally
     assert run.history["penalised"][1] == 0 and run.history["best_raw"][1] > task.penalty
+
+
+def _broken_score(recording: Recording) -> float:
+    return recording.nope  # a bug: Recording has no such attribute
+
+
+@pytest.mark.parametrize("backend", ["serial", "process"])
+def test_a_bug_in_an_episode_stops_the_run_instead_of_scoring_the_penalty(monkeypatch, backend):
+    """Only the simulator's own failures are penalties: a TypeError is a bug, and says so wherever it ran."""
+    task = dataclasses.replace(OBSTACLE, episodes=OBSTACLE_EPISODES[:1], score=_broken_score)
+    with make_backend(backend, None if backend == "serial" else 2) as evaluator:
+        run = Evolution(task, task_params(task, {"population": 3, "evaluation_steps": 20}), 2, backend=evaluator)
+        with pytest.raises(TaskFailed, match=r"task 'obstacle-avoidance-wd02' raised AttributeError: .*'nope'") as info:
+            run.run(1)
+    assert "Traceback" in info.value.details and run.generation == 0
 
 
 def test_a_fall_is_not_penalised_when_the_task_allows_it(monkeypatch):
@@ -264,7 +276,7 @@ def test_sound_tropism_improves_on_its_first_generation():
 def test_the_progress_bar_counts_the_individuals_of_a_simulator_generation(monkeypatch, capsys):
     import sys
 
-    from ens3.progress import Progress
+    from ens3.cli.progress import Progress
 
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
     task = dataclasses.replace(OBSTACLE, episodes=OBSTACLE_EPISODES[:1])

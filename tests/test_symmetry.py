@@ -10,11 +10,11 @@ from click.testing import CliRunner
 
 from ens3 import Evolution, NeuroModule, Neuron, Synapse
 from ens3.cli import main
-from ens3.config import task_params
 from ens3.errors import ParameterError
 from ens3.params import Params
 from ens3.population import Population
 from ens3.streams import run_key
+from ens3.task import task_params
 from ens3.variation import mirror_slots, mutate, symmetrize
 from tasks import get_task
 

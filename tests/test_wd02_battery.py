@@ -24,7 +24,7 @@ def test_a_worker_runs_the_variant_it_is_given():
         "import sys; sys.path.insert(0, 'benchmarks')\n"
         "import wd02_battery\n"
         "wd02_battery.apply_variant({'tail': -1.0, 'backbone': 0.0, 'head_tilt': 30.0, 'fold_back': True})\n"
-        "from yars_compat.controllers import ComposedController\n"
+        "from tasks.controllers import ComposedController\n"
         "from yars_compat.robot import Robot\n"
         "for name in ('amos-wd02', 'amos-wd06'):\n"
         "    with Robot(name) as r:\n"

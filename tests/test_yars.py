@@ -276,7 +276,7 @@ def test_the_modular_controller_runs_at_25_hz_held_over_three_robot_steps(robot)
     """ComposedController steps the modular controller every third 75 Hz robot step (its module's 25.6 Hz) and holds
     its outputs in between; every driven motor oscillates, the others (tail; WD06's backbone) stay in the middle.
     Walking itself is tested in test_sim.py and test_walking.py."""
-    from yars_compat.controllers import ComposedController
+    from tasks.controllers import ComposedController
 
     n_driven = FIGURES[robot.model.name][3]
     ctrl = ComposedController(robot, "forward")
@@ -564,7 +564,7 @@ def test_the_fast_sensing_gives_the_same_bits_as_the_plain_one():
     is behind it, servos re-sent only when their commands change) change no bit: WD06 walking among chair legs (its
     middle leg sensors look past the front legs), against the IR distances cast the plain way and a twin robot whose
     servos get every command again."""
-    from yars_compat.controllers import ComposedController
+    from tasks.controllers import ComposedController
 
     with Robot("amos-wd06", arena="chair-legs") as r, Robot("amos-wd06", arena="chair-legs") as twin:
         ctrl = ComposedController(r, "obstacle-avoidance")

@@ -2,28 +2,30 @@
 
 ``Robot("amos-wd02")`` is a :class:`hinton.Simulator` (motors in, sensors out, one control step at
 a time); ``load_model(name)`` gives a machine's generated URDF and joint table; ``load_arena(name or
-path)`` an ``ens3.arena/1`` arena (docs/arenas.md) for ``Robot(..., arena=...)``; ``ComposedController`` runs
-the book's controllers on a robot and ``simulate`` measures an episode (docs/controllers.md). Importing the
-package is cheap: PyBullet is loaded only when a robot is built (see docs/robots.md). Importing it registers
-the Gymnasium environments ``ens3/AmosWD02-v0`` and ``ens3/AmosWD06-v0`` (yars_compat.gym_env) by entry point.
+path)`` an ``ens3.arena/1`` arena (docs/arenas.md) for ``Robot(..., arena=...)``; ``record(controller, robot,
+steps)`` steps any controller and records what the machine did (:class:`Recording`). The simulator knows no
+experiment: the book's controllers that run on it are in :mod:`tasks`. Importing the package is cheap: PyBullet is
+loaded only when a robot is built (see docs/robots.md). Importing it registers the Gymnasium environments
+``ens3/AmosWD02-v0`` and ``ens3/AmosWD06-v0`` (yars_compat.gym_env) by entry point.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 __all__ = [
     "GYM_ENVS",
     "AmosEnv",
     "Arena",
     "ArenaError",
-    "ComposedController",
-    "NetworkController",
+    "Recording",
     "Robot",
     "arena_names",
     "load_arena",
     "load_model",
     "model_names",
     "parse_arena",
-    "simulate",
+    "record",
 ]
 
 
@@ -44,7 +46,7 @@ def _register_gym_envs() -> None:
 _register_gym_envs()
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> Any:
     if name == "Robot":
         from yars_compat.robot import Robot
 
@@ -53,10 +55,10 @@ def __getattr__(name: str):
         from yars_compat import models
 
         return getattr(models, name)
-    if name in ("ComposedController", "NetworkController", "simulate"):
-        from yars_compat import controllers
+    if name in ("Recording", "record"):
+        from yars_compat import recording
 
-        return getattr(controllers, name)
+        return getattr(recording, name)
     if name == "AmosEnv":
         from yars_compat.gym_env import AmosEnv
 

@@ -49,6 +49,12 @@ def _pybullet():
     return pybullet
 
 
+def physics_errors() -> tuple[type[Exception], ...]:
+    """The exceptions by which PyBullet reports a failure of the simulation itself (its ``pybullet.error``): what a
+    task may turn into a penalty, where any other exception is a bug."""
+    return (_pybullet().error,)
+
+
 class Robot:
     """``Robot("amos-wd02", arena="obstacles")``: a machine standing in an arena (default: bare flat ground at the
     origin), reset by restoring a saved state. ``seed`` (default 0) seeds the sensor noise; ``ir_noise`` is the IR
@@ -119,6 +125,8 @@ class Robot:
         self.ground = p.createMultiBody(0.0, plane, physicsClientId=c)
         p.changeDynamics(self.ground, -1, lateralFriction=1.0, physicsClientId=c)
         self.obstacle_bodies = self._build_arena()
+        self._obstacle_set = frozenset(self.obstacle_bodies)
+        self._ear: int | None = None  # the thin cylinder distance_to_vertical measures with
         flags = p.URDF_USE_INERTIA_FROM_FILE
         self.body = p.loadURDF(
             str(self.model.urdf_path()), basePosition=(0.0, 0.0, 0.0), flags=flags, physicsClientId=c
@@ -406,6 +414,30 @@ class Robot:
     def base_yaw(self) -> float:
         """Heading of the trunk (rad, 0 = facing +x, counter-clockwise positive)."""
         return float(self._p.getEulerFromQuaternion(tuple(self.base_orientation()))[2])
+
+    def obstacle_contacts(self) -> list[int]:
+        """The robot's links (−1: the trunk) touching a wall or an obstacle now, one entry per contact point."""
+        self._require_open()
+        obstacles = self._obstacle_set
+        points = self._p.getContactPoints(bodyA=self.body, physicsClientId=self._client)
+        return [point[3] for point in points if point[2] in obstacles]
+
+    def distance_to_vertical(self, x: float, y: float) -> float:
+        """The distance (m) from the vertical line through (x, y) to the nearest point of the robot's body: how far
+        a sound source standing there is (0 with the source under the body)."""
+        self._require_open()
+        p, c = self._p, self._client
+        if self._ear is None:
+            self._ear = p.createCollisionShape(p.GEOM_CYLINDER, radius=0.001, height=2.0, physicsClientId=c)
+        points = p.getClosestPoints(
+            bodyA=self.body,
+            bodyB=-1,
+            distance=100.0,
+            collisionShapeB=self._ear,
+            collisionShapePositionB=[x, y, 1.0],
+            physicsClientId=c,
+        )
+        return max(0.0, min(point[8] for point in points))  # 0, not PyBullet's negative penetration
 
     def foot_contacts(self) -> np.ndarray:
         """Whether each foot touches the ground, in the model's foot order."""

@@ -18,7 +18,7 @@ from typing import Any
 import click
 import numpy as np
 
-from ens3.cli_common import ErrorGroup, UserError, check_figure, check_writable
+from ens3.cli.common import ErrorGroup, UserError, check_figure, check_writable
 from ens3.errors import Ens3Error
 
 
@@ -69,7 +69,7 @@ def run(network: str, inputs_path: Path, out_path: Path | None, plot_path: Path 
     """
     import datareader
     import hinton
-    from tasks import resolve_network
+    from ens3.cli.networks import resolve_network
 
     module = resolve_network(network)
     if module.n_inputs == 0:
@@ -261,7 +261,7 @@ def evolve(
       ens3 evolve auditory-lowpass --generations 100 --seed 3
       ens3 evolve obstacle-avoidance-wd02 --generations 30 --backend process --workers 2
     """
-    from ens3.config import load_config
+    from ens3.cli.config import load_config
     from ens3.evolution import Evolution
     from ens3.params import Params, parse_set
     from ens3.runner import RunDirectory, exclusive, new_run_directory
@@ -397,10 +397,19 @@ def _task_of(checkpoint: Any, path: Path) -> Any:
         raise UserError(f"{path}: {exc}") from None
 
 
+def _report_task_failure(exc: Exception) -> None:
+    """A task that raised has a bug: its traceback (from whichever worker it ran in) goes to stderr first."""
+    from ens3.evaluation import TaskFailed
+
+    if isinstance(exc, TaskFailed):
+        click.echo(f"{exc.details.rstrip()}\n(a bug in the task, not a failure of the simulator)", err=True)
+
+
 def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, checkpoint_interval: float = 0.0) -> None:
     from ens3.backends import EvaluationFailed
+    from ens3.cli.progress import Progress
+    from ens3.evaluation import TaskFailed
     from ens3.evolution import DiedOut
-    from ens3.progress import Progress
     from ens3.runner import WriteFailed, drive
 
     progress = Progress(generations, quiet)
@@ -423,13 +432,14 @@ def _drive(run: Any, directory: Any, generations: int | None, quiet: bool, check
             f"{exc}. The checkpoint of generation {run.generation} is intact: continue with elitism, "
             f"ens3 resume {directory.source} --set keep_best=1"
         ) from None
-    except EvaluationFailed as exc:
+    except (EvaluationFailed, TaskFailed) as exc:
         progress.close()
         kept = (
             f"The checkpoint of generation {run.generation} is intact: ens3 resume {directory.source}"
             if run.generation
             else "No generation was completed."
         )
+        _report_task_failure(exc)
         click.echo(f"error: generation {run.generation + 1} could not be evaluated: {exc}. {kept}", err=True)
         sys.exit(3)
     except WriteFailed as exc:
@@ -563,10 +573,11 @@ def export(source: str, individual: str, fmt: str | None, output: Path, prefix: 
     """
     import warnings
 
+    from ens3.cli.networks import is_unknown_name, resolve_network
     from ens3.errors import NetworkError
-    from ens3.formats import LossWarning, controller_c, drawing, format_for_suffix
+    from ens3.formats import LossWarning, drawing, format_for_suffix
     from ens3.formats import export as write_format
-    from tasks import is_unknown_name, resolve_network
+    from tasks import controller_c
 
     check_writable(output)
     fmt = fmt or format_for_suffix(output)
@@ -623,6 +634,7 @@ def evaluate(
     luckiest rather than the best. Export the one that ranks first with ens3 export SOURCE --individual id:N."""
     from ens3.backends import EvaluationFailed
     from ens3.checkpoint import find_checkpoint, load_checkpoint
+    from ens3.evaluation import TaskFailed
     from ens3.reevaluation import candidates_of, reevaluate
 
     path = find_checkpoint(source)
@@ -632,7 +644,8 @@ def evaluate(
     try:
         with _evaluations_bar(len(candidates_of(checkpoint)) * evaluations, quiet=as_json) as done:
             ranked = reevaluate(checkpoint, task, evaluations, evaluator, done)
-    except EvaluationFailed as exc:
+    except (EvaluationFailed, TaskFailed) as exc:
+        _report_task_failure(exc)
         click.echo(f"error: the candidates could not be evaluated: {exc}", err=True)
         sys.exit(3)
     if as_json:
@@ -743,8 +756,8 @@ def _print_summary(module: Any, signals: np.ndarray, rate_hz: float | None) -> N
 
 
 def _register_subcommands() -> None:
-    from ens3.cli_analyze import analyze
-    from ens3.cli_sim import sim
+    from ens3.cli.analyze import analyze
+    from ens3.cli.sim import sim
 
     main.add_command(analyze)
     main.add_command(sim)

@@ -1,10 +1,10 @@
 """A whole book controller as C99 (``FILE.c`` and ``FILE.h``): its networks, the fusion logic and the rates.
 
-``ens3 export behavior-fusion-wd02 --format c -o ctrl.c`` writes what :class:`yars_compat.controllers.
+``ens3 export behavior-fusion-wd02 --format c -o ctrl.c`` writes what :class:`tasks.controllers.
 ComposedController` runs, for a robot's controller board: the antenna preprocessing, the auditory signal processing
 and the modular neural controller (each one network of :mod:`ens3.formats.c_code`, prefixed ``PREFIX_antenna_``,
 ``PREFIX_hearing_``, ``PREFIX_modular_``), table 5.1, the Om/Cm schedule and the amplitude stop of
-:mod:`yars_compat.fusion`. The header declares
+:mod:`tasks.fusion`. The header declares
 
     void PREFIX_reset(PREFIX_state *s);
     void PREFIX_hear(PREFIX_state *s, const double *mic);      /* one stereo sample (right, left), ≈ 2 kHz */
@@ -27,6 +27,10 @@ from ens3.files import write_text
 from ens3.formats import c_code
 from ens3.formats._plan import check_prefix, literal
 from ens3.neuromodule import NeuroModule
+from tasks import fusion
+from tasks.controllers import DETECTION_THRESHOLD, PREPROCESSING, steps_per_update
+from tasks.library import load_module
+from yars_compat.models import load_model
 
 KINDS = ("obstacle-avoidance", "sound-tropism", "behavior-fusion")
 ROBOTS = ("wd02", "wd06")
@@ -51,11 +55,7 @@ class Controller:
 
 
 def controller(name: str) -> Controller:
-    """The controller ``KIND-ROBOT`` (see :data:`NAMES`) with the library's networks, as yars_compat runs it."""
-    from tasks import load_module
-    from yars_compat.controllers import PREPROCESSING, steps_per_update
-    from yars_compat.models import load_model
-
+    """The controller ``KIND-ROBOT`` (see :data:`NAMES`) with the library's networks, as ComposedController runs it."""
     if name not in NAMES:
         raise Ens3Error(f"no controller named {name!r}; the controllers are {', '.join(NAMES)}")
     kind, robot = name.rsplit("-", 1)
@@ -79,9 +79,6 @@ def controller(name: str) -> Controller:
 
 def generate(ctrl: Controller, prefix: str = "ens3_net", header_name: str | None = None) -> tuple[str, str]:
     """The C source and header text of the whole controller."""
-    from yars_compat import fusion
-    from yars_compat.controllers import DETECTION_THRESHOLD
-
     check_prefix(prefix)
     macro = prefix.upper()
     header_name = header_name or f"{prefix}.h"

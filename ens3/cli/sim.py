@@ -11,7 +11,7 @@ from pathlib import Path
 
 import click
 
-from ens3.cli_common import OneLineCommand, UserError, check_writable
+from ens3.cli.common import OneLineCommand, UserError, check_writable
 
 _CONTROLLER_HELP = (
     "forward, backward, left, right, obstacle-avoidance, sound-tropism, behavior-fusion, or NETWORK: a "
@@ -64,7 +64,8 @@ def sim(
       ens3 sim --robot amos-wd02 --controller sound-tropism --arena sound-source --seconds 40 --json
       ens3 sim --robot amos-wd06 --controller forward --seconds 5 --video wd06.mp4
     """
-    from yars_compat.controllers import CONTROLLERS, plot_trajectory, simulate
+    from tasks.controllers import CONTROLLERS
+    from tasks.simulation import plot_trajectory, simulate
     from yars_compat.video import check_video_path
 
     check_writable(plot_path)
@@ -117,7 +118,8 @@ def _network(source: str, robot: str, controllers: tuple[str, ...]):
     simulator task that evolves one part of a book controller, that controller with the evolved part in place,
     ``(controller name, {part: network})``. A word that is neither a controller nor a network is refused."""
     from ens3.checkpoint import find_checkpoint, load_checkpoint
-    from tasks import get_task, is_unknown_name, resolve_network
+    from ens3.cli.networks import is_unknown_name, resolve_network
+    from tasks import SimTask, get_task
 
     if is_unknown_name(source):
         raise UserError(
@@ -129,7 +131,7 @@ def _network(source: str, robot: str, controllers: tuple[str, ...]):
         return resolve_network(source).with_(name=source), None  # it goes by what the user called it
     checkpoint = load_checkpoint(find_checkpoint(path))  # a run: its best network, of the task the run evolved
     network, task = checkpoint.network().with_(name=source), get_task(checkpoint.task)
-    if getattr(task, "evolve", "modular") == "modular":  # the whole controller, or no controller's part
+    if not isinstance(task, SimTask) or task.evolve == "modular":  # the whole controller, or no controller's part
         return network, None
     if task.robot != robot:
         raise UserError(

@@ -30,8 +30,8 @@ from pathlib import Path
 from ens3.backends import BACKENDS, DEFAULT_MAX_RETRIES
 from ens3.errors import ParameterError, TaskError, is_whole
 from ens3.params import Params
+from ens3.task import Task, task_params
 from tasks import get_task
-from tasks.registry import Task
 
 DEFAULT_SEED = 1
 _KEYS = {
@@ -68,12 +68,6 @@ class RunConfig:
     text: str  # the configuration as TOML, kept in the checkpoint
     backend: BackendConfig = BackendConfig()
     checkpoint_interval: float = 0.0  # seconds (``ens3 evolve --checkpoint-interval``)
-
-
-def task_params(task: Task, overrides: dict | None = None, source: str = "parameters") -> Params:
-    """ENS³'s defaults under the task's own values, under ``overrides``."""
-    base = Params.from_dict(dict(task.defaults), source=f"task {task.name!r} defaults")
-    return Params.from_dict(overrides or {}, source=source, base=base)
 
 
 def load_config(source: str) -> RunConfig:

@@ -53,9 +53,9 @@ class Progress:
 
     def begin_generation(self, run: Evolution) -> None:
         """A generation of ``run`` starts: for a simulator task, show the bar of its individuals."""
-        from ens3.evaluation import is_simulator_task
+        from tasks.sim_task import SimTask
 
-        if self._live is None or not is_simulator_task(run.task):
+        if self._live is None or not isinstance(run.task, SimTask):
             return
         total = len(run.population) + int(run.population.offspring.sum())
         self._episodes = len(run.task.episodes)

@@ -16,7 +16,7 @@ from typing import Any
 import click
 import numpy as np
 
-from ens3.cli_common import ErrorGroup, UserError, check_figure
+from ens3.cli.common import ErrorGroup, UserError, check_figure
 
 
 class _Group(ErrorGroup):
@@ -142,7 +142,7 @@ def _signal_options(f: Any) -> Any:
 
 
 def _load(network: str) -> Any:
-    from tasks import resolve_network
+    from ens3.cli.networks import resolve_network
 
     return resolve_network(network)
 

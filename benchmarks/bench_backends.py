@@ -1,6 +1,6 @@
-"""Evaluation backends on obstacle-avoidance-wd02: throughput, scaling and per-generation overhead (issue 6).
+"""Evaluation backends on obstacle-avoidance-wd02: throughput, scaling and per-generation overhead.
 
-    python benchmarks/bench_backends.py [--population 16] [--generations 3] [--steps 0] [--no-ray]
+    python benchmarks/bench_backends.py [--population 16] [--generations 3] [--steps 0] [--no-ray] [--json]
 
 For serial and for process and Ray with 1 and 2 workers, the same population (the task's start network
 mutated for a few generations, so the networks differ) is evaluated ``--generations`` times, each time
@@ -14,16 +14,19 @@ with ``evaluation_steps = 1`` takes on each backend (dispatching one batch per i
 collecting), i.e. the fixed cost of a generation that the backend adds to the episodes themselves.
 "episodes/CPU s" divides by the CPU time the evaluating processes used (from /proc): it shows the cost of an
 episode independent of other load on the machine, which the wall-clock columns include. Every backend's
-fitness values are checked to equal the serial ones, bit for bit.
+fitness values are checked to equal the serial ones, bit for bit. ``--json`` prints one JSON object with the
+same figures instead of the table.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import statistics
 import time
 
+import numba
 import numpy as np
 
 from ens3.backends import make_backend
@@ -73,37 +76,35 @@ def _measure(backend, population, generations: int, steps: int) -> tuple[list[fl
     return times, _cpu_seconds(pids) - cpu, fitness
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--population", type=int, default=16)
-    parser.add_argument("--generations", type=int, default=3)
-    parser.add_argument("--steps", type=int, default=0, help="control steps per episode (0: the task's 4 s)")
-    parser.add_argument("--no-ray", action="store_true")
-    args = parser.parse_args()
-
+def measure(args) -> dict:
+    """Every backend on the same population: the figures of the table, as one dict."""
     engine_run, population = _population(args.population)
     P = len(population)
     steps = TASK.steps(args.steps)
     episodes = P * len(TASK.episodes)
     sim_seconds = episodes * steps / TASK.rate_hz
-    print(
-        f"obstacle-avoidance-wd02: {P} individuals × {len(TASK.episodes)} episodes × {steps / TASK.rate_hz:g} s "
-        f"per generation, {args.generations} generations after a warm-up"
-    )
     history = engine_run.history
     engine = [w - e for w, e in zip(history["wall_s"], history["evaluation_s"])]
-    print(f"engine overhead per generation (R, V, S, bookkeeping): {1e3 * statistics.median(engine):.2f} ms")
+    result = {
+        "numba": numba.__version__,
+        "threads": numba.get_num_threads(),
+        "task": TASK.name,
+        "population": P,
+        "episodes_per_individual": len(TASK.episodes),
+        "steps": steps,
+        "episode_s": steps / TASK.rate_hz,
+        "generations": args.generations,
+        "engine_overhead_ms": 1e3 * statistics.median(engine),
+        "cpus": os.cpu_count(),
+        "load_before": list(os.getloadavg()),
+    }
 
     configs = [("serial", None), ("process", 1), ("process", 2)]
     if not args.no_ray:
         configs += [("ray", 1), ("ray", 2)]
     rates: dict[tuple[str, int | None], float] = {}
     reference = None
-    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} CPUs")
-    print(
-        f"\n{'backend':<10} {'workers':>7} {'s/generation':>13} {'episodes/s':>11} {'sim s/wall s':>13} "
-        f"{'episodes/CPU s':>15} {'1-step gen ms':>14}"
-    )
+    backends = []
     for name, workers in configs:
         with make_backend(name, workers) as backend:
             times, cpu, fitness = _measure(backend, population, args.generations, steps)
@@ -113,17 +114,66 @@ def main() -> None:
         assert np.array_equal(fitness, reference), f"{name} {workers}: fitness differs from serial"
         t = statistics.median(times)
         rates[(name, workers)] = episodes / t
-        print(
-            f"{name:<10} {workers or 1:>7} {t:>13.2f} {episodes / t:>11.2f} {sim_seconds / t:>13.1f} "
-            f"{episodes * args.generations / cpu:>15.2f} {1e3 * statistics.median(idle):>14.1f}"
+        backends.append(
+            {
+                "backend": name,
+                "workers": workers or 1,
+                "s_per_generation": t,
+                "episodes_per_s": episodes / t,
+                "sim_s_per_wall_s": sim_seconds / t,
+                "episodes_per_cpu_s": episodes * args.generations / cpu,
+                "one_step_generation_ms": 1e3 * statistics.median(idle),
+            }
         )
-    print()
+    result["backends"] = backends
+    scaling = {}
     for name in ("process", "ray"):
         if (name, 1) in rates:
             efficiency = rates[(name, 2)] / (2 * rates[(name, 1)])
-            print(f"{name}: scaling efficiency 1 -> 2 workers {efficiency:.2f} (speed-up {2 * efficiency:.2f}×)")
-    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+            scaling[name] = {"efficiency": efficiency, "speedup": 2 * efficiency}
+    result["scaling"] = scaling
+    result["load_after"] = list(os.getloadavg())
+    result["bit_identical"] = True  # the assertion above stops the script otherwise
+    return result
+
+
+def print_table(r: dict) -> None:
+    """The figures of :func:`measure` as text."""
+    print(
+        f"{r['task']}: {r['population']} individuals × {r['episodes_per_individual']} episodes × "
+        f"{r['episode_s']:g} s per generation, {r['generations']} generations after a warm-up"
+    )
+    print(f"engine overhead per generation (R, V, S, bookkeeping): {r['engine_overhead_ms']:.2f} ms")
+    print(f"load average before: {' '.join(f'{x:.2f}' for x in r['load_before'])} on {r['cpus']} CPUs")
+    print(
+        f"\n{'backend':<10} {'workers':>7} {'s/generation':>13} {'episodes/s':>11} {'sim s/wall s':>13} "
+        f"{'episodes/CPU s':>15} {'1-step gen ms':>14}"
+    )
+    for b in r["backends"]:
+        print(
+            f"{b['backend']:<10} {b['workers']:>7} {b['s_per_generation']:>13.2f} {b['episodes_per_s']:>11.2f} "
+            f"{b['sim_s_per_wall_s']:>13.1f} {b['episodes_per_cpu_s']:>15.2f} {b['one_step_generation_ms']:>14.1f}"
+        )
+    print()
+    for name, s in r["scaling"].items():
+        print(f"{name}: scaling efficiency 1 -> 2 workers {s['efficiency']:.2f} (speed-up {s['speedup']:.2f}×)")
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in r['load_after'])}")
     print("all backends gave the serial fitness values bit for bit")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--population", type=int, default=16)
+    parser.add_argument("--generations", type=int, default=3)
+    parser.add_argument("--steps", type=int, default=0, help="control steps per episode (0: the task's 4 s)")
+    parser.add_argument("--no-ray", action="store_true")
+    parser.add_argument("--json", action="store_true", help="print one JSON object with the figures, no table")
+    args = parser.parse_args()
+    result = measure(args)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print_table(result)
 
 
 if __name__ == "__main__":

@@ -5,18 +5,21 @@ plain tanh (neat-python the C library's, hinton its own within 2 ulp of it), so 
 the script checks that before it prints a ratio.
 
     pip install -e '.[bench]'
-    python benchmarks/bench_executor.py            # 100 networks x 25 000 samples, as issue 2 asks
+    python benchmarks/bench_executor.py [--networks 100] [--steps 25000] [--seed 2007] [--json]
+    python benchmarks/bench_executor.py            # 100 networks x 25 000 samples, the size the goal is set for
     python benchmarks/bench_executor.py --steps 5000 --networks 20   # a quicker look
 
 Cases: (a) networks of the advanced-auditory size (1 input, 1 hidden, 1 output; 4 synapses),
 (b) random recurrent networks of 10 neurons (2 inputs, 6 hidden, 2 outputs). Also reported: one
 thread against all cores, the time ``pack_dense`` takes for a population as the ENS³ engine keeps
-it, the cold start of ``ens3 run`` with the kernel cache, and peak memory.
+it, the cold start of ``ens3 run`` with the kernel cache, and peak memory. The goal: hinton at least
+200× neat-python's speed on (a). ``--json`` prints one JSON object with the same figures instead of the table.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import resource
 import subprocess
@@ -95,7 +98,12 @@ def time_hinton(modules: list[NeuroModule], x: np.ndarray, threads: int, repeats
     return out, best
 
 
-def case(name: str, modules: list[NeuroModule], x: np.ndarray) -> float:
+#: the goal: hinton (all threads) at least this many times neat-python's speed on case (a)
+GOAL_RATIO = 200
+
+
+def case(modules: list[NeuroModule], x: np.ndarray) -> dict:
+    """Both executors on the same networks and inputs (outputs checked to agree), as figures."""
     ours_all, t_all = time_hinton(modules, x, numba.config.NUMBA_NUM_THREADS)
     ours_one, t_one = time_hinton(modules, x, 1)
     theirs, t_neat = run_neat(modules, x)
@@ -104,24 +112,25 @@ def case(name: str, modules: list[NeuroModule], x: np.ndarray) -> float:
     assert diff <= 1e-9, f"outputs disagree by {diff}"
     assert np.array_equal(ours_all, ours_one)
     steps = len(modules) * len(x)
-    print(f"\n({name}) {len(modules)} networks x {len(x)} samples, max |hinton - neat| = {diff:.1e}")
-    print(f"  neat-python RecurrentNetwork : {t_neat:9.4f} s  ({steps / t_neat / 1e6:8.3f} M network-steps/s)")
-    print(
-        f"  hinton, 1 thread             : {t_one:9.4f} s  ({steps / t_one / 1e6:8.3f} M network-steps/s, "
-        f"{t_one / steps * 1e9:.2f} ns each)"
-    )
-    print(
-        f"  hinton, {numba.config.NUMBA_NUM_THREADS} threads            : {t_all:9.4f} s  "
-        f"({steps / t_all / 1e6:8.3f} M network-steps/s, {t_all / steps * 1e9:.2f} ns each)"
-    )
-    print(
-        f"  ratio neat / hinton          : {t_neat / t_all:9.0f}x (1 thread: {t_neat / t_one:.0f}x); "
-        f"threads speed-up {t_one / t_all:.2f}x"
-    )
-    return t_neat / t_all
+    return {
+        "networks": len(modules),
+        "samples": len(x),
+        "max_abs_diff": diff,
+        "neat_s": t_neat,
+        "hinton_1_thread_s": t_one,
+        "hinton_all_threads_s": t_all,
+        "neat_m_network_steps_per_s": steps / t_neat / 1e6,
+        "hinton_1_thread_m_network_steps_per_s": steps / t_one / 1e6,
+        "hinton_all_threads_m_network_steps_per_s": steps / t_all / 1e6,
+        "hinton_1_thread_ns_per_step": t_one / steps * 1e9,
+        "hinton_all_threads_ns_per_step": t_all / steps * 1e9,
+        "ratio": t_neat / t_all,
+        "ratio_1_thread": t_neat / t_one,
+        "threads_speedup": t_one / t_all,
+    }
 
 
-def pack_timing(rng: np.random.Generator, P: int = 100, C: int = 7, repeats: int = 200) -> None:
+def pack_timing(rng: np.random.Generator, P: int = 100, C: int = 7, repeats: int = 200) -> dict:
     """Best time of ``hinton.pack_dense`` for P random networks in C slots (1 input, 1 output, 5 hidden)."""
     alive = np.ones((P, C), dtype=bool)
     alive[:, 2:] = rng.random((P, C - 2)) < 0.6
@@ -135,10 +144,10 @@ def pack_timing(rng: np.random.Generator, P: int = 100, C: int = 7, repeats: int
         start = time.perf_counter()
         hinton.pack_dense(alive, bias, decay, weights, connected, 1, 1)
         best = min(best, time.perf_counter() - start)
-    print(f"\npack_dense of {P} networks in {C} slots: best {best * 1e6:.0f} µs of {repeats}")
+    return {"networks": P, "slots": C, "repeats": repeats, "best_us": best * 1e6}
 
 
-def cold_start() -> None:
+def cold_start() -> dict:
     """Wall time of a fresh `ens3 run` process on the shipped example, the kernel cache already on disk."""
     example = ROOT / "examples" / "sine-100-1000hz-48k.wav"
     command = [sys.executable, "-m", "ens3.cli", "run", "simple-auditory", "--inputs", str(example)]
@@ -149,10 +158,69 @@ def cold_start() -> None:
         subprocess.run(command, check=True, capture_output=True)
         times.append(time.perf_counter() - start)
     child_kib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    return {"task": "simple-auditory", "times_s": times, "best_s": min(times), "peak_memory_mib": child_kib / 1024}
+
+
+def measure(args) -> dict:
+    """Everything the table shows, as one dict."""
+    rng = np.random.default_rng(args.seed)
+    result = {
+        "numba": numba.__version__,
+        "numpy": np.__version__,
+        "cores": numba.config.NUMBA_NUM_THREADS,
+        "networks": args.networks,
+        "steps": args.steps,
+        "seed": args.seed,
+    }
+    x1 = rng.uniform(-1, 1, (args.steps, 1))
+    x2 = rng.uniform(-1, 1, (args.steps, 2))
+    cases = {"a": case([auditory_sized(rng) for _ in range(args.networks)], x1)}
+    cases["b"] = case([random_recurrent(rng) for _ in range(args.networks)], x2)
+    result["cases"] = cases
+    result["goal_ratio_a"] = GOAL_RATIO
+    result["pack_dense"] = pack_timing(rng)
+    result["cold_start"] = cold_start()
+    result["peak_memory_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return result
+
+
+def print_table(r: dict) -> None:
+    """The figures of :func:`measure` as text."""
+    print(f"numba {r['numba']}, numpy {r['numpy']}, {r['cores']} cores")
+    for name, c in r["cases"].items():
+        print(
+            f"\n({name}) {c['networks']} networks x {c['samples']} samples, "
+            f"max |hinton - neat| = {c['max_abs_diff']:.1e}"
+        )
+        print(
+            f"  neat-python RecurrentNetwork : {c['neat_s']:9.4f} s  "
+            f"({c['neat_m_network_steps_per_s']:8.3f} M network-steps/s)"
+        )
+        print(
+            f"  hinton, 1 thread             : {c['hinton_1_thread_s']:9.4f} s  "
+            f"({c['hinton_1_thread_m_network_steps_per_s']:8.3f} M network-steps/s, "
+            f"{c['hinton_1_thread_ns_per_step']:.2f} ns each)"
+        )
+        print(
+            f"  hinton, {r['cores']} threads            : {c['hinton_all_threads_s']:9.4f} s  "
+            f"({c['hinton_all_threads_m_network_steps_per_s']:8.3f} M network-steps/s, "
+            f"{c['hinton_all_threads_ns_per_step']:.2f} ns each)"
+        )
+        print(
+            f"  ratio neat / hinton          : {c['ratio']:9.0f}x (1 thread: {c['ratio_1_thread']:.0f}x); "
+            f"threads speed-up {c['threads_speedup']:.2f}x"
+        )
+    print(f"\ngoal: >= {r['goal_ratio_a']}x for (a); measured {r['cases']['a']['ratio']:.0f}x")
+    p = r["pack_dense"]
     print(
-        f"\ncold start of `ens3 run simple-auditory` (cached kernels): best {min(times):.2f} s "
-        f"of {', '.join(f'{t:.2f}' for t in times)}; peak memory {child_kib / 1024:.0f} MiB"
+        f"\npack_dense of {p['networks']} networks in {p['slots']} slots: best {p['best_us']:.0f} µs of {p['repeats']}"
     )
+    c = r["cold_start"]
+    print(
+        f"\ncold start of `ens3 run {c['task']}` (cached kernels): best {c['best_s']:.2f} s "
+        f"of {', '.join(f'{t:.2f}' for t in c['times_s'])}; peak memory {c['peak_memory_mib']:.0f} MiB"
+    )
+    print(f"peak memory of this process: {r['peak_memory_mib']:.0f} MiB")
 
 
 def main() -> None:
@@ -160,17 +228,13 @@ def main() -> None:
     parser.add_argument("--networks", type=int, default=100)
     parser.add_argument("--steps", type=int, default=25_000)
     parser.add_argument("--seed", type=int, default=2007)
+    parser.add_argument("--json", action="store_true", help="print one JSON object with the figures, no table")
     args = parser.parse_args()
-    rng = np.random.default_rng(args.seed)
-    print(f"numba {numba.__version__}, numpy {np.__version__}, {numba.config.NUMBA_NUM_THREADS} cores")
-    x1 = rng.uniform(-1, 1, (args.steps, 1))
-    x2 = rng.uniform(-1, 1, (args.steps, 2))
-    ratio_a = case("a", [auditory_sized(rng) for _ in range(args.networks)], x1)
-    case("b", [random_recurrent(rng) for _ in range(args.networks)], x2)
-    print(f"\ngoal: >= 200x for (a); measured {ratio_a:.0f}x")
-    pack_timing(rng)
-    cold_start()
-    print(f"peak memory of this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
+    result = measure(args)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print_table(result)
 
 
 if __name__ == "__main__":

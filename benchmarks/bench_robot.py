@@ -1,4 +1,4 @@
-"""Simulation speed: AMOS-WD06 with its controller and all its sensors against bare PyBullet stepping (issue 5).
+"""Simulation speed: AMOS-WD06 with its controller and all its sensors against bare PyBullet stepping.
 
     python benchmarks/bench_robot.py                  # 1500 control steps (20 s at 75 Hz), best and median of 5
     python benchmarks/bench_robot.py --steps 750 --repeats 3 --robot amos-wd02 --json
@@ -15,7 +15,7 @@ only: the joint targets the full run commanded, recorded step by step and replay
 ``stepSimulation`` calls, no sensors and no networks. Also shown: the same replay with ``setJointMotorControl2`` per
 joint and the servo speed (the robot's exact motor physics).
 
-The figure of merit is full / bare (the issue's goal: ≤ 1.3). The machine is shared: timings are noisy, so each
+The figure of merit is full / bare (the goal: ≤ 1.3). The machine is shared: timings are noisy, so each
 variant runs ``--repeats`` times, interleaved, and the best and the median are reported.
 """
 

@@ -1,4 +1,4 @@
-"""Evolved against hand-designed controllers on held-back episodes and seeds (issue 6, docs/tasks.md).
+"""Evolved against hand-designed controllers on held-back episodes and seeds (docs/tasks.md).
 
     python benchmarks/compare_controllers.py [--obstacle DIR… [--long 12]] [--locomotion DIR…] [--tropism DIR…]
                                              [--seeds 5] [--seconds 6]
@@ -10,7 +10,7 @@ network (once for all the runs of a task) are evaluated on episodes evolution ne
 - ``obstacle-avoidance-wd02``: the evolved antenna preprocessing vs ``antenna-2`` (Fig. 5.20), on the held-back
   arenas and start poses ``tasks.walking.OBSTACLE_HELD_BACK``, and 20 s on open ground (how far from its start
   each ends, and how far it turned: a network that circles scores well on short episodes among obstacles); with
-  ``--long N``, 120 s in ``obstacles`` with sensor seeds 0…N−1 (benchmarks/behaviours.py's ``contact``);
+  ``--long N``, 120 s in ``obstacles`` with sensor seeds 0…N−1 (``tasks.behaviours.obstacles.contact_over_seeds``);
 - ``locomotion-wd06``: the evolved modular controller vs ``modular-controller-wd06`` (Fig. 5.35), walking from
   start headings of 45°, 135° and −90° on bare ground;
 - ``sound-tropism-wd02``: the evolved auditory signal processing vs the book's ``auditory-signal-processing``
@@ -72,12 +72,12 @@ def _open_parts(m: Recording) -> dict[str, float]:
     return {"displacement_m": math.hypot(x1 - x0, y1 - y0), "turned_deg": math.degrees(float(yaw1 - yaw0))}
 
 
-#: how long the obstacle networks walk in ``obstacles`` with ``--long`` (as benchmarks/behaviours.py's ``contact``)
+#: how long the obstacle networks walk in ``obstacles`` with ``--long`` (as ``contact_over_seeds``)
 LONG_SECONDS = 120.0
 
 
 def _long_parts(task, network, n_seeds: int) -> dict[str, float]:
-    from behaviours import contact_over_seeds
+    from tasks.behaviours.obstacles import contact_over_seeds
 
     rows = contact_over_seeds(task.robot, range(n_seeds), LONG_SECONDS, preprocessing=network)
     contact = np.array([r["contact_s"] for r in rows])

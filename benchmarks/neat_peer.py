@@ -1,11 +1,11 @@
 """neat-python as the peer of the ENS³ engine: its configuration, and its genomes as networks hinton runs.
 
-Used by ``bench_engine.py --neat`` (the cost of a generation) and ``lowpass_seeds.py --neat`` (how often the
-main job is solved). neat-python (``pip install -e '.[bench]'``) evolves recurrent networks from the empty genome
-with its usual rates and tanh only; each generation's genomes are evaluated by the same one
-``hinton.execute_population`` call as ENS³'s individuals, so that only the engines differ. neat's
-``tanh(2.5 z)`` is tanh of 2.5 × the weights and bias; :func:`check_agreement` makes sure hinton runs a genome
-as neat's own ``RecurrentNetwork`` does.
+Used by ``bench_engine.py --neat`` (the cost of a generation) and ``lowpass_seeds.py --neat`` (how often
+auditory-lowpass is solved). neat-python (``pip install -e '.[bench]'``) evolves recurrent networks from the empty
+genome with its usual rates and tanh only; each generation's genomes are evaluated by the same one
+``hinton.execute_population`` call as ENS³'s individuals (through ``BufferTask.fitness_of``), so that only the
+engines differ. neat's ``tanh(2.5 z)`` is tanh of 2.5 × the weights and bias; :func:`check_agreement` makes sure
+hinton runs a genome as neat's own ``RecurrentNetwork`` does.
 """
 
 from __future__ import annotations
@@ -125,7 +125,7 @@ def neat_module(genome, config) -> NeuroModule:
 
 
 def evaluator(task, steps: int, spent: dict[str, float] | None = None):
-    """A neat fitness function: every genome's raw fitness on ``task`` from one ``task.evaluate`` call;
+    """A neat fitness function: every genome's raw fitness on ``task`` from one ``task.fitness_of`` call;
     the seconds spent packing and evaluating go to ``spent``."""
     spent = {} if spent is None else spent
 
@@ -133,7 +133,7 @@ def evaluator(task, steps: int, spent: dict[str, float] | None = None):
         start = time.perf_counter()
         packed = hinton.pack([neat_module(g, config) for _, g in genomes])
         middle = time.perf_counter()
-        for (_, g), f in zip(genomes, task.evaluate(packed, steps)):
+        for (_, g), f in zip(genomes, task.fitness_of(packed, steps)):
             g.fitness = float(f)
         spent["packing"], spent["evaluation"] = middle - start, time.perf_counter() - middle
 

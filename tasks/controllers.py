@@ -19,6 +19,9 @@ runs any network on the raw sensors instead. :func:`tasks.simulation.simulate` r
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 import numpy as np
 
 from ens3.errors import SimulatorError
@@ -94,8 +97,11 @@ class ComposedController:
     (e.g. an evolved one) with the same inputs and outputs; the modular controller's (I1, I2) of a walking behaviour
     can be changed through :attr:`inputs`.
     The hearing controllers need a robot built with ``auditory=True``; ``schedule`` (behavior-fusion) and
-    ``stop_threshold`` default to the book's. After each step :attr:`action` (sound-tropism, behavior-fusion),
-    :attr:`mode` ("Om"/"Cm", behavior-fusion) and :attr:`stopping` tell what the fusion decided."""
+    ``stop_threshold`` default to the book's. ``held`` (joint name → motor command in [−1, 1]) holds joints the
+    modular controller has no output for (tail, WD06's backbone) elsewhere than in the middle of their range, from
+    the first step (e.g. ``{"tail_tilt": -1.0}``: the tail 45° down). After each step :attr:`action`
+    (sound-tropism, behavior-fusion), :attr:`mode` ("Om"/"Cm", behavior-fusion) and :attr:`stopping` tell what the
+    fusion decided."""
 
     def __init__(
         self,
@@ -107,6 +113,7 @@ class ComposedController:
         hearing=None,
         schedule: fusion.Schedule | None = None,
         stop_threshold: float = fusion.STOP_THRESHOLD,
+        held: Mapping[str, float] | None = None,
     ) -> None:
         if controller not in CONTROLLERS:
             raise SimulatorError(f"unknown controller {controller!r}; choose one of {', '.join(CONTROLLERS)}")
@@ -135,8 +142,9 @@ class ComposedController:
             self.hearing = Hearing(hearing)
         self.schedule = schedule or fusion.Schedule()
         self.stop_threshold = float(stop_threshold)
-        self.motors = np.zeros(robot.n_motors)
         self._n_out = len(self.modular.network.outs)
+        self._rest = _rest_commands(robot, self._n_out, held or {})
+        self.motors = self._rest.copy()
         self._ir = np.array((-1.0, -1.0))
         self._steps = 0
         self._sensors = None
@@ -150,7 +158,7 @@ class ComposedController:
             self._ir = np.array((-1.0, -1.0))
         if self.hearing is not None:
             self.hearing.reset()
-        self.motors[:] = 0.0
+        self.motors[:] = self._rest
         self._steps = 0
         self.action, self.mode, self.stopping = None, None, False
 
@@ -184,6 +192,22 @@ class ComposedController:
         self.mode = self.schedule.mode(self.robot.time) if self.controller == "behavior-fusion" else "Cm"
         self.action = fusion.fuse(irr, irl, h.ar, h.al, self.mode, self.stopping)
         return np.array(fusion.ACTIONS[self.action])
+
+
+def _rest_commands(robot: Any, driven: int, held: Mapping[str, float]) -> np.ndarray:
+    """Every motor's command while the controller does not drive it: 0 (the middle of its range), or ``held``'s."""
+    rest = np.zeros(robot.n_motors)
+    names = [joint.name for joint in robot.model.joints]
+    for name, command in held.items():
+        if name not in names:
+            raise SimulatorError(f"{robot.model.name} has no joint {name!r} to hold; its joints: {', '.join(names)}")
+        k = names.index(name)
+        if k < driven:
+            raise SimulatorError(f"joint {name!r} is driven by the modular controller (motor M{k}): it cannot be held")
+        if not -1.0 <= float(command) <= 1.0:
+            raise SimulatorError(f"a held motor command is in [-1, 1], got {command!r} for {name!r}")
+        rest[k] = float(command)
+    return rest
 
 
 class NetworkController:

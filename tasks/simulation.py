@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -18,6 +20,9 @@ from ens3.errors import SimulatorError
 from ens3.files import save_figure
 from tasks.controllers import CONTROLLERS, HEARS, ROBOTS, ComposedController, NetworkController
 from yars_compat.recording import at_rest, record
+
+if TYPE_CHECKING:
+    from yars_compat.sensors import IRMount
 
 #: the longest episode :func:`simulate` runs, in simulated seconds (a day: ≈ 40 bytes of record per control step)
 MAX_SECONDS = 86_400.0
@@ -80,14 +85,17 @@ def simulate(
     rate_hz: float = 75.0,
     *,
     parts: dict | None = None,
+    held: Mapping[str, float] | None = None,
+    ir_mounts: Sequence[IRMount] | None = None,
     gui: bool = False,
     video=None,
 ) -> SimResult:
     """One episode of ``controller`` (a name in :data:`CONTROLLERS` or a NeuroModule run by
     :class:`NetworkController`) on ``robot`` in ``arena`` (a built-in name, a file, an Arena, or None for bare
     ground). ``parts`` replaces networks of a named controller (``modular``, ``preprocessing``, ``hearing``: see
-    :class:`ComposedController`), e.g. by an evolved one. ``gui`` shows it in PyBullet's window in real time (needs
-    a display); ``video`` (.mp4 or .gif) renders it headless.
+    :class:`ComposedController`), e.g. by an evolved one, and ``held`` holds its idle joints elsewhere;
+    ``ir_mounts`` gives the machine other IR sensors (:class:`yars_compat.Robot`). ``gui`` shows it in PyBullet's
+    window in real time (needs a display); ``video`` (.mp4 or .gif) renders it headless.
 
     Collisions count contact events (a step with a contact between the robot and an obstacle or wall after a step
     without), leg collisions those of the leg links alone; falls count the times the machine turned upside down.
@@ -108,14 +116,17 @@ def simulate(
         check_video_path(video)
     arena_obj = None if arena is None else load_arena(arena)
     hears = named and controller in HEARS
-    with Robot(robot, rate_hz=rate_hz, seed=seed, arena=arena_obj, auditory=hears, gui=gui) as r:
+    with Robot(robot, rate_hz=rate_hz, seed=seed, arena=arena_obj, auditory=hears, gui=gui, ir_mounts=ir_mounts) as r:
         steps = round(seconds * r.rate_hz) if 0 < seconds <= MAX_SECONDS else 0  # whole control steps
         if steps < 1:
             raise SimulatorError(
                 f"seconds must be at least one control step ({1 / r.rate_hz:.4g} s at "
                 f"{r.rate_hz:g} Hz) and at most {MAX_SECONDS:g} (a day), got {seconds}"
             )
-        ctrl = ComposedController(r, controller, **(parts or {})) if named else NetworkController(r, controller)
+        if named:
+            ctrl: ComposedController | NetworkController = ComposedController(r, controller, held=held, **(parts or {}))
+        else:
+            ctrl = NetworkController(r, controller)
         ctrl.reset(seed)
         sources = arena_obj.sound_sources if arena_obj is not None else ()
 

@@ -205,7 +205,7 @@ def test_behaviour_fusion_wanders_avoids_and_stops_at_the_switched_on_source():
 
 @pytest.mark.parametrize("distance, heard", [(0.4, True), (0.8, False)])
 def test_a_standing_machine_hears_the_source_at_40_cm_but_not_at_80_cm(distance, heard):
-    """Table 6.1 (40 cm: 100 %, 80 cm: 0 %); benchmarks/sound_behaviours.py measures all bearings and 60 cm."""
+    """Table 6.1 (40 cm: 100 %, 80 cm: 0 %); tasks.behaviours.sound.detection measures all bearings and 60 cm."""
     with Robot("amos-wd02", arena=_source_arena((0.0, -distance)), auditory=True, seed=0) as r:
         hearing = Hearing()
         r.reset(0)

@@ -7,11 +7,12 @@ could amplify an ulp; in fact the generated code repeats Hinton's arithmetic and
 
 from __future__ import annotations
 
-import importlib.util
+import importlib
 import json
 import re
 import shutil
 import subprocess
+import sys
 import warnings
 from pathlib import Path
 
@@ -256,11 +257,16 @@ def test_c_export_of_an_awkward_network_compiles_warning_free(tmp_path, module):
 # --- Python --------------------------------------------------------------------------------------
 
 
-def _import_file(path: Path, name: str):
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+def _import_file(path: Path):
+    """The generated module, imported as its user would: by its name, with its folder on the path (and forgotten
+    again, so that the next test's file of the same name is imported afresh)."""
+    sys.path.insert(0, str(path.parent))
+    importlib.invalidate_caches()
+    try:
+        return importlib.import_module(path.stem)
+    finally:
+        sys.path.remove(str(path.parent))
+        sys.modules.pop(path.stem, None)
 
 
 def _run_python_controller(ctrl, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -281,7 +287,7 @@ def _check_python_export(tmp_path, indices) -> float:
         path = export(module, "python", tmp_path / f"ctrl{k}.py")[0]
         source = path.read_text()
         assert re.findall(r"^(?:import|from) (\w+)", source, re.M) == ["math"]  # dependency-free
-        ctrl = _import_file(path, f"ens3_generated_{k}")
+        ctrl = _import_file(path)
         assert (module.n_inputs, module.n_outputs, module.n_neurons) == (ctrl.N_INPUTS, ctrl.N_OUTPUTS, ctrl.N_NEURONS)
         assert list(ctrl.LABELS) == module.labels()
         x = _inputs_for(k, module)
@@ -306,7 +312,7 @@ def test_python_export_reproduces_hinton_for_every_test_network(tmp_path):
 
 
 def test_python_controller_fills_a_given_buffer_and_checks_the_input_count(tmp_path):
-    ctrl = _import_file(export(load_module("simple-auditory"), "python", tmp_path / "c.py")[0], "ens3_generated_buf")
+    ctrl = _import_file(export(load_module("simple-auditory"), "python", tmp_path / "c.py")[0])
     state, buffer = ctrl.State(), [0.0]
     assert ctrl.step(state, [0.5], buffer) is buffer
     assert buffer == [hinton.execute(load_module("simple-auditory"), [[0.5]])[0, 1]]

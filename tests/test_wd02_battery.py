@@ -1,43 +1,32 @@
-"""benchmarks/wd02_battery.py: the variants it runs and the runs it makes (its results: docs/robots-measurements.md)."""
+"""AMOS-WD02's behaviour battery (tasks.behaviours.wd02_battery): the variants it builds and the runs it makes."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
-from pathlib import Path
-
+import numpy as np
 import pytest
 
 pytest.importorskip("pybullet")
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "benchmarks"))
+from tasks.behaviours import Machine
+from tasks.behaviours import wd02_battery as battery
+from tasks.behaviours.battery import parse_seeds, run_battery
 
-import wd02_battery as battery  # noqa: E402
 
-
-def test_a_worker_runs_the_variant_it_is_given():
-    """The tail held 45° down from the first step, the backbone motor left out, the head sensors tilted, readings
-    that fall again below the minimum range (in a fresh process: the variant patches the controllers for the whole
-    process, as in the battery's workers)."""
-    code = (
-        "import sys; sys.path.insert(0, 'benchmarks')\n"
-        "import wd02_battery\n"
-        "wd02_battery.apply_variant({'tail': -1.0, 'backbone': 0.0, 'head_tilt': 30.0, 'fold_back': True})\n"
-        "from tasks.controllers import ComposedController\n"
-        "from yars_compat.robot import Robot\n"
-        "for name in ('amos-wd02', 'amos-wd06'):\n"
-        "    with Robot(name) as r:\n"
-        "        c = ComposedController(r, 'forward'); c.reset(0)\n"
-        "        print(c.motors[10], len(c.modular.network.outs), round(r.ir.mounts[0].direction[2], 6))\n"
-        "import numpy as np\n"
-        "with Robot('amos-wd02', ir_noise=0.0) as r:\n"
-        "    r.ir.distances = lambda frames=None: np.array([0.05, 0.45])\n"
-        "    print(*r.ir.read(np.random.default_rng(0)).round(6))\n"
-    )
-    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True).stdout
-    # WD02: tail down, M8 gone, head rays 30° up; WD06 untouched; 5 cm (half the minimum range) reads 0, 45 cm 0
-    assert out.split() == ["-1.0", "8", "0.5", "0.0", "18", "0.0", "0.0", "0.0"]
+def test_a_variant_is_parameters_of_the_robot_sensors_and_controller():
+    """The tail held 45° down from the first step, the backbone motor left out, the head sensors tilted 30° up and
+    readings that fall again below the minimum range; the shipped build untouched beside it."""
+    variant = battery.variant(tail=-1.0, backbone=0.0, head_tilt=30.0, fold_back=True)
+    for machine, tail, motors, up in ((variant, -1.0, 8, 0.5), (Machine("amos-wd02"), 0.0, 9, 0.104528)):
+        with machine.build() as r:
+            c = machine.controller(r, "forward")
+            c.reset(0)
+            tilt = [j.name for j in r.model.joints].index("tail_tilt")
+            assert c.motors[tilt] == tail and len(c.modular.network.outs) == motors
+            assert round(r.ir.mounts[0].direction[2], 6) == up
+    with variant.build() as r:  # 5 cm (half the minimum range) reads 0 folding back, 45 cm 0 either way
+        assert r.ir.expected([0.05, 0.45]).round(6).tolist() == [0.0, 0.0]
+    with Machine("amos-wd02").build() as r:
+        assert r.ir.expected([0.05, 0.45]).round(6).tolist() == [1.0, 0.0]
 
 
 def test_the_battery_makes_the_runs_its_docstring_names():
@@ -57,3 +46,24 @@ def test_the_summary_counts_stuck_runs_and_escapes():
     assert line == (
         "deadlock from inside, 3 seeds: not trapped 0, out 2 in 10.0–20.0 s (median 15.0), still in after 60 s 1"
     )
+
+
+def test_worker_processes_run_the_variant_they_are_given():
+    """Spawned workers build the variant from its parameters: the same figures as in this process."""
+    machine = battery.variant(tail=-1.0, head_tilt=30.0)
+    jobs = [("escape", ("corner", True, 1))]
+    here = run_battery(machine, jobs, _short_escape, workers=1)
+    there = run_battery(machine, jobs * 2, _short_escape, workers=2)
+    assert there == here * 2 and here != run_battery(Machine("amos-wd02"), jobs, _short_escape, workers=1)
+
+
+def _short_escape(machine: Machine, job: tuple) -> dict:
+    from tasks.behaviours.obstacles import escape
+
+    arena, inside, seed = job[1]
+    e = escape(machine, arena, max_seconds=3.0, seed=seed, inside=inside)
+    return {"final": np.round(e["final_position"], 9).tolist(), "nearest": round(e["nearest_m"], 9)}
+
+
+def test_seeds_are_a_range_or_a_list():
+    assert parse_seeds("8-11") == [8, 9, 10, 11] and parse_seeds("3") == [3] and parse_seeds("0,5,2") == [0, 5, 2]

@@ -1,42 +1,31 @@
-"""benchmarks/wd06_battery.py: the variants it runs and the runs it makes (its results: docs/robots-measurements.md)."""
+"""AMOS-WD06's behaviour battery (tasks.behaviours.wd06_battery): the variants it builds and the runs it makes."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
-from pathlib import Path
+import math
 
 import pytest
 
 pytest.importorskip("pybullet")
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "benchmarks"))
-
-import wd06_battery as battery  # noqa: E402
+from tasks.behaviours import Machine
+from tasks.behaviours import wd06_battery as battery
 
 
-def test_a_worker_runs_the_variant_it_is_given():
-    """The build shipped until session 9 (thoracic weights 1, basal 0.3, distal 0.3, head rays at ±25°, leg sensors
-    at 30°), in a fresh process (the variant patches the library and the sensor mounts for the whole process, as in
-    the battery's workers); WD02 is left alone."""
-    code = (
-        "import math, sys; sys.path.insert(0, 'benchmarks')\n"
-        "import wd06_battery\n"
-        "wd06_battery.apply_variant({'thoracic_gain': 1.0, 'basal': 0.3, 'distal': 0.3, 'head_angle': 25.0,\n"
-        "                            'leg_angles': [30.0, 30.0]})\n"
-        "import tasks\n"
-        "from yars_compat.robot import Robot\n"
-        "m = tasks.load_module('modular-controller-wd06')\n"
-        "ids = {n.label: n.id for n in m.neurons}\n"
-        "print(*(s.weight for k in ('M0', 'M6', 'M12') for s in m.synapses if s.target == ids[k]))\n"
-        "for name in ('amos-wd06', 'amos-wd02'):\n"
-        "    with Robot(name) as r:\n"
-        "        print(*(round(math.degrees(math.atan2(mt.direction[1], mt.direction[0]))) for mt in r.ir.mounts))\n"
-    )
-    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True).stdout
-    # thoracic M0 +1, basal M6 -0.3, distal M12 +0.3 (shipped +0.4, -0.45, -0.2)
-    assert out.splitlines() == ["1.0 -0.3 0.3", "-25 -30 -30 25 30 30", "-25 25"]
+def test_a_variant_is_parameters_of_the_sensors_and_the_modular_controller():
+    """The previous build (thoracic weights 1, basal 0.3, distal 0.3, head rays at ±25°, leg sensors at 30°);
+    the shipped WD06 and WD02 untouched beside it."""
+    variant = battery.variant(1.0, 0.3, 0.3, 25.0, (30.0, 30.0))
+    ids = {n.label: n.id for n in variant.modular.neurons}
+    weights = [s.weight for k in ("M0", "M6", "M12") for s in variant.modular.synapses if s.target == ids[k]]
+    assert weights == [1.0, -0.3, 0.3]  # thoracic M0 +1, basal M6 -0.3, distal M12 +0.3 (shipped +0.4, -0.45, -0.2)
+    for machine, angles in (
+        (variant, [-25, -30, -30, 25, 30, 30]),
+        (Machine("amos-wd06"), [-15, -45, -45, 15, 45, 45]),
+        (Machine("amos-wd02"), [-25, 25]),
+    ):
+        with machine.build() as r:
+            assert [round(math.degrees(math.atan2(m.direction[1], m.direction[0]))) for m in r.ir.mounts] == angles
 
 
 def test_the_battery_makes_the_runs_its_docstring_names():
@@ -47,9 +36,3 @@ def test_the_battery_makes_the_runs_its_docstring_names():
     assert battery.summarise("chair", rows) == (
         "chair, 3 seeds: leg contact events median 0, most 3; runs without 2; head pinned 1"
     )
-
-
-def test_seeds_are_a_range_or_a_list():
-    from batteries import parse_seeds
-
-    assert parse_seeds("8-11") == [8, 9, 10, 11] and parse_seeds("3") == [3] and parse_seeds("0,5,2") == [0, 5, 2]

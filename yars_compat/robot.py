@@ -19,6 +19,7 @@ import contextlib
 import math
 import os
 import sys
+from collections.abc import Collection, Sequence
 
 import numpy as np
 
@@ -26,7 +27,7 @@ from ens3.errors import SimulatorError, is_whole
 from yars_compat.arenas import Arena, Box, Cylinder, load_arena
 from yars_compat.auditory import MIC_MOUNTS, StereoAuditory
 from yars_compat.models import Model, load_model
-from yars_compat.sensors import IR_MOUNTS, IRSensors, link_frames
+from yars_compat.sensors import IR_MOUNTS, IRMount, IRSensors, link_frames
 
 _SETTLE_SECONDS = 1.0
 _LEG_SEGMENTS = ("coxa", "femur", "tibia", "foot")
@@ -61,7 +62,8 @@ class Robot:
     sensors' noise standard deviation as a fraction of their range span (0 turns it off). ``auditory`` (``True`` or a
     dict of options: ``sample_rate_hz``, ``full_level_m``, ``motor_noise``, ``ambient_noise``, ``quantize``) adds the
     stereo auditory sensor (docs/robots.md); its samples are in :attr:`auditory_block`, not in the sensor vector.
-    ``gui=True`` opens PyBullet's window (needs a display)."""
+    ``ir_mounts`` replaces the machine's IR sensors (:func:`yars_compat.sensors.ir_mounts` builds them with other
+    angles or folding back). ``gui=True`` opens PyBullet's window (needs a display)."""
 
     def __init__(
         self,
@@ -73,6 +75,7 @@ class Robot:
         ir_noise: float = 0.02,
         auditory: bool | dict = False,
         gui: bool = False,
+        ir_mounts: Sequence[IRMount] | None = None,
     ) -> None:
         pybullet = _pybullet()
         if not rate_hz > 0 or not math.isfinite(rate_hz):
@@ -87,6 +90,7 @@ class Robot:
         if not (isinstance(ir_noise, (int, float)) and math.isfinite(ir_noise) and ir_noise >= 0):
             raise SimulatorError(f"ir_noise must be a non-negative number, got {ir_noise}")
         self.ir_noise = float(ir_noise)
+        self._ir_mounts = None if ir_mounts is None else tuple(ir_mounts)
         if seed is not None and not is_whole(seed, 0):
             raise SimulatorError(f"seed must be a non-negative integer, got {seed!r}")
         self._seed = 0 if seed is None else int(seed)
@@ -162,7 +166,11 @@ class Robot:
         rotation = np.array(p.getMatrixFromQuaternion(orientation)).reshape(3, 3)
         com = np.array([x, y, start_z]) + rotation @ self._inertial_offset
         p.resetBasePositionAndOrientation(self.body, tuple(com), orientation, physicsClientId=c)
-        self.ir = IRSensors(p, c, self.body, links, IR_MOUNTS.get(self.model.name, ()), self.ir_noise)
+        mounts = IR_MOUNTS.get(self.model.name, ()) if self._ir_mounts is None else self._ir_mounts
+        unknown = sorted({m.link for m in mounts} - set(links))
+        if unknown:
+            raise SimulatorError(f"{self.model.name} has no link {', '.join(unknown)} to mount an IR sensor on")
+        self.ir = IRSensors(p, c, self.body, links, mounts, self.ir_noise)
         self.sensor_names = list(self.ir.names) + [f"angle_{spec.name}" for spec in self.model.joints] + ["upside_down"]
         if self._auditory_options is not None:
             mounts = MIC_MOUNTS.get(self.model.name)
@@ -415,10 +423,16 @@ class Robot:
         """Heading of the trunk (rad, 0 = facing +x, counter-clockwise positive)."""
         return float(self._p.getEulerFromQuaternion(tuple(self.base_orientation()))[2])
 
-    def obstacle_contacts(self) -> list[int]:
-        """The robot's links (−1: the trunk) touching a wall or an obstacle now, one entry per contact point."""
+    def base_pitch(self) -> float:
+        """Pitch of the trunk (rad, nose up positive): the elevation of its forward axis."""
+        rotation = self._p.getMatrixFromQuaternion(tuple(self.base_orientation()))
+        return math.asin(max(-1.0, min(1.0, rotation[6])))
+
+    def obstacle_contacts(self, bodies: Collection[int] | None = None) -> list[int]:
+        """The robot's links (−1: the trunk) touching a wall or an obstacle now (of ``bodies`` only, if given: ids of
+        :attr:`obstacle_bodies`), one entry per contact point."""
         self._require_open()
-        obstacles = self._obstacle_set
+        obstacles = self._obstacle_set if bodies is None else frozenset(bodies)
         points = self._p.getContactPoints(bodyA=self.body, physicsClientId=self._client)
         return [point[3] for point in points if point[2] in obstacles]
 

@@ -8,7 +8,10 @@ onto [−1, 1]: +1 at the minimum range or nearer, −1 at the maximum range, an
     reading = clip(1 − 2 (d + noise − d_min) / (d_max − d_min), −1, 1)
 
 The noise's standard deviation is ``noise`` × (d_max − d_min) in distance, i.e. 2·``noise`` in reading units
-(default 0.02: a standard deviation of 0.04, 2 % of the [−1, 1] scale). See docs/robots.md for the mounts.
+(default 0.02: a standard deviation of 0.04, 2 % of the [−1, 1] scale). A sensor that *folds back* reads less again
+nearer than its minimum range, linearly down to −1 at 0 m, as a Sharp triangulation sensor's output voltage does
+below the distance of its peak; the machines as built saturate at +1 there. :func:`ir_mounts` builds a machine's
+sensors, as built or with other angles (docs/robots.md).
 """
 
 from __future__ import annotations
@@ -18,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ens3.errors import SimulatorError
+
 _DEG = math.pi / 180.0
 #: rayTestBatch's collisionFilterMask for "everything but the robot": PyBullet puts a multibody's links in collision
 #: group 1 and static bodies (ground, walls, obstacles) in group 2
@@ -26,7 +31,8 @@ _NOT_ROBOT = -2
 
 @dataclass(frozen=True)
 class IRMount:
-    """One IR sensor: ``link`` (URDF link name), ``origin`` and unit ``direction`` in the link frame, range (m)."""
+    """One IR sensor: ``link`` (URDF link name), ``origin`` and unit ``direction`` in the link frame, range (m);
+    ``fold_back``: nearer than ``min_range`` the reading falls again (the module docstring)."""
 
     name: str
     link: str
@@ -34,6 +40,7 @@ class IRMount:
     direction: tuple[float, float, float]
     min_range: float
     max_range: float
+    fold_back: bool = False
 
 
 def _heading(deg: float, up_deg: float = 0.0) -> tuple[float, float, float]:
@@ -61,36 +68,58 @@ _COXA_HALF_WIDTH, _WD06_COXA_LEN = 0.015, 0.025
 
 
 def _head(
-    name: str, front: float, half_width: float, side: int, deg: float, lo: float, hi: float, up_deg: float = 0.0
+    name: str, front: float, half_width: float, side: int, deg: float, lo: float, hi: float, up_deg: float, fold: bool
 ) -> IRMount:
-    return IRMount(
-        name, "head", (front + 0.001, side * (half_width - 0.015), 0.0), _heading(side * deg, up_deg), lo, hi
-    )
+    origin = (front + 0.001, side * (half_width - 0.015), 0.0)
+    return IRMount(name, "head", origin, _heading(side * deg, up_deg), lo, hi, fold)
 
 
-def _leg(name: str, leg: str, side: int, deg: float) -> IRMount:
-    return IRMount(
-        name, f"coxa_{leg}", (_COXA_HALF_WIDTH + 0.001, side * _WD06_COXA_LEN, 0.0), _heading(side * deg), 0.04, 0.30
-    )
+def _leg(name: str, leg: str, side: int, deg: float, fold: bool) -> IRMount:
+    origin = (_COXA_HALF_WIDTH + 0.001, side * _WD06_COXA_LEN, 0.0)
+    return IRMount(name, f"coxa_{leg}", origin, _heading(side * deg), 0.04, 0.30, fold)
 
 
-IR_MOUNTS: dict[str, tuple[IRMount, ...]] = {
-    # AMOS-WD02: two 10–80 cm sensors on the head at ±25° to the body axis, right first (antenna-2: I1 right, I2 left)
-    "amos-wd02": tuple(
-        _head(name, _WD02_HEAD_FRONT, _WD02_HALF_WIDTH, side, WD02_HEAD_ANGLE_DEG, 0.10, 0.80, WD02_HEAD_TILT_DEG)
-        for name, side in (("ir_head_r", -1), ("ir_head_l", 1))
-    ),
-    # AMOS-WD06: the right side first, then the left (antenna-6: I1–I3 right, I4–I6 left); on each side the 20–150 cm
-    # head sensor, then the 4–30 cm sensors on the front and the middle leg
-    "amos-wd06": (
-        _head("ir_head_r", _WD06_HEAD_FRONT, _WD06_HALF_WIDTH, -1, WD06_HEAD_ANGLE_DEG, 0.20, 1.50),
-        _leg("ir_front_r", "fr", -1, LEG_OUTWARD_DEG),
-        _leg("ir_middle_r", "mr", -1, LEG_OUTWARD_DEG),
-        _head("ir_head_l", _WD06_HEAD_FRONT, _WD06_HALF_WIDTH, 1, WD06_HEAD_ANGLE_DEG, 0.20, 1.50),
-        _leg("ir_front_l", "fl", 1, LEG_OUTWARD_DEG),
-        _leg("ir_middle_l", "ml", 1, LEG_OUTWARD_DEG),
-    ),
-}
+def ir_mounts(
+    model: str,
+    *,
+    head_angle_deg: float | None = None,
+    head_tilt_deg: float | None = None,
+    leg_angles_deg: tuple[float, float] | None = None,
+    fold_back: bool = False,
+) -> tuple[IRMount, ...]:
+    """The IR sensors of ``model`` ("amos-wd02", "amos-wd06"; no other has any), as built, or with the head sensors
+    ``head_angle_deg`` to either side of the body axis and tilted ``head_tilt_deg`` up, WD06's front and middle leg
+    sensors ``leg_angles_deg`` outward, and every sensor folding back (``Robot(..., ir_mounts=...)``).
+
+    AMOS-WD02: two 10–80 cm sensors on the head, right first (antenna-2: I1 right, I2 left). AMOS-WD06: the right
+    side first, then the left (antenna-6: I1–I3 right, I4–I6 left); on each side the 20–150 cm head sensor, then
+    the 4–30 cm sensors on the front and the middle leg."""
+    if model == "amos-wd02":
+        if leg_angles_deg is not None:
+            raise SimulatorError("amos-wd02 has no leg sensors: leave leg_angles_deg out")
+        deg = WD02_HEAD_ANGLE_DEG if head_angle_deg is None else float(head_angle_deg)
+        up = WD02_HEAD_TILT_DEG if head_tilt_deg is None else float(head_tilt_deg)
+        return tuple(
+            _head(name, _WD02_HEAD_FRONT, _WD02_HALF_WIDTH, side, deg, 0.10, 0.80, up, fold_back)
+            for name, side in (("ir_head_r", -1), ("ir_head_l", 1))
+        )
+    if model == "amos-wd06":
+        deg = WD06_HEAD_ANGLE_DEG if head_angle_deg is None else float(head_angle_deg)
+        up = 0.0 if head_tilt_deg is None else float(head_tilt_deg)
+        front, middle = (LEG_OUTWARD_DEG, LEG_OUTWARD_DEG) if leg_angles_deg is None else map(float, leg_angles_deg)
+        mounts: list[IRMount] = []
+        for side, suffix in ((-1, "r"), (1, "l")):
+            mounts += [
+                _head(f"ir_head_{suffix}", _WD06_HEAD_FRONT, _WD06_HALF_WIDTH, side, deg, 0.20, 1.50, up, fold_back),
+                _leg(f"ir_front_{suffix}", f"f{suffix}", side, front, fold_back),
+                _leg(f"ir_middle_{suffix}", f"m{suffix}", side, middle, fold_back),
+            ]
+        return tuple(mounts)
+    return ()
+
+
+#: every machine's IR sensors as built
+IR_MOUNTS: dict[str, tuple[IRMount, ...]] = {model: ir_mounts(model) for model in ("amos-wd02", "amos-wd06")}
 
 
 def link_frames(p, client: int, body: int, links, forward_kinematics: bool):
@@ -128,6 +157,7 @@ class IRSensors:
         self._hi_list = self._hi.tolist()
         self._span = self._hi - self._lo
         self._sigma = self.noise * self._span
+        self._fold = np.array([m.fold_back for m in mounts], dtype=bool)
         self._row_source, self._rows = None, np.zeros(0, dtype=np.intp)
 
     def rays(self, frames=None) -> tuple[np.ndarray, np.ndarray]:
@@ -204,12 +234,18 @@ class IRSensors:
         d = self.distances(frames)
         noise = rng.standard_normal(len(self.mounts)) * self._sigma
         measured = d + noise
-        reading = 1.0 - 2.0 * (measured - self._lo) / self._span
+        reading = self._reading(measured)
         reading = np.where(np.isfinite(d) & (measured <= self._hi), reading, -1.0)
         return np.minimum(np.maximum(reading, -1.0), 1.0)
+
+    def _reading(self, measured: np.ndarray) -> np.ndarray:
+        """The linear map of measured distances onto the readings, before the range and the clipping."""
+        reading = 1.0 - 2.0 * (measured - self._lo) / self._span
+        if self._fold.any():  # nearer than the minimum range, a folding sensor reads less again
+            reading = np.where(self._fold & (measured < self._lo), -1.0 + 2.0 * measured / self._lo, reading)
+        return reading
 
     def expected(self, distance) -> np.ndarray:
         """The noise-free reading for given distances (m) per sensor."""
         d = np.asarray(distance, dtype=float)
-        reading = 1.0 - 2.0 * (d - self._lo) / (self._hi - self._lo)
-        return np.clip(np.where(np.isfinite(d) & (d <= self._hi), reading, -1.0), -1.0, 1.0)
+        return np.clip(np.where(np.isfinite(d) & (d <= self._hi), self._reading(d), -1.0), -1.0, 1.0)

@@ -1,28 +1,24 @@
-"""Measure the sound behaviours of docs/controllers.md: detection rate against distance (Table 6.1), sound tropism
-from 10 start poses, and behaviour fusion in the `fusion` arena.
-
-    python benchmarks/sound_behaviours.py [detection|tropism|fusion|all] [--robot amos-wd02] [--json]
-
-Deterministic (seeded); prints one table per experiment, or one JSON object with --json.
+"""The sound behaviours, measured: detection against distance (Table 6.1), sound tropism from 10 start poses, and
+behaviour fusion in the `fusion` arena. Deterministic (seeded).
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from tasks.behaviours.machine import Machine, machine
 from tasks.controllers import Hearing
-from tasks.simulation import simulate
-from yars_compat.arenas import parse_arena
-from yars_compat.robot import Robot
+from yars_compat.arenas import Arena, parse_arena
 
 SOURCE = (0.0, 0.0)
 
 
-def _arena(start_xy, yaw_deg: float, on=((0.0, 3600.0),), post: bool = True) -> object:
+def source_arena(
+    start_xy: Sequence[float], yaw_deg: float, on: Sequence[Sequence[float]] = ((0.0, 3600.0),), post: bool = True
+) -> Arena:
     """Flat ground without walls, a 200 Hz source at the origin on a thin post, the robot at a start pose."""
     obstacles = [{"type": "cylinder", "center": list(SOURCE), "radius": 0.02, "height": 0.3}] if post else []
     return parse_arena(
@@ -40,7 +36,7 @@ def _arena(start_xy, yaw_deg: float, on=((0.0, 3600.0),), post: bool = True) -> 
     )
 
 
-def _pose(distance: float, bearing_deg: float) -> tuple[tuple[float, float], float]:
+def pose(distance: float, bearing_deg: float) -> tuple[tuple[float, float], float]:
     """A start pose ``distance`` from the source with the source at ``bearing_deg`` (counter-clockwise from the
     heading; +90 = on the left)."""
     heading = 0.0
@@ -48,17 +44,18 @@ def _pose(distance: float, bearing_deg: float) -> tuple[tuple[float, float], flo
     return (SOURCE[0] - distance * math.cos(angle), SOURCE[1] - distance * math.sin(angle)), heading
 
 
-def detection(robot: str = "amos-wd02", seconds: float = 2.0) -> dict:
+def detection(robot: str | Machine = "amos-wd02", seconds: float = 2.0) -> dict:
     """Table 6.1: the machine standing at 40 / 60 / 80 cm (body middle to source) with the source at six bearings
     (±30°, ±90°, ±150°); a detection is the tone heard at the end of ``seconds``; ``side`` counts the detections
     that also tell the source's side (the diagonal microphones hear a source behind-left first on the right)."""
+    m = machine(robot)
     rows, sides = {}, {}
     for distance in (0.4, 0.6, 0.8):
         correct = side = 0
         bearings = (30.0, -30.0, 90.0, -90.0, 150.0, -150.0)
         for k, bearing in enumerate(bearings):
-            xy, yaw = _pose(distance, bearing)
-            with Robot(robot, arena=_arena(xy, yaw, post=False), auditory=True, seed=k) as r:
+            xy, yaw = pose(distance, bearing)
+            with m.build(k, source_arena(xy, yaw, post=False), auditory=True) as r:
                 hearing = Hearing()
                 r.reset(k)
                 for _ in range(int(seconds * r.rate_hz)):
@@ -70,14 +67,14 @@ def detection(robot: str = "amos-wd02", seconds: float = 2.0) -> dict:
         rows[f"{distance * 100:.0f} cm"] = correct / len(bearings)
         sides[f"{distance * 100:.0f} cm"] = side / len(bearings)
     return {
-        "robot": robot,
+        "robot": m.robot,
         "detection_rate": rows,
         "side_correct_rate": sides,
         "book": {"40 cm": 1.0, "60 cm": 0.67, "80 cm": 0.0},
     }
 
 
-def tropism(robot: str = "amos-wd02", seconds: float = 60.0) -> dict:
+def tropism(robot: str | Machine = "amos-wd02", seconds: float = 60.0) -> dict:
     """Sound tropism from 10 start poses (0.5–0.9 m from the source at bearings −135°…+135°): reached (nearest point
     of the body within 20 cm of the source) and stopped there (at rest, ≤ 20 cm at the end)."""
     poses = [
@@ -92,10 +89,11 @@ def tropism(robot: str = "amos-wd02", seconds: float = 60.0) -> dict:
         (0.6, 135),
         (0.6, -135),
     ]
+    m = machine(robot)
     runs = []
     for k, (distance, bearing) in enumerate(poses):
-        xy, yaw = _pose(distance, bearing)
-        res = simulate(robot, "sound-tropism", _arena(xy, yaw), seconds=seconds, seed=k)
+        xy, yaw = pose(distance, bearing)
+        res = m.simulate("sound-tropism", source_arena(xy, yaw), seconds=seconds, seed=k)
         s = res.summary()
         reach = np.flatnonzero(res.source_distance <= 0.2)
         runs.append(
@@ -110,7 +108,7 @@ def tropism(robot: str = "amos-wd02", seconds: float = 60.0) -> dict:
             }
         )
     return {
-        "robot": robot,
+        "robot": m.robot,
         "seconds": seconds,
         "runs": runs,
         "reached": sum(r["reached_s"] is not None for r in runs),
@@ -118,11 +116,12 @@ def tropism(robot: str = "amos-wd02", seconds: float = 60.0) -> dict:
     }
 
 
-def fusion(robot: str = "amos-wd02", seconds: float = 120.0, seeds=(0, 1, 2)) -> dict:
+def fusion(robot: str | Machine = "amos-wd02", seconds: float = 120.0, seeds: Iterable[int] = (0, 1, 2)) -> dict:
     """Behaviour fusion in the `fusion` arena (obstacles; the source switched on at 15 s)."""
+    m = machine(robot)
     runs = []
     for seed in seeds:
-        res = simulate(robot, "behavior-fusion", "fusion", seconds=seconds, seed=seed)
+        res = m.simulate("behavior-fusion", "fusion", seconds=seconds, seed=seed)
         s = res.summary()
         reach = np.flatnonzero(res.source_distance <= 0.2)
         runs.append(
@@ -135,34 +134,4 @@ def fusion(robot: str = "amos-wd02", seconds: float = 120.0, seeds=(0, 1, 2)) ->
                 "stopped": s["stopped"],
             }
         )
-    return {"robot": robot, "seconds": seconds, "runs": runs}
-
-
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("experiment", nargs="?", default="all", choices=("detection", "tropism", "fusion", "all"))
-    parser.add_argument("--robot", default="amos-wd02", choices=("amos-wd02", "amos-wd06"))
-    parser.add_argument("--json", action="store_true")
-    args = parser.parse_args()
-    chosen = ("detection", "tropism", "fusion") if args.experiment == "all" else (args.experiment,)
-    results = {name: globals()[name](args.robot) for name in chosen}
-    if args.json:
-        print(json.dumps(results))
-        return
-    for name, result in results.items():
-        print(f"## {name} ({result['robot']})")
-        if name == "detection":
-            for key, rate in result["detection_rate"].items():
-                print(
-                    f"  {key}: {rate:.0%} (book {result['book'][key]:.0%}), "
-                    f"of them on the right side {result['side_correct_rate'][key]:.0%}"
-                )
-            continue
-        for run in result["runs"]:
-            print("  " + ", ".join(f"{k} {v}" for k, v in run.items()))
-        if name == "tropism":
-            print(f"  reached {result['reached']}/10, stopped within 20 cm {result['stopped_within_20cm']}/10")
-
-
-if __name__ == "__main__":
-    main()
+    return {"robot": m.robot, "seconds": seconds, "runs": runs}

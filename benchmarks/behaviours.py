@@ -6,8 +6,8 @@
 
 Sections (``--only``): ``speed`` (Fig. 5.33), ``gait``, ``turning`` (Fig. 6.16), ``pitch``
 (:mod:`tasks.behaviours.locomotion`); ``obstacles``, ``contact``, ``escape``, ``chair`` (AMOS-WD06 only)
-(:mod:`tasks.behaviours.obstacles`); ``detection`` (Table 6.1), ``tropism``, ``fusion`` (AMOS-WD02 only;
-:mod:`tasks.behaviours.sound`). Every run is seeded: the same command gives the same figures.
+(:mod:`tasks.behaviours.obstacles`); ``detection`` (Table 6.1), ``tropism``, ``fusion``
+(:mod:`tasks.behaviours.sound`). Every run is seeded: the same command gives the same figures.
 """
 
 from __future__ import annotations
@@ -46,8 +46,6 @@ SECTIONS = (
     "tropism",
     "fusion",
 )
-#: the sections of one machine only
-ONLY_ON = {"chair": "amos-wd06", "detection": "amos-wd02", "tropism": "amos-wd02", "fusion": "amos-wd02"}
 
 
 def measure(
@@ -83,10 +81,10 @@ def measure(
                 for arena in TRAPS
                 for s in trap_seeds
             ]
-        if "chair" in only and robot == ONLY_ON["chair"]:
+        if "chair" in only and robot == "amos-wd06":  # chair and desk legs: the book's test of WD06
             res["chair"] = [dict(chair_legs(robot, seed=s), seed=s) for s in trap_seeds]
         for name, sound in (("detection", detection), ("tropism", tropism), ("fusion", fusion)):
-            if name in only and robot == ONLY_ON[name]:
+            if name in only:
                 res[name] = sound(robot)
         res["obstacle_seconds"] = obstacle_seconds
         res["wall_seconds"] = time.perf_counter() - started

@@ -12,6 +12,7 @@ buffer whole inside a numba kernel instead (``hinton.execute_population``).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 
@@ -59,7 +60,7 @@ class SignalBuffer:
 
     @property
     def n_inputs(self) -> int:
-        return self.inputs.shape[1]
+        return cast(int, self.inputs.shape[1])
 
     @property
     def n_targets(self) -> int:
@@ -85,7 +86,7 @@ class SignalBuffer:
         if len(self) == 0:
             raise SimulatorError("the signal buffer is empty")
         self._cursor = 0
-        return self.inputs[0].copy()
+        return cast(np.ndarray, self.inputs[0].copy())
 
     def step(self, motors: np.ndarray | None = None) -> np.ndarray:
         """Advance one sample and return it; the motor values are ignored."""
@@ -94,7 +95,7 @@ class SignalBuffer:
         if self._cursor + 1 >= len(self):
             raise SimulatorError(f"the signal buffer has only {len(self)} samples; it cannot step past its end")
         self._cursor += 1
-        return self.inputs[self._cursor].copy()
+        return cast(np.ndarray, self.inputs[self._cursor].copy())
 
 
 def _as_columns(values: np.ndarray, what: str) -> np.ndarray:

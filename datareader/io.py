@@ -25,6 +25,7 @@ import os
 import struct
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -32,12 +33,15 @@ from datareader.buffer import SignalBuffer
 from ens3.errors import SignalError, is_whole
 from ens3.files import replacing
 
+if TYPE_CHECKING:
+    import h5py
+
 SUFFIXES = (".npy", ".csv", ".wav", ".h5", ".hdf5")
 _SUPPORTED = ", ".join(SUFFIXES)
 
 
 def load(
-    path: str | os.PathLike,
+    path: str | os.PathLike[str],
     *,
     n_inputs: int | None = None,
     rate_hz: float | None = None,
@@ -63,7 +67,7 @@ def load(
         raise SignalError(f"n_inputs must be a positive integer, got {n_inputs!r}")
 
     targets = None
-    file_rate = None
+    file_rate: float | None = None
     description = f"loaded from {path.name}"
     labels: dict[str, np.ndarray] = {}
     if suffix == ".npy":
@@ -98,7 +102,7 @@ def load(
     return _buffer(path, data, targets, file_rate if rate_hz is None else rate_hz, description, labels)
 
 
-def save(buffer: SignalBuffer, path: str | os.PathLike) -> None:
+def save(buffer: SignalBuffer, path: str | os.PathLike[str]) -> None:
     """Write ``buffer`` to ``path`` in the format its suffix names.
 
     .npy and .csv (17 significant digits) hold the inputs exactly; .wav holds them as float32 and needs an integer
@@ -130,7 +134,7 @@ def save(buffer: SignalBuffer, path: str | os.PathLike) -> None:
 def _read_npy(path: Path) -> np.ndarray:
     """The array in a .npy file, refusing pickled (object) arrays."""
     try:
-        return np.load(path, allow_pickle=False)
+        return cast(np.ndarray, np.load(path, allow_pickle=False))
     except (ValueError, OSError, EOFError) as exc:
         raise SignalError(
             f"{path}: not a readable .npy array ({exc}); save it with numpy.save, without pickles"
@@ -261,7 +265,7 @@ def _read_h5(
     return inputs, targets, rate, str(description), labels
 
 
-def _h5_datasets(file) -> list[str]:
+def _h5_datasets(file: h5py.Group) -> list[str]:
     """Paths of every dataset in an open HDF5 file."""
     import h5py
 
@@ -330,7 +334,14 @@ def _numeric_columns(path: Path, data: np.ndarray, what: str) -> np.ndarray:
     return data
 
 
-def _buffer(path: Path, inputs, targets, rate_hz, description: str, labels: dict) -> SignalBuffer:
+def _buffer(
+    path: Path,
+    inputs: np.ndarray,
+    targets: np.ndarray | None,
+    rate_hz: float | None,
+    description: str,
+    labels: dict[str, np.ndarray],
+) -> SignalBuffer:
     """A SignalBuffer whose own complaints (NaN, bad rate, label length …) name the file."""
     try:
         return SignalBuffer(inputs, targets, rate_hz=rate_hz, description=description, labels=labels)

@@ -15,6 +15,7 @@ alone: the same seed gives the same signal. Generators without randomness take n
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import cast
 
 import numpy as np
 
@@ -420,17 +421,17 @@ def _wave(cycles: np.ndarray, waveform: str) -> np.ndarray:
     should (f * n / rate is exact where 2 pi f n / rate is not).
     """
     if waveform == "sine":
-        return np.sin(2 * np.pi * cycles)
+        return cast(np.ndarray, np.sin(2 * np.pi * cycles))
     if waveform == "square":
         return np.where(np.mod(cycles, 1.0) < 0.5, 1.0, -1.0)
     if waveform == "triangle":
-        return 4.0 * np.abs(np.mod(cycles - 0.25, 1.0) - 0.5) - 1.0
+        return cast(np.ndarray, 4.0 * np.abs(np.mod(cycles - 0.25, 1.0) - 0.5) - 1.0)
     raise SignalError(f"unknown waveform {waveform!r}; choose one of {', '.join(WAVEFORMS)}")
 
 
 def _cycles(frequency: np.ndarray, rate: float) -> np.ndarray:
     """The phase (in periods) of an oscillator whose frequency is ``frequency[n]`` during sample n; starts at 0."""
-    return np.concatenate([[0.0], np.cumsum(frequency[:-1])]) / rate
+    return cast(np.ndarray, np.concatenate([[0.0], np.cumsum(frequency[:-1])]) / rate)
 
 
 def _rate(rate_hz: float) -> float:
@@ -475,7 +476,7 @@ def _channels(channels: int) -> int:
     return int(channels)
 
 
-def _per_segment(value, k: int, name: str) -> np.ndarray:
+def _per_segment(value: float | Sequence[float], k: int, name: str) -> np.ndarray:
     array = np.asarray(value, dtype=np.float64).reshape(-1)
     if array.size == 1:
         array = np.full(k, array[0])

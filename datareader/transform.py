@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from fractions import Fraction
+from typing import cast
 
 import numpy as np
 
@@ -151,7 +152,7 @@ def mix(*buffers: SignalBuffer, gains: Sequence[float] | None = None) -> SignalB
             "them on one buffer (build them from the merged labels)"
         )
     return SignalBuffer(
-        sum(g * b.inputs for g, b in zip(gains, buffers)),
+        cast(np.ndarray, sum(g * b.inputs for g, b in zip(gains, buffers))),
         with_targets[0].targets if with_targets else None,
         rate_hz=first.rate_hz,
         description=" mixed with ".join(b.description for b in buffers if b.description),
@@ -184,7 +185,7 @@ def _check_compatible(first: SignalBuffer, other: SignalBuffer, index: int, what
         )
 
 
-def _per_column(value, n_columns: int, name: str) -> np.ndarray:
+def _per_column(value: float | Sequence[float], n_columns: int, name: str) -> np.ndarray:
     array = np.asarray(value, dtype=np.float64).reshape(-1)
     if array.size == 1:
         array = np.full(n_columns, array[0])

@@ -16,7 +16,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import signal
 from multiprocessing.connection import Connection, wait
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -103,7 +103,7 @@ class _Worker:
         try:
             if not self.conn.poll():
                 return None
-            return self.conn.recv()
+            return cast(Answer, self.conn.recv())
         except (EOFError, OSError):
             return None
 
@@ -170,6 +170,7 @@ class ProcessBackend(PooledBackend):
         return [(slot, self._workers[slot].receive()) for slot in sorted(ready)]
 
     def _replace(self, slot: int) -> None:
+        assert self._task is not None  # there are workers to replace only once _start has set the task
         self._workers[slot].kill()
         self._workers[slot] = _Worker(self._context, self._task)
 

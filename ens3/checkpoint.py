@@ -83,7 +83,7 @@ class Checkpoint:
     seed: int
     generation: int
     next_id: int
-    rng_state: dict[str, Any]
+    rng_state: Mapping[str, Any]
     population: Population
     params: dict[str, Param] = field(default_factory=dict)
     history: dict[str, np.ndarray] = field(default_factory=dict)
@@ -199,7 +199,7 @@ def _check(c: Checkpoint) -> None:
 
 def _write(f: h5py.File, c: Checkpoint, *, created: str, updated: str) -> None:
     seed = int(c.seed)
-    root = {
+    root: dict[str, str | np.generic] = {
         "schema": SCHEMA,
         "version": np.int64(VERSION),
         "ens3_version": str(c.ens3_version),
@@ -548,6 +548,7 @@ def _read_history(g: h5py.Group, generation: int) -> dict[str, np.ndarray]:
         raise _Damaged(f"'history' has no column {', '.join(missing)}")
     history: dict[str, np.ndarray] = {}
     for name in names:
+        assert name is not None  # checked above
         ds = _dataset(g, name, 1)
         if ds.dtype.kind not in "iuf":
             raise _Damaged(f"'history/{name}' holds {ds.dtype}, expected int64 or float64")

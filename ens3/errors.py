@@ -44,4 +44,5 @@ def is_whole(value: object, minimum: int | None = None, maximum: int | None = No
     ``minimum`` … ``maximum`` (each optional): the test behind every "must be a … integer" error."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         return False
-    return (minimum is None or value >= minimum) and (maximum is None or value <= maximum)
+    # typeshed's numbers.Integral declares only < and <=; Python's and numpy's integers have >= too
+    return (minimum is None or value >= minimum) and (maximum is None or value <= maximum)  # type: ignore[operator]

@@ -46,6 +46,8 @@ class Generation:
 class Evolution:
     """An ENS³ run on a task: ``step()`` one generation, ``run(n)`` up to n completed generations."""
 
+    _parents: Population | None  # None from a step until :attr:`population` makes them
+
     def __init__(
         self, task: Task, params: Params, seed: int, *, task_config: str = "", backend: Backend | None = None
     ) -> None:
@@ -162,6 +164,7 @@ class Evolution:
         fitness = everyone.raw_fitness  # the parents' from the last generation, NaN for the copies
         penalty = self.task.penalty
         known = fitness[:n]
+        todo: slice | np.ndarray
         if np.isfinite(known).all() and not (known == penalty).any():  # the usual case: the copies run, as views
             todo, batch = slice(n, None), everyone.rows_from(n)
         else:

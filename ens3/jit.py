@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import functools
 import hashlib
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from numba import njit
 from numba.core import caching
@@ -42,18 +44,18 @@ def _project_locator(base: type) -> type:
     """``base`` (one of numba's locators) for this project's files only, stamped with the whole project."""
 
     class ProjectLocator(base):
-        def get_source_stamp(self):
+        def get_source_stamp(self) -> tuple[object, str]:
             return super().get_source_stamp(), _project_stamp()
 
         @classmethod
-        def from_function(cls, py_func, py_file):
+        def from_function(cls, py_func: Callable[..., object], py_file: str) -> ProjectLocator | None:
             return super().from_function(py_func, py_file) if _in_project(py_file) else None
 
     ProjectLocator.__name__ = ProjectLocator.__qualname__ = f"Project{base.__name__}"
     return ProjectLocator
 
 
-def _numba(name: str):
+def _numba(name: str) -> Any:
     """One of numba's caching classes (older numba releases name them with a leading underscore)."""
     return getattr(caching, name, None) or getattr(caching, "_" + name)
 

@@ -279,7 +279,8 @@ class Params:
         """
         if not isinstance(d, Mapping):
             raise ParameterError(f"{source}: expected a table of parameter keys, got {_describe(d)}")
-        values = (base if base is not None else _DEFAULTS).to_dict()
+        # each field's own type, checked by its Field
+        values: dict[str, Any] = (base if base is not None else _DEFAULTS).to_dict()
         errors = []
         for key, raw in d.items():
             f = _BY_NAME.get(key) if isinstance(key, str) else None
@@ -476,7 +477,7 @@ def render_params(params: Params) -> str:
 
 
 def _comment(text: str) -> str:
-    out = []
+    out: list[str] = []
     for para in text.split("\n"):
         wrapped = textwrap.wrap(para, width=98, break_on_hyphens=False) or [""]
         out.extend(f"# {w}".rstrip() for w in wrapped)

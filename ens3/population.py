@@ -12,12 +12,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
+from typing import Any, cast
 
 import numpy as np
 
 from ens3.errors import NetworkError
 from ens3.jit import njit
-from ens3.neuromodule import NeuroModule, Neuron, Synapse
+from ens3.neuromodule import NeuroModule, Neuron, Role, Synapse
 
 
 @dataclass(eq=False)
@@ -48,11 +49,11 @@ class Population:
     synapse_fixed: np.ndarray
 
     def __len__(self) -> int:
-        return self.ids.shape[0]
+        return cast(int, self.ids.shape[0])
 
     @property
     def capacity(self) -> int:
-        return self.alive.shape[1]
+        return cast(int, self.alive.shape[1])
 
     def sizes(self) -> tuple[np.ndarray, np.ndarray]:
         """Hidden neurons and synapses per individual, each (P,). In numpy, not the engine's compiled
@@ -132,7 +133,7 @@ class Population:
             e(three, b),
         )
 
-    def to_module(self, k: int, name: str = "", meta: dict | None = None) -> NeuroModule:
+    def to_module(self, k: int, name: str = "", meta: dict[str, Any] | None = None) -> NeuroModule:
         """Individual k as a neuro-module, neurons in slot order (ids are slot indices); ``meta`` is added to
         its own (id, parent id, age, fitness)."""
         roles = self._roles()
@@ -152,14 +153,18 @@ class Population:
             Synapse(int(j), int(i), float(self.weights[k, i, j]), fixed=bool(self.synapse_fixed[k, i, j]))
             for i, j in zip(*np.nonzero(self.connected[k]))
         )
-        own = {"id": int(self.ids[k]), "parent_id": int(self.parent_ids[k]), "age": int(self.ages[k])}
+        own: dict[str, int | float] = {
+            "id": int(self.ids[k]),
+            "parent_id": int(self.parent_ids[k]),
+            "age": int(self.ages[k]),
+        }
         if np.isfinite(self.raw_fitness[k]):
             own |= {"raw_fitness": float(self.raw_fitness[k]), "system_fitness": float(self.system_fitness[k])}
         return NeuroModule(neurons, synapses, name=name, meta=own | (meta or {}))
 
-    def _roles(self) -> list[str]:
+    def _roles(self) -> list[Role]:
         k, m = self.n_inputs, self.n_outputs
-        return ["input"] * k + ["output"] * m + ["hidden"] * (self.capacity - k - m)
+        return cast(list[Role], ["input"] * k + ["output"] * m + ["hidden"] * (self.capacity - k - m))
 
     @classmethod
     def from_module(cls, module: NeuroModule, copies: int, max_hidden: int) -> Population:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import contextlib
 import os
 import socket
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -106,7 +106,7 @@ class RayBackend(PooledBackend):
 
     def actor_pids(self) -> list[int]:
         """The process ids of the actors (for monitoring, and for tests that kill one)."""
-        return self._ray.get([a.pid.remote() for a in self._actors])
+        return cast(list[int], self._ray.get([a.pid.remote() for a in self._actors]))
 
     def _start(self, task: Task) -> None:
         self._connect()

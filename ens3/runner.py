@@ -14,14 +14,26 @@ import re
 import signal
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING, Protocol
 
 from ens3.checkpoint import save_checkpoint
 from ens3.errors import Ens3Error, ParameterError
 from ens3.evolution import Evolution, Generation
 from ens3.params import load_params, write_params
+
+if TYPE_CHECKING:
+
+    class _Progress(Protocol):
+        """What :func:`drive` reports to: :class:`ens3.cli.progress.Progress` (a layer above, not imported)."""
+
+        def begin_generation(self, run: Evolution) -> None: ...
+        def evaluated(self, n: int) -> None: ...
+        def generation(self, run: Evolution, done: Generation) -> None: ...
+        def say(self, message: str) -> None: ...
+
 
 CHECKPOINT = "checkpoint.h5"
 PARAMS = "params.toml"
@@ -75,7 +87,7 @@ class RunDirectory:
         write_params(run.params, self.params)
         self._params_seen = self._stamp()
 
-    def reload_params(self, run: Evolution, say) -> None:
+    def reload_params(self, run: Evolution, say: Callable[[str], None]) -> None:
         """Apply an edited ``params.toml`` from the next generation on; report and ignore a bad edit."""
         stamp = self._stamp()
         if stamp is None or stamp == self._params_seen:
@@ -186,7 +198,11 @@ def _stop_on_signals() -> Iterator[_Stop]:
 
 
 def drive(
-    run: Evolution, directory: RunDirectory, generations: int | None, progress, checkpoint_interval: float = 0.0
+    run: Evolution,
+    directory: RunDirectory,
+    generations: int | None,
+    progress: _Progress,
+    checkpoint_interval: float = 0.0,
 ) -> bool:
     """Run to ``generations`` completed generations (None: until stopped); True if stopped early.
 
@@ -231,7 +247,7 @@ class _Clock:
         self.generations = -1
         self.stepping = self.saving = 0.0
 
-    def add(self, stepping: float, saving: float, say) -> None:
+    def add(self, stepping: float, saving: float, say: Callable[[str], None]) -> None:
         self.generations += 1
         if not self.generations:
             return

@@ -70,7 +70,7 @@ def split(task: Task, population: Population, seeds: np.ndarray, steps: int, wor
         bounds = np.arange(n + 1)
     else:
         bounds = np.linspace(0, n, min(workers, n) + 1).round().astype(np.int64)
-    jobs = []
+    jobs: list[Job] = []
     for a, b in itertools.pairwise(bounds):
         index = np.arange(a, b)
         jobs.append(Job(len(jobs), index, population.take(index), seeds[a:b], steps))

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ens3.jit import njit
+from ens3.params import Params
 from ens3.population import Population, _system_fitness
 from ens3.streams import poisson
 
@@ -104,7 +105,7 @@ class Selection:
     centers: tuple[float, float, float, float]
 
 
-def select_generation(everyone: Population, raw: np.ndarray, params, rng: np.random.Generator) -> Selection:
+def select_generation(everyone: Population, raw: np.ndarray, params: Params, rng: np.random.Generator) -> Selection:
     """Cost-penalise and select a generation whose raw fitness is ``raw`` (SPEC §3, E's end and S), in place.
 
     Sets everyone's raw and system fitness (raw − ``cost_neuron`` · hidden − ``cost_synapse`` ·

@@ -9,6 +9,7 @@ of one draw from the run's numpy Generator. A stream costs nanoseconds to make, 
 from __future__ import annotations
 
 import math
+from typing import cast
 
 import numpy as np
 
@@ -21,7 +22,7 @@ _POISSON_PART = 30.0
 
 def run_key(seed: int) -> np.uint64:
     """The run's 64-bit key for the mutation streams, derived from its seed by numpy's SeedSequence."""
-    return np.random.SeedSequence(seed).generate_state(1, np.uint64)[0]
+    return cast(np.uint64, np.random.SeedSequence(seed).generate_state(1, np.uint64)[0])
 
 
 @njit(cache=True, inline="always")

@@ -25,6 +25,7 @@ import numpy as np
 
 from ens3.errors import ParameterError
 from ens3.jit import njit
+from ens3.params import Params
 from ens3.population import Population, _brood, _reproduce
 from ens3.streams import normal, stream_seed, uniform
 
@@ -213,7 +214,7 @@ def _breed(first_id, n_parents, n_in, n_out, rates, key, mirror, *arrays):  # pr
     )
 
 
-def mutate(offspring: Population, params, key: np.uint64) -> None:
+def mutate(offspring: Population, params: Params, key: np.uint64) -> None:
     """Apply V to every individual of ``offspring`` in place (their ids seed their streams)."""
     o = offspring
     _mutate_all(
@@ -303,14 +304,14 @@ _NO_MIRROR = np.empty(0, dtype=np.int64)
 _NO_MIRROR.setflags(write=False)  # read-only like mirror_slots' arrays: numba compiles one version for both
 
 
-def _mirror(population: Population, params) -> np.ndarray:
+def _mirror(population: Population, params: Params) -> np.ndarray:
     """The mirror :func:`_mutate_all` applies: none, or the slots' mirror images when ``params.symmetric``."""
     if not params.symmetric:
         return _NO_MIRROR
     return mirror_slots(population.n_inputs, population.n_outputs, population.labels)
 
 
-def breed(source: Population, params, key: np.uint64, first_id: int) -> Population:
+def breed(source: Population, params: Params, key: np.uint64, first_id: int) -> Population:
     """R then V (SPEC §3) by ``source.offspring``: the parents — the individuals with a count of at least
     1, in order — one generation older and keeping their fitness, followed by their copies — ``offspring[i]``
     of individual i, in order — with new ids from ``first_id`` on, their parent's id and age 0, unevaluated
@@ -334,7 +335,7 @@ def breed(source: Population, params, key: np.uint64, first_id: int) -> Populati
 
 
 @functools.lru_cache(maxsize=16)
-def _rates(params) -> tuple[float, ...]:
+def _rates(params: Params) -> tuple[float, ...]:
     """The parameters of V as the tuple ``_mutate_one`` unpacks (made once per parameter set)."""
     return tuple(
         float(r)

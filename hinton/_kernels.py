@@ -56,7 +56,7 @@ class _Mask(types.Type):
         super().__init__(name=f"b1x{width}")
 
 
-def _ll_vector(width: int, element=None) -> ir.VectorType:
+def _ll_vector(width: int, element: ir.Type | None = None) -> ir.VectorType:
     return ir.VectorType(element or ir.DoubleType(), width)
 
 
@@ -72,11 +72,11 @@ class _MaskModel(models.PrimitiveModel):
         super().__init__(dmm, fe_type, _ll_vector(fe_type.width, ir.IntType(1)))
 
 
-def _is_number(ty) -> bool:
+def _is_number(ty: types.Type) -> bool:
     return isinstance(ty, (types.Float, types.Integer))
 
 
-def _width(*tys) -> int | None:
+def _width(*tys: types.Type) -> int | None:
     """The common width of the vector operands among ``tys`` (numbers go with any), None if none or mixed."""
     widths = {t.width for t in tys if isinstance(t, _Vector)}
     if len(widths) != 1 or not all(isinstance(t, _Vector) or _is_number(t) for t in tys):
@@ -102,13 +102,13 @@ def _vector_pointer(context, builder, array_type, array, index, width):
     return builder.bitcast(builder.gep(data, [index]), _ll_vector(width).as_pointer())
 
 
-def _literal_width(width) -> int | None:
+def _literal_width(width: types.Type) -> int | None:
     if isinstance(width, types.IntegerLiteral) and width.literal_value > 0:
         return width.literal_value
     return None
 
 
-def _contiguous_doubles(ty) -> bool:
+def _contiguous_doubles(ty: types.Type) -> bool:
     return isinstance(ty, types.Array) and ty.dtype == types.float64 and ty.layout == "C"
 
 

@@ -30,7 +30,7 @@ import math
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numba
 import numpy as np
@@ -146,10 +146,10 @@ def parse_weight(module: NeuroModule, spec: str) -> Parameter:
         raise AnalysisError(f"weight {spec!r}: name a synapse as SOURCE:TARGET, e.g. O1:O1 (labels or ids)")
     source, target = (module.neurons[find_neuron(module, p)] for p in parts)
     if not any((s.source, s.target) == (source.id, target.id) for s in module.synapses):
-        labels = dict(zip((n.id for n in module.neurons), module.labels()))
-        have = ", ".join(f"{labels[s.source]}:{labels[s.target]} ({s.weight:g})" for s in module.synapses) or "none"
+        label_of = dict(zip((n.id for n in module.neurons), module.labels()))
+        have = ", ".join(f"{label_of[s.source]}:{label_of[s.target]} ({s.weight:g})" for s in module.synapses) or "none"
         raise AnalysisError(
-            f"network {_name(module)!r} has no synapse {labels[source.id]}:{labels[target.id]} "
+            f"network {_name(module)!r} has no synapse {label_of[source.id]}:{label_of[target.id]} "
             f"(id {source.id} -> {target.id}); its synapses: {have}"
         )
     labels = module.labels()
@@ -343,11 +343,11 @@ class FreqResponse:
 
     @property
     def ptp(self) -> np.ndarray:
-        return self.max - self.min
+        return cast(np.ndarray, self.max - self.min)
 
     def values(self, measure: str | None = None) -> np.ndarray:
         measure = measure or self.measure
-        return {"ptp": self.ptp, "max": self.max, "amplitude": self.ptp / 2}[measure]
+        return cast(np.ndarray, {"ptp": self.ptp, "max": self.max, "amplitude": self.ptp / 2}[measure])
 
     def summary(self) -> dict[str, Any]:
         return {
@@ -444,7 +444,7 @@ def freq_response(
     grid = np.ones(len(freqs), dtype=bool)
 
     def score(h: np.ndarray, l: np.ndarray) -> np.ndarray:
-        return {"ptp": h - l, "max": h, "amplitude": (h - l) / 2}[measure]
+        return cast(np.ndarray, {"ptp": h - l, "max": h, "amplitude": (h - l) / 2}[measure])
 
     passing = _passing_run(score(hi, lo) >= threshold)
     cutoff, at_edge = None, False
@@ -644,6 +644,7 @@ def hysteresis(
         work = module.with_(neurons=neurons, synapses=module.synapses + (Synapse(aux, target.id, 1.0),))
         column = work.n_inputs - 1
     else:
+        assert sweep_input is not None  # exactly one of the two is given (checked above)
         if module.neurons[sweep_input].role != "input":
             raise AnalysisError(f"--input {labels[sweep_input]} is not an input neuron; use --bias for a bias")
         swept = f"input {labels[sweep_input]}"
@@ -865,7 +866,7 @@ def _distinct(values: np.ndarray, tol: float) -> np.ndarray:
     """The distinct values of ``values`` (sorted; neighbours closer than ``tol`` merged)."""
     v = np.sort(values)
     keep = np.concatenate([[True], np.diff(v) > tol])
-    return v[keep]
+    return cast(np.ndarray, v[keep])
 
 
 def _classify(period: int, lyapunov: float, settled: bool, chaos: float = 0.01) -> str:

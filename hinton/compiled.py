@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TypeAlias, cast
 
 import numpy as np
 
@@ -15,6 +16,24 @@ from ens3.neuromodule import NeuroModule
 from hinton._kernels import LANES, _zeros64
 
 _INT = np.int64
+
+#: the nine group and entry fields of :class:`PackedPopulation`, ``group_ptr`` … ``decay``
+_Groups: TypeAlias = tuple[
+    np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray
+]
+#: the ten input and output fields of :class:`PackedPopulation`, ``in_ptr`` … ``lane_net``
+_Interface: TypeAlias = tuple[
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+]
 
 
 @dataclass(frozen=True, eq=False)
@@ -37,18 +56,18 @@ class CompiledNetwork:
 
     @property
     def n_neurons(self) -> int:
-        return self.bias.shape[0]
+        return cast(int, self.bias.shape[0])
 
     @property
     def n_inputs(self) -> int:
-        return self.inp.shape[0]
+        return cast(int, self.inp.shape[0])
 
     @property
     def n_outputs(self) -> int:
-        return self.outs.shape[0]
+        return cast(int, self.outs.shape[0])
 
     @property
-    def kernel_args(self) -> tuple[np.ndarray, ...]:
+    def kernel_args(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The arrays in the order the kernels take them (after the inputs)."""
         return (self.inp, self.upd, self.row, self.src, self.w, self.bias, self.decay)
 
@@ -131,7 +150,7 @@ class PackedPopulation:
         return self.n_networks
 
     @property
-    def kernel_args(self) -> tuple:
+    def kernel_args(self) -> tuple[np.ndarray | int, ...]:
         """The arrays in the order ``run_population`` takes them (after the inputs and the output array)."""
         return (
             self.group_ptr,
@@ -197,7 +216,7 @@ def pack(networks: Sequence[NeuroModule | CompiledNetwork]) -> PackedPopulation:
     return PackedPopulation(
         P,
         C,
-        *_pack_groups(computing, 0, bias, decay, weights, connected, LANES),
+        *cast(_Groups, _pack_groups(computing, 0, bias, decay, weights, connected, LANES)),
         *_lane_interface(computing, in_col, out_slot),
         n_inputs,
         n_outputs,
@@ -227,7 +246,7 @@ def pack_dense(
     return PackedPopulation(
         P,
         C,
-        *_pack_groups(alive, n_inputs, bias, decay, weights, connected, LANES),
+        *cast(_Groups, _pack_groups(alive, n_inputs, bias, decay, weights, connected, LANES)),
         *_ens3_interface(P, n_inputs, n_outputs),
         n_inputs,
         n_outputs,
@@ -235,7 +254,7 @@ def pack_dense(
 
 
 @functools.lru_cache(maxsize=64)
-def _ens3_interface(P: int, n_inputs: int, n_outputs: int) -> tuple[np.ndarray, ...]:
+def _ens3_interface(P: int, n_inputs: int, n_outputs: int) -> _Interface:
     """The input and output fields of :class:`PackedPopulation` (``in_ptr`` … ``lane_net``) for P networks
     in ENS³'s layout: every lane reads column j into slot j, outputs are the slots after the inputs.
     They depend on nothing else, so they are made once and shared (read-only)."""
@@ -258,7 +277,7 @@ def _ens3_interface(P: int, n_inputs: int, n_outputs: int) -> tuple[np.ndarray, 
     return fields
 
 
-def _lane_interface(computing: np.ndarray, in_col: np.ndarray, out_slot: np.ndarray) -> tuple[np.ndarray, ...]:
+def _lane_interface(computing: np.ndarray, in_col: np.ndarray, out_slot: np.ndarray) -> _Interface:
     """The input and output fields of :class:`PackedPopulation` (``in_ptr`` … ``lane_net``) for networks
     whose neurons may come in any order: ``computing`` (P, C) the slots that compute, ``in_col`` (P, C)
     the input column a slot reads (−1 if none), ``out_slot`` (P, n_outputs)."""
@@ -267,7 +286,7 @@ def _lane_interface(computing: np.ndarray, in_col: np.ndarray, out_slot: np.ndar
     B = -(-P // L)
     pad = B * L - P
 
-    def blocks(a: np.ndarray, fill) -> np.ndarray:
+    def blocks(a: np.ndarray, fill: bool | int) -> np.ndarray:
         """(P, …) as (B, L, …), the networks padded with empty ones to whole blocks."""
         if pad:
             a = np.concatenate([a, np.full((pad,) + a.shape[1:], fill, dtype=a.dtype)])
@@ -430,7 +449,7 @@ def _fill_groups(
         group_ptr[b + 1] = g
 
 
-def _offsets(sizes: list[int]) -> np.ndarray:
+def _offsets(sizes: Sequence[int] | np.ndarray) -> np.ndarray:
     out = np.zeros(len(sizes) + 1, dtype=_INT)
     np.cumsum(sizes, out=out[1:])
     return out
@@ -460,7 +479,8 @@ def as_input_array(inputs: object, n_inputs: int) -> np.ndarray:
 
 def _columns(values: object, what: str) -> np.ndarray:
     """``values`` as C-contiguous float64, a 1-D array as one column; ``what`` names them in the error."""
-    if values is None or np.iscomplexobj(values):  # numpy would make NaN of None and drop imaginary parts
+    # numpy would make NaN of None and drop imaginary parts; iscomplexobj takes any object (its stub says ArrayLike)
+    if values is None or np.iscomplexobj(values):  # type: ignore[arg-type]
         raise SignalError(f"{what} must be real numbers, got {'None' if values is None else 'complex numbers'}")
     try:
         array = np.ascontiguousarray(values, dtype=np.float64)

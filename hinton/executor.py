@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import cast
 
 import numba
 import numpy as np
@@ -28,7 +29,7 @@ def execute(module: NeuroModule | CompiledNetwork, inputs: object) -> np.ndarray
     """
     net = compile_module(module)
     x = as_input_array(inputs, net.n_inputs)
-    return _kernels.run_traces(x, *net.kernel_args)
+    return cast(np.ndarray, _kernels.run_traces(x, *net.kernel_args))
 
 
 def execute_population(
@@ -111,4 +112,4 @@ class Executor:
 
     @property
     def outputs(self) -> np.ndarray:
-        return self._o[self.network.outs].copy()
+        return cast(np.ndarray, self._o[self.network.outs].copy())

@@ -9,7 +9,7 @@ buffer (:class:`datareader.SignalBuffer`) is a Simulator with no motors; the wal
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import Protocol, cast, runtime_checkable
 
 import numpy as np
 
@@ -55,7 +55,7 @@ class Trace:
     rate_hz: float | None
 
     def __len__(self) -> int:
-        return self.neurons.shape[0]
+        return cast(int, self.neurons.shape[0])
 
 
 def run(module: NeuroModule | CompiledNetwork, simulator: Simulator, steps: int, seed: int | None = None) -> Trace:

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, cast, overload
 
 import click
 import numpy as np
@@ -53,7 +53,9 @@ def _neuron_option(f: Any) -> Any:
     return click.option("--neuron", metavar="LABEL|ID", help="The neuron analysed (default: the first output).")(f)
 
 
-def _range_options(default_from: float | None, default_to: float | None, default_steps: int, what: str) -> Any:
+def _range_options(
+    default_from: float | None, default_to: float | None, default_steps: int, what: str
+) -> Callable[[Any], Any]:
     def bound(default: float | None) -> dict[str, Any]:
         # no default at all when required: click >= 8.2 takes an explicit default=None as a value given
         return {"required": True} if default is None else {"default": default, "show_default": True}
@@ -147,6 +149,10 @@ def _load(network: str) -> Any:
     return resolve_network(network)
 
 
+@overload
+def _rate(module: Any, rate_hz: float | None, required: Literal[True] = True) -> float: ...
+@overload
+def _rate(module: Any, rate_hz: float | None, required: bool) -> float | None: ...
 def _rate(module: Any, rate_hz: float | None, required: bool = True) -> float | None:
     """The update rate: ``--rate`` if given, else the network's ``meta.rate_hz`` (None if neither and not required)."""
     if rate_hz is not None:
@@ -565,6 +571,7 @@ def sweep_cmd(
     neuron_pos = None if neuron is None else analysis.find_neuron(module, neuron)
     positions = analysis.driven_inputs(module, driven)
     signals = []
+    rate: float | None
     if duration is not None and (tones or inputs_path is not None):
         raise UserError(
             f"--duration {duration:g} sets the length of a run without inputs only; a --tone lasts 30 "
@@ -903,7 +910,10 @@ def traces_cmd(
         )
     else:
         rate = _rate(module, rate_hz, required=bool(tones or chirp))
-        samples = _samples(duration, rate, int(round(0.4 * rate)) if tones or chirp else 1000, "--duration")
+        # with tones or a chirp the rate is required: not None
+        samples = _samples(
+            duration, rate, int(round(0.4 * cast(float, rate))) if tones or chirp else 1000, "--duration"
+        )
         if samples < 1:
             raise UserError("--duration gives no samples; make it longer")
         if chirp:
@@ -911,6 +921,7 @@ def traces_cmd(
                 f0, f1 = (float(v) for v in chirp.split(":"))
             except ValueError:
                 raise UserError(f"--chirp {chirp!r}: write F0:F1 in Hz, e.g. 100:1000") from None
+            assert rate is not None  # required with a chirp
             # a unit chirp scaled afterwards: --amplitude means the same as for --tone (synth keeps to [-1, 1])
             buffer = datareader.synth.sweep(f0, f1, duration_s=samples / rate, rate_hz=rate)
             x = analysis.drive(

@@ -26,6 +26,7 @@ from __future__ import annotations
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, cast
 
 from ens3.backends import BACKENDS, DEFAULT_MAX_RETRIES
 from ens3.errors import ParameterError, TaskError, is_whole
@@ -118,7 +119,7 @@ def load_config(source: str) -> RunConfig:
     )
 
 
-def _backend_config(document: dict, path: Path) -> BackendConfig:
+def _backend_config(document: dict[str, Any], path: Path) -> BackendConfig:
     backend = document.get("backend")
     if backend is not None and backend not in BACKENDS:
         raise ParameterError(f"{path}: backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
@@ -138,4 +139,4 @@ def _backend_config(document: dict, path: Path) -> BackendConfig:
 def _whole(value: object, key: str, path: Path, minimum: int) -> int:
     if not is_whole(value, minimum):
         raise TaskError(f"{path}: {key} must be a whole number ≥ {minimum}, got {value!r}")
-    return value
+    return cast(int, value)  # an integer, as is_whole says (TOML's are Python ints)

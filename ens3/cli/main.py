@@ -208,7 +208,7 @@ def _a_number(ctx: click.Context, param: click.Parameter, value: float | None) -
     return value
 
 
-def _checkpoint_interval_option(default: str) -> Any:
+def _checkpoint_interval_option(default: str) -> Callable[[Any], Any]:
     return click.option(
         "--checkpoint-interval",
         type=click.FloatRange(min=0),
@@ -473,7 +473,7 @@ def inspect(source: str, as_json: bool) -> None:
 
     path = find_checkpoint(source)
     c = load_checkpoint(path)
-    best = None
+    best: dict[str, Any] | None = None
     if c.best is not None:
         best = {
             "raw_fitness": float(c.best.raw_fitness[0]),

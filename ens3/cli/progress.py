@@ -8,8 +8,12 @@ from __future__ import annotations
 
 import sys
 import time
+from typing import TYPE_CHECKING
 
 from ens3.evolution import Evolution, Generation
+
+if TYPE_CHECKING:
+    from rich.progress import TaskID
 
 
 def _line(run: Evolution, done: Generation, generations: int | None) -> str:
@@ -44,7 +48,7 @@ class Progress:
                 console=Console(stderr=True),
             )
             self._task = self._bar.add_task("", total=generations)
-            self._inner = None
+            self._inner: TaskID | None = None
             self._bar.start()
             self._live = self._bar
         self._episodes = 1

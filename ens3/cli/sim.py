@@ -8,10 +8,14 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from ens3.cli.common import OneLineCommand, UserError, check_writable
+
+if TYPE_CHECKING:
+    from ens3.neuromodule import NeuroModule
 
 _CONTROLLER_HELP = (
     "forward, backward, left, right, obstacle-avoidance, sound-tropism, behavior-fusion, or NETWORK: a "
@@ -113,7 +117,9 @@ def sim(
         click.echo(f"{key:<15} {value}")
 
 
-def _network(source: str, robot: str, controllers: tuple[str, ...]):
+def _network(
+    source: str, robot: str, controllers: tuple[str, ...]
+) -> tuple[NeuroModule, None] | tuple[str, dict[str, NeuroModule]]:
     """What ``--controller NETWORK`` runs: the network on the raw sensors, ``(network, None)``; or, for the run of a
     simulator task that evolves one part of a book controller, that controller with the evolved part in place,
     ``(controller name, {part: network})``. A word that is neither a controller nor a network is refused."""

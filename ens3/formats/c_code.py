@@ -23,7 +23,7 @@ from pathlib import Path
 
 from ens3.errors import Ens3Error
 from ens3.files import write_text
-from ens3.formats._plan import check_prefix, code_comment, literal, plan, tanh_constants
+from ens3.formats._plan import Unit, check_prefix, code_comment, literal, plan, tanh_constants
 from ens3.neuromodule import NeuroModule
 
 NAME = "c"
@@ -179,7 +179,7 @@ def _check_header_name(header_name: str) -> None:
         )
 
 
-def _c_sum(u) -> list[str]:
+def _c_sum(u: Unit) -> list[str]:
     i = u.position
     ops = []
     if u.decay != 0.0:

@@ -21,7 +21,7 @@ import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, overload
 
 from ens3.errors import NetworkError
 from ens3.files import write_text
@@ -336,6 +336,10 @@ def _individuals(root: Node, source: str, stem: str) -> list[Individual]:
     return found
 
 
+@overload
+def _optional_int(source: str, node: Node, name: str, default: int) -> int: ...
+@overload
+def _optional_int(source: str, node: Node, name: str, default: None) -> int | None: ...
 def _optional_int(source: str, node: Node, name: str, default: int | None) -> int | None:
     return integer(source, node, name) if name in node.attrib else default
 

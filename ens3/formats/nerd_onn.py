@@ -18,6 +18,7 @@ import json
 import os
 import warnings
 from pathlib import Path
+from typing import Any
 
 from ens3.errors import NetworkError
 from ens3.files import write_text
@@ -34,7 +35,7 @@ from ens3.formats._xml import (
     where,
     xml_text,
 )
-from ens3.neuromodule import NeuroModule, Neuron, Synapse
+from ens3.neuromodule import NeuroModule, Neuron, Role, Synapse
 
 NAME = "nerd-onn"
 VERSIONS = ("NERD XML V1.0", "ORCS XML V1.0")
@@ -140,7 +141,7 @@ def from_text(text: str | bytes, source: str = "network", default_name: str = ""
         props = _props(source, node)
         if TYPE_INPUT in props and TYPE_OUTPUT in props:
             raise FormatError(f"{where(source, node)} (id {neuron_id}) is tagged both {TYPE_INPUT} and {TYPE_OUTPUT}")
-        role = "input" if TYPE_INPUT in props else "output" if TYPE_OUTPUT in props else "hidden"
+        role: Role = "input" if TYPE_INPUT in props else "output" if TYPE_OUTPUT in props else "hidden"
         tf = _function(source, node, "transferFunction", default_tf)
         af = _function(source, node, "activationFunction", default_af)
         if tf != TRANSFER:
@@ -174,7 +175,7 @@ def from_text(text: str | bytes, source: str = "network", default_name: str = ""
             raise FormatError(
                 f"{source}: the synapse {s.source} -> {s.target} names source neuron {s.source}, which the net lacks"
             )
-    meta: dict = {}
+    meta: dict[str, Any] = {}
     if NET_META in net_props:
         try:
             meta = json.loads(net_props[NET_META])

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import Any, ClassVar, cast
 
 import numpy as np
 
@@ -35,9 +35,9 @@ def fitness(kind: str, error: np.ndarray) -> np.ndarray:
     """Raw fitness per network for the fitness function ``kind`` (see :data:`FITNESS`) from its mean
     squared error E = (1/N) Σ_t Σ_i (target_i − output_i)²."""
     if kind == "inverse-mse":
-        return 10.0 / (1.0 + error)
+        return cast(np.ndarray, 10.0 / (1.0 + error))
     if kind == "tactile":
-        return 1.0 - error
+        return cast(np.ndarray, 1.0 - error)
     raise ValueError(f"unknown fitness function {kind!r}")
 
 
@@ -96,5 +96,9 @@ class BufferTask:
     def fitness_of(self, population: PackedPopulation, steps: int = 0) -> np.ndarray:
         """Raw fitness of every packed network over the first ``steps`` samples (0: all of them)."""
         steps = steps or len(self.buffer)
-        error = hinton.execute_population(population, self.buffer.inputs[:steps], self.buffer.targets[:steps])
+        error = hinton.execute_population(
+            population,
+            self.buffer.inputs[:steps],
+            self.buffer.targets[:steps],  # type: ignore[index]  # a task's buffer has targets: what its networks follow
+        )
         return fitness(self.fitness, error)

@@ -21,6 +21,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 from ens3.errors import Ens3Error
 from ens3.files import write_text
@@ -86,7 +87,7 @@ def generate(ctrl: Controller, prefix: str = "ens3_net", header_name: str | None
     parts = [(role, module) for role, module in parts if module is not None]
     sources, headers = [], []
     for role, module in parts:
-        source, header = c_code.generate(module, f"{prefix}_{role}", header_name=header_name)
+        source, header = c_code.generate(cast(NeuroModule, module), f"{prefix}_{role}", header_name=header_name)
         headers.append(header)
         sources.append(source.split(f'#include "{header_name}"\n', 1)[1])
     n_in = ctrl.antenna.n_inputs if ctrl.antenna else 0

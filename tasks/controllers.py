@@ -20,14 +20,18 @@ runs any network on the raw sensors instead. :func:`tasks.simulation.simulate` r
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ens3.errors import SimulatorError
+from ens3.neuromodule import NeuroModule
 from hinton.executor import Executor
 from tasks import fusion
 from tasks.library import load_module
+
+if TYPE_CHECKING:  # the simulator is loaded on first use
+    from yars_compat.robot import Robot
 
 #: the modular controller's (I1, I2) for the walking behaviours: I1 = +1 (an obstacle on the right) reverses the
 #: left legs, so the machine turns left
@@ -43,7 +47,7 @@ HEARS = ("sound-tropism", "behavior-fusion")
 DETECTION_THRESHOLD = 0.5
 
 
-def steps_per_update(module, robot_rate_hz: float, default_hz: float) -> int:
+def steps_per_update(module: NeuroModule, robot_rate_hz: float, default_hz: float) -> int:
     """Robot steps per update of ``module``: round(robot rate / the module's ``rate_hz`` meta, else ``default_hz``);
     its outputs are held in between."""
     rate = module.meta.get("rate_hz") or default_hz
@@ -58,7 +62,7 @@ class Hearing:
     :attr:`al` (the table's ±1: the sound-direction output of that side positive while the tone is heard) and
     :attr:`amplitude` (each channel's amplitude on the book's scale, :func:`tasks.fusion.book_amplitude`)."""
 
-    def __init__(self, module=None) -> None:
+    def __init__(self, module: NeuroModule | None = None) -> None:
         module = module or load_module("auditory-signal-processing")
         labels = module.labels()
         try:
@@ -103,14 +107,20 @@ class ComposedController:
     (sound-tropism, behavior-fusion), :attr:`mode` ("Om"/"Cm", behavior-fusion) and :attr:`stopping` tell what the
     fusion decided."""
 
+    preprocessing: Executor | None
+    hearing: Hearing | None
+    action: str | None
+    mode: str | None
+    _sensors: np.ndarray | None  # None until the first reset
+
     def __init__(
         self,
-        robot,
+        robot: Robot,
         controller: str,
         *,
-        modular=None,
-        preprocessing=None,
-        hearing=None,
+        modular: NeuroModule | None = None,
+        preprocessing: NeuroModule | None = None,
+        hearing: NeuroModule | None = None,
         schedule: fusion.Schedule | None = None,
         stop_threshold: float = fusion.STOP_THRESHOLD,
         held: Mapping[str, float] | None = None,
@@ -165,6 +175,7 @@ class ComposedController:
     def step(self) -> np.ndarray:
         if self._sensors is None:
             self.reset()
+        assert self._sensors is not None  # reset() read them
         if self.preprocessing is not None and self._steps % self.pre_every == 0:
             out = self.preprocessing.step(self._sensors[: self.robot.n_ir])
             self._ir = out[self.preprocessing.network.outs]
@@ -194,7 +205,7 @@ class ComposedController:
         return np.array(fusion.ACTIONS[self.action])
 
 
-def _rest_commands(robot: Any, driven: int, held: Mapping[str, float]) -> np.ndarray:
+def _rest_commands(robot: Robot, driven: int, held: Mapping[str, float]) -> np.ndarray:
     """Every motor's command while the controller does not drive it: 0 (the middle of its range), or ``held``'s."""
     rest = np.zeros(robot.n_motors)
     names = [joint.name for joint in robot.model.joints]
@@ -215,7 +226,9 @@ class NetworkController:
     upside-down), its m outputs drive the first m motors (the rest held in the middle); stepped every
     round(robot rate / the network's ``rate_hz`` meta) robot steps, outputs held in between."""
 
-    def __init__(self, robot, module) -> None:
+    _sensors: np.ndarray | None  # None until the first reset
+
+    def __init__(self, robot: Robot, module: NeuroModule) -> None:
         n_in, n_out = module.n_inputs, module.n_outputs
         if n_in > robot.n_sensors:
             raise SimulatorError(
@@ -245,6 +258,7 @@ class NetworkController:
     def step(self) -> np.ndarray:
         if self._sensors is None:
             self.reset()
+        assert self._sensors is not None  # reset() read them
         if self._steps % self.hold == 0:
             self.motors[: self._n_out] = self.network.step(self._sensors[: self._n_in])[self.network.network.outs]
         self._sensors = self.robot.step(self.motors)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -72,7 +73,7 @@ def book_amplitude(block: np.ndarray) -> np.ndarray:
     if len(block) == 0:
         return np.full(block.shape[1], -1.0)
     amplitude = np.sqrt(2.0 * np.mean(np.square(block), axis=0))
-    return np.minimum(2.0 * amplitude - 1.0, 1.0)
+    return cast(np.ndarray, np.minimum(2.0 * amplitude - 1.0, 1.0))
 
 
 @dataclass(frozen=True)

@@ -4,25 +4,27 @@ python tasks/make_controllers.py
 """
 
 import math
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 from ens3 import NeuroModule, Neuron, Synapse
 from tasks import load_module
 
 
 def build(
-    name,
-    thoracic_signs,
-    leg_joint_groups,
-    backbone,
-    figure,
-    description,
-    save=True,
-    rate_hz=25.6,
-    backbone_from="vrn",
-    turn_posture=None,
-    turn_gain=3.0,
-):
+    name: str,
+    thoracic_signs: Sequence[tuple[str, float]],
+    leg_joint_groups: Iterable[Iterable[float]],
+    backbone: float,
+    figure: str,
+    description: str,
+    save: bool = True,
+    rate_hz: float = 25.6,
+    backbone_from: str = "vrn",
+    turn_posture: Mapping[int, float] | None = None,
+    turn_gain: float = 3.0,
+) -> NeuroModule:
     so2, vrn = load_module("so2-oscillator"), load_module("vrn")
     neurons, synapses = [], []
     nid = iter(range(1000))
@@ -103,7 +105,7 @@ def build(
     return module
 
 
-def wd02(save: bool = False, backbone: float = 0.2, **variant) -> NeuroModule:
+def wd02(save: bool = False, backbone: float = 0.2, **variant: Any) -> NeuroModule:
     """AMOS-WD02's modular controller, trot: diagonal legs in phase. Thoracic M0 front-right, M1 hind-right, M2
     front-left, M3 hind-left; basal M4..M7 in the same leg order; backbone M8. ``backbone`` (the weight from each
     VRN; 0 leaves out M8, so the controller holds the backbone still) and ``variant`` (options of :func:`build`, e.g.
@@ -127,7 +129,7 @@ def wd02(save: bool = False, backbone: float = 0.2, **variant) -> NeuroModule:
     )
 
 
-def _signed(size: float, signs) -> str:
+def _signed(size: float, signs: Iterable[float]) -> str:
     """``size`` times each sign, as the module descriptions list weights: "+0.4, -0.4, ..."."""
     return ", ".join(f"{size * sign:+g}" for sign in signs)
 

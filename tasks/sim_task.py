@@ -20,7 +20,7 @@ import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from importlib import resources as package_files
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar, cast
 
 import numpy as np
 
@@ -36,7 +36,10 @@ from ens3.task import DEFAULT_PENALTY, Done, Outcome, Resources
 _JITTER_STREAM = 1
 
 if TYPE_CHECKING:  # yars_compat (and gymnasium with it) is imported only when an episode runs
+    from tasks.controllers import ComposedController
+    from yars_compat.arenas import Arena
     from yars_compat.recording import Recording
+    from yars_compat.robot import Robot
 
 
 @dataclass(frozen=True)
@@ -55,7 +58,7 @@ class Episode:
         name = self.arena if isinstance(self.arena, str) else ("ground" if self.arena is None else "arena")
         return name if self.start is None else f"{name}@{self.start[0]:g},{self.start[1]:g},{self.start[2]:g}°"
 
-    def build_arena(self) -> Any:
+    def build_arena(self) -> Arena | None:
         """The :class:`yars_compat.Arena` of this episode (None: bare ground at the origin)."""
         from yars_compat.arenas import parse_arena
 
@@ -188,7 +191,7 @@ class SimTask:
             self._drop_robot(episode, resources)
         return self.score_of(measure, episode)
 
-    def start_for(self, robot: Any, seed: int) -> tuple[float, float, float] | None:
+    def start_for(self, robot: Robot, seed: int) -> tuple[float, float, float] | None:
         """Where an episode seeded with ``seed`` starts: ``robot``'s own start (the episode's) moved and turned by
         :attr:`start_jitter`, drawn from a stream of ``seed`` apart from the sensors' (None without jitter). A new
         start every evaluation keeps evolution from fitting a few fixed trajectories (docs/tasks.md)."""
@@ -210,22 +213,28 @@ class SimTask:
         score = float(scorer(recording))
         return score if math.isfinite(score) else None
 
-    def controller_for(self, robot: Any, network: NeuroModule, resources: Resources | None = None) -> Any:
+    def controller_for(
+        self, robot: Robot, network: NeuroModule, resources: Resources | None = None
+    ) -> ComposedController:
         """The book's composed controller on ``robot`` with ``network`` in place of the evolved part."""
         from tasks.controllers import ComposedController
 
         resources = {} if resources is None else resources
         modular = self._library(resources, f"modular-controller-{self.robot.removeprefix('amos-')}")
-        return ComposedController(robot, self.controller, **{"modular": modular, **self.parts(network)})
+        return ComposedController(
+            robot,
+            self.controller,
+            **{"modular": modular, **self.parts(network)},  # type: ignore[arg-type]  # networks: modular and one part
+        )
 
     def parts(self, network: NeuroModule) -> dict[str, NeuroModule]:
         """``network`` as the part of the book's controller it evolves, the keyword ``ComposedController`` (and
         :func:`tasks.simulation.simulate`) take it by: ``modular``, ``preprocessing`` or ``hearing``."""
         return {self.evolve: network}
 
-    def _robot(self, episode: Episode, resources: Resources) -> Any:
+    def _robot(self, episode: Episode, resources: Resources) -> Robot:
         key = ("robot", self.robot, episode.label, repr(episode.arena) if isinstance(episode.arena, Mapping) else "")
-        robot = resources.get(key)
+        robot: Robot | None = resources.get(key)
         if robot is None:
             from yars_compat.robot import Robot
 
@@ -238,7 +247,8 @@ class SimTask:
         from yars_compat.robot import physics_errors
 
         for key in [k for k in resources if k[0] == "robot" and k[2] == episode.label]:
-            with contextlib.suppress(physics_errors()):  # its physics server may have died with the world
+            # its physics server may have died with the world
+            with contextlib.suppress(*physics_errors()):
                 resources.pop(key).close()
 
     @staticmethod
@@ -248,4 +258,4 @@ class SimTask:
             from tasks.library import load_module
 
             resources[key] = load_module(name)
-        return resources[key]
+        return cast(NeuroModule, resources[key])

@@ -9,19 +9,23 @@ over the arena from above.
 from __future__ import annotations
 
 import math
+import os
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from ens3.errors import SimulatorError
 from ens3.files import save_figure
+from ens3.neuromodule import NeuroModule
 from tasks.controllers import CONTROLLERS, HEARS, ROBOTS, ComposedController, NetworkController
 from yars_compat.recording import at_rest, record
 
 if TYPE_CHECKING:
+    from yars_compat.arenas import Arena
     from yars_compat.sensors import IRMount
 
 #: the longest episode :func:`simulate` runs, in simulated seconds (a day: ≈ 40 bytes of record per control step)
@@ -44,10 +48,10 @@ class SimResult:
     falls: int
     fell: bool
     source_distance: np.ndarray | None = None  # (T + 1,): nearest source to the robot's nearest point (m)
-    arena_obj: object = field(default=None, repr=False)
+    arena_obj: Arena | None = field(default=None, repr=False)
     leg_collisions: int = 0  # the contact events of the legs alone (a part of ``collisions``'s contacts)
 
-    def summary(self) -> dict:
+    def summary(self) -> dict[str, Any]:
         xy = self.trajectory[:, :2]
         steps = np.linalg.norm(np.diff(xy, axis=0), axis=1)
         displacement = float(np.linalg.norm(xy[-1] - xy[0]))
@@ -78,17 +82,17 @@ class SimResult:
 
 def simulate(
     robot: str,
-    controller,
-    arena=None,
+    controller: str | NeuroModule,
+    arena: str | Path | Arena | dict[str, Any] | None = None,
     seconds: float = 10.0,
     seed: int = 0,
     rate_hz: float = 75.0,
     *,
-    parts: dict | None = None,
+    parts: Mapping[str, NeuroModule] | None = None,
     held: Mapping[str, float] | None = None,
     ir_mounts: Sequence[IRMount] | None = None,
     gui: bool = False,
-    video=None,
+    video: str | os.PathLike[str] | None = None,
 ) -> SimResult:
     """One episode of ``controller`` (a name in :data:`CONTROLLERS` or a NeuroModule run by
     :class:`NetworkController`) on ``robot`` in ``arena`` (a built-in name, a file, an Arena, or None for bare
@@ -124,9 +128,14 @@ def simulate(
                 f"{r.rate_hz:g} Hz) and at most {MAX_SECONDS:g} (a day), got {seconds}"
             )
         if named:
-            ctrl: ComposedController | NetworkController = ComposedController(r, controller, held=held, **(parts or {}))
+            ctrl: ComposedController | NetworkController = ComposedController(
+                r,
+                cast(str, controller),
+                held=held,
+                **(parts or {}),  # type: ignore[arg-type]  # parts holds networks: modular, preprocessing, hearing
+            )
         else:
-            ctrl = NetworkController(r, controller)
+            ctrl = NetworkController(r, cast(NeuroModule, controller))
         ctrl.reset(seed)
         sources = arena_obj.sound_sources if arena_obj is not None else ()
 
@@ -136,12 +145,12 @@ def simulate(
         recorder = VideoRecorder(r, video) if video is not None else None
         distance = np.full(steps + 1, np.nan) if sources else None
         if sources:
-            distance[0] = source_distance()
+            distance[0] = source_distance()  # type: ignore[index]  # an array whenever there are sources
         started = time.perf_counter()
 
         def each_step(t: int) -> None:
             if sources:
-                distance[t + 1] = source_distance()
+                distance[t + 1] = source_distance()  # type: ignore[index]  # an array whenever there are sources
             if recorder is not None:
                 recorder.capture()
             if gui:
@@ -156,7 +165,7 @@ def simulate(
         if recorder is not None:
             recorder.close()
         name = arena if isinstance(arena, str) or arena is None else getattr(arena, "name", "arena")
-        label = controller if named else (getattr(controller, "name", "") or "network")
+        label = cast(str, controller) if named else (getattr(controller, "name", "") or "network")
         if parts:
             label += f" ({', '.join(f'{part}: {network.name or part}' for part, network in parts.items())})"
         return SimResult(
@@ -175,7 +184,7 @@ def simulate(
         )
 
 
-def plot_trajectory(result: SimResult, path) -> None:
+def plot_trajectory(result: SimResult, path: str | os.PathLike[str]) -> None:
     """Top view: the arena's walls and obstacles, the trajectory, start and end."""
     import matplotlib
 

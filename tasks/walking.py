@@ -9,7 +9,7 @@ fixed; ``locomotion-wd06`` the oscillator and motor-neuron weights of AMOS-WD06'
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -38,7 +38,7 @@ def window_progress(m: Recording) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     step = np.diff(poses[:, :2], axis=0)
     heading = np.column_stack([np.cos(poses[:-1, 2]), np.sin(poses[:-1, 2])])
     forward = np.maximum(0.0, np.einsum("ij,ij->i", step, heading))
-    clean = ~m.contact[: n * w].reshape(n, w).any(axis=1)
+    clean = cast(np.ndarray, ~m.contact[: n * w].reshape(n, w).any(axis=1))
     return forward, np.linalg.norm(step, axis=1), clean
 
 

@@ -465,7 +465,7 @@ def test_a_net_as_isee_writes_it(tmp_path):
         (0, "input", 0.0, 0.0, "I1", True),
         (1, "output", -0.1, 0.5, "O1", False),
         (2, "hidden", 6.7, 0.0, "H1", False),
-    ]  # fmt: skip  (consistent = may vary, may not be deleted: not ens3's fixed)
+    ]  # consistent = may vary, may not be deleted: not ens3's fixed
     assert [(s.source, s.target, s.weight, s.fixed) for s in module.synapses] == [
         (0, 1, 1e-4, True),
         (1, 1, 2.45, False),

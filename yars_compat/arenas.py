@@ -11,8 +11,10 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, Literal, NoReturn, overload
 
 from ens3.errors import Ens3Error
 from ens3.files import read_json
@@ -45,7 +47,7 @@ class Box:
             for dx, dy in ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy))
         ]
 
-    def distance_to(self, point) -> float:
+    def distance_to(self, point: Sequence[float]) -> float:
         """Distance (m) from a point on the ground to the box's footprint (0 inside)."""
         c, s = math.cos(math.radians(self.yaw_deg)), math.sin(math.radians(self.yaw_deg))
         dx, dy = point[0] - self.center[0], point[1] - self.center[1]
@@ -53,7 +55,7 @@ class Box:
         ox, oy = max(abs(lx) - self.size[0] / 2, 0.0), max(abs(ly) - self.size[1] / 2, 0.0)
         return math.hypot(ox, oy)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {"type": "box", "center": list(self.center), "size": list(self.size), "yaw_deg": self.yaw_deg}
 
 
@@ -67,10 +69,10 @@ class Cylinder:
         x, y, r = self.center[0], self.center[1], self.radius
         return [(x - r, y), (x + r, y), (x, y - r), (x, y + r)]
 
-    def distance_to(self, point) -> float:
+    def distance_to(self, point: Sequence[float]) -> float:
         return max(math.hypot(point[0] - self.center[0], point[1] - self.center[1]) - self.radius, 0.0)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {"type": "cylinder", "center": list(self.center), "radius": self.radius, "height": self.height}
 
 
@@ -85,7 +87,7 @@ class SoundSource:
         """Whether the source sounds at time ``t`` (s since reset): t0 ≤ t < t1 for one of its intervals."""
         return any(t0 <= t < t1 for t0, t1 in self.on)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "position": list(self.position),
             "frequency_hz": self.frequency_hz,
@@ -99,7 +101,7 @@ class Start:
     position: tuple[float, float]
     yaw_deg: float
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {"position": list(self.position), "yaw_deg": self.yaw_deg}
 
 
@@ -114,7 +116,7 @@ class Arena:
     start: Start
     name: str = "arena"
 
-    def contains(self, point, margin: float = 0.0) -> bool:
+    def contains(self, point: Sequence[float], margin: float = 0.0) -> bool:
         return abs(point[0]) <= self.size[0] / 2 - margin + 1e-12 and abs(point[1]) <= self.size[1] / 2 - margin + 1e-12
 
     def wall_boxes(self) -> tuple[Box, ...]:
@@ -129,7 +131,7 @@ class Arena:
             Box((0.0, -y - t / 2), (2 * x, t, h)),
         )
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "format": FORMAT,
             "size": list(self.size),
@@ -147,10 +149,10 @@ class _Check:
     def __init__(self, source: str) -> None:
         self.source = source
 
-    def fail(self, where: str, problem: str):
+    def fail(self, where: str, problem: str) -> NoReturn:
         raise ArenaError(f"{self.source}: {where}: {problem}" if where else f"{self.source}: {problem}")
 
-    def keys(self, where: str, value, required: set[str]) -> dict:
+    def keys(self, where: str, value: object, required: set[str]) -> dict[str, Any]:
         if not isinstance(value, dict):
             self.fail(where, f"must be an object, got {_kind(value)}")
         missing = sorted(required - set(value))
@@ -161,7 +163,7 @@ class _Check:
             self.fail(where, f"unknown key(s) {', '.join(map(repr, unknown))} (allowed: {', '.join(sorted(required))})")
         return value
 
-    def number(self, where: str, value, positive: bool = False, non_negative: bool = False) -> float:
+    def number(self, where: str, value: object, positive: bool = False, non_negative: bool = False) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             self.fail(where, f"must be a number, got {_shown(value)}")
         try:
@@ -176,18 +178,22 @@ class _Check:
             self.fail(where, f"must not be negative, got {value}")
         return number
 
-    def vector(self, where: str, value, n: int, **kw) -> tuple[float, ...]:
+    @overload
+    def vector(self, where: str, value: object, n: Literal[2], **kw: bool) -> tuple[float, float]: ...
+    @overload
+    def vector(self, where: str, value: object, n: Literal[3], **kw: bool) -> tuple[float, float, float]: ...
+    def vector(self, where: str, value: object, n: int, **kw: bool) -> tuple[float, ...]:
         if not isinstance(value, (list, tuple)) or len(value) != n:
             self.fail(where, f"must be a list of {n} numbers, got {_shown(value)}")
         return tuple(self.number(f"{where}[{i}]", v, **kw) for i, v in enumerate(value))
 
-    def list(self, where: str, value) -> list:
+    def list(self, where: str, value: object) -> list[Any]:
         if not isinstance(value, list):
             self.fail(where, f"must be a list, got {_kind(value)}")
         return value
 
 
-def _shown(value) -> str:
+def _shown(value: object) -> str:
     """``value`` as it reads in JSON (``null``, ``[0, 5]``, ``"3x3"``), or its repr if it is no JSON value."""
     try:
         return json.dumps(value)
@@ -195,7 +201,7 @@ def _shown(value) -> str:
         return repr(value)
 
 
-def _kind(value) -> str:
+def _kind(value: object) -> str:
     """The JSON name of ``value``'s type (``a list``, ``null`` …), for "must be an object, got …"."""
     names = {
         dict: "an object",
@@ -210,7 +216,7 @@ def _kind(value) -> str:
     return names.get(type(value), type(value).__name__)
 
 
-def parse_arena(data, source: str = "arena", name: str | None = None) -> Arena:
+def parse_arena(data: object, source: str = "arena", name: str | None = None) -> Arena:
     """Validate a decoded ``ens3.arena/1`` document; ``source`` names it in error messages."""
     ck = _Check(source)
     if not isinstance(data, dict):
@@ -225,10 +231,11 @@ def parse_arena(data, source: str = "arena", name: str | None = None) -> Arena:
         ck.fail("walls", f"must be true or false, got {_shown(data['walls'])}")
     half = (size[0] / 2, size[1] / 2)
 
-    def inside(point) -> bool:
+    def inside(point: Sequence[float]) -> bool:
         return abs(point[0]) <= half[0] + 1e-9 and abs(point[1]) <= half[1] + 1e-9
 
     obstacles: list[Box | Cylinder] = []
+    obstacle: Box | Cylinder
     for i, item in enumerate(ck.list("obstacles", data["obstacles"])):
         where = f"obstacles[{i}]"
         if not isinstance(item, dict):
@@ -299,7 +306,7 @@ def arena_names() -> list[str]:
     return sorted(p.stem for p in BUILTIN_DIR.glob("*.json"))
 
 
-def load_arena(name_or_path: str | Path | Arena | dict) -> Arena:
+def load_arena(name_or_path: str | Path | Arena | dict[str, Any]) -> Arena:
     """A built-in arena by name (``open``, ``obstacles`` …), an ``ens3.arena/1`` JSON file, or such a document
     already decoded."""
     if isinstance(name_or_path, Arena):

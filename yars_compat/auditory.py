@@ -25,9 +25,15 @@ at 2 kHz and 75 Hz), the microphones' positions interpolated linearly between th
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from yars_compat.arenas import SoundSource
+    from yars_compat.sensors import LinkFrames
 
 SPEED_OF_SOUND = 343.0
 _SQRT2 = math.sqrt(2.0)
@@ -67,14 +73,14 @@ class StereoAuditory:
 
     def __init__(
         self,
-        p,
+        p: Any,
         client: int,
         body: int,
         link_index: dict[str, int],
         mounts: tuple[MicMount, ...],
-        sources,
-        joint_indices,
-        speed_limits,
+        sources: Sequence[SoundSource],
+        joint_indices: Iterable[int],
+        speed_limits: Sequence[float],
         rate_hz: float,
         sample_rate_hz: float = 2000.0,
         full_level_m: float = 0.2,
@@ -123,7 +129,7 @@ class StereoAuditory:
 
     # -- geometry ---------------------------------------------------------------------------------------------------
 
-    def mic_positions(self, frames=None) -> np.ndarray:
+    def mic_positions(self, frames: LinkFrames | None = None) -> np.ndarray:
         """World positions (2, 3) of the microphones (right, left) in the current pose (``frames``: the links' world
         frames already read this step, as :func:`yars_compat.sensors.link_frames` gives them)."""
         from yars_compat.sensors import link_frames
@@ -132,7 +138,7 @@ class StereoAuditory:
             frames = link_frames(self._p, self._client, self._body, self._links, True)
         positions, rotations, row = frames
         rows = [row[link] for link in self._links]
-        return positions[rows] + (rotations[rows] @ self._origin[:, :, None])[:, :, 0]
+        return cast(np.ndarray, positions[rows] + (rotations[rows] @ self._origin[:, :, None])[:, :, 0])
 
     def spacing(self) -> float:
         """Distance (m) between the two microphones now."""
@@ -145,10 +151,10 @@ class StereoAuditory:
 
     # -- the signal -------------------------------------------------------------------------------------------------
 
-    def level(self, distance, amplitude: float = 1.0) -> np.ndarray:
+    def level(self, distance: object, amplitude: float = 1.0) -> np.ndarray:
         """The tone's level at ``distance`` (m) from a source of ``amplitude``: amplitude · min(1, r0 / r)."""
         r = np.maximum(np.asarray(distance, dtype=float), 1e-9)
-        return amplitude * np.minimum(1.0, self.full_level_m / r)
+        return cast(np.ndarray, amplitude * np.minimum(1.0, self.full_level_m / r))
 
     def tone(self, times: np.ndarray, positions: np.ndarray) -> np.ndarray:
         """The noise-free sound (k, 2) at sample ``times`` (k,) for microphone ``positions`` (k, 2, ≥2)."""
@@ -174,7 +180,13 @@ class StereoAuditory:
         self.block = np.zeros((0, 2))
         self.times = np.zeros(0)
 
-    def advance(self, step: int, rng: np.random.Generator, frames=None, angles=None) -> np.ndarray:
+    def advance(
+        self,
+        step: int,
+        rng: np.random.Generator,
+        frames: LinkFrames | None = None,
+        angles: np.ndarray | None = None,
+    ) -> np.ndarray:
         """The samples (k, 2) of control period ``step`` (from step / rate_hz to (step + 1) / rate_hz), which the
         physics has just simulated; draws k × 2 normal numbers from ``rng``. ``frames`` and ``angles`` (the joint
         angles in motor order) are the new state when the robot has already read it."""
@@ -200,7 +212,7 @@ class StereoAuditory:
             self._last_white = white[-1]
         high /= _SQRT2
         sigma = self.ambient_noise + self.motor_noise * (self._envelope + frac * (envelope - self._envelope))
-        x = np.minimum(np.maximum(signal + sigma[:, None] * high, -1.0), 1.0)
+        x: np.ndarray = np.minimum(np.maximum(signal + sigma[:, None] * high, -1.0), 1.0)
         if self.quantize:
             x = np.clip(np.round(x * 64.0), -64.0, 63.0) / 64.0
         self._positions, self._angles_prev, self._envelope = end, angles, envelope

@@ -11,7 +11,7 @@ heading (m). Terminated when the machine is upside down; truncated after ``episo
 from __future__ import annotations
 
 import math
-from typing import ClassVar
+from typing import TYPE_CHECKING, Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -19,23 +19,27 @@ from gymnasium import spaces
 
 from yars_compat.robot import Robot
 
+if TYPE_CHECKING:
+    from yars_compat.arenas import Arena
+
 DEFAULT_EPISODE_STEPS = 750
 
 
 class AmosEnv(gym.Env):
     """One walking machine as a Gymnasium environment (see the module docstring)."""
 
-    metadata: ClassVar[dict] = {"render_modes": []}
+    # gymnasium.Env declares metadata an instance attribute, which __init__ sets for the robot's rate
+    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012
 
     def __init__(
         self,
         model: str = "amos-wd02",
-        arena=None,
+        arena: str | Arena | None = None,
         rate_hz: float = 75.0,
         substeps: int = 4,
         episode_steps: int = DEFAULT_EPISODE_STEPS,
         ir_noise: float = 0.02,
-        auditory: bool | dict = False,
+        auditory: bool | dict[str, Any] = False,
         render_mode: str | None = None,
     ) -> None:
         if render_mode is not None:
@@ -57,9 +61,9 @@ class AmosEnv(gym.Env):
         self._heading = np.array([1.0, 0.0])
 
     def _observe(self, sensors: np.ndarray) -> np.ndarray:
-        return np.clip(sensors, -1.0, 1.0).astype(np.float32)
+        return cast(np.ndarray, np.clip(sensors, -1.0, 1.0).astype(np.float32))
 
-    def _info(self) -> dict:
+    def _info(self) -> dict[str, Any]:
         info = {
             "time": self.robot.time,
             "position": self.robot.base_position()[:2].copy(),
@@ -69,7 +73,9 @@ class AmosEnv(gym.Env):
             info["auditory"] = self.robot.auditory_block.copy()
         return info
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         if options:
             raise ValueError(f"unknown reset options {sorted(options)} (set arena, rate and the rest in make())")
@@ -80,7 +86,7 @@ class AmosEnv(gym.Env):
         self._heading = np.array([math.cos(yaw), math.sin(yaw)])
         return self._observe(sensors), self._info()
 
-    def step(self, action):
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = np.asarray(action, dtype=np.float64)
         sensors = self.robot.step(a)
         self._steps += 1

@@ -16,8 +16,10 @@ import hashlib
 import math
 import os
 import tempfile
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from ens3.errors import SimulatorError
 from ens3.files import write_text
@@ -51,7 +53,7 @@ class Model:
     total_mass: float
     foot_friction: float
     dimensions: tuple[float, float, float]
-    meta: dict = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)
 
     def urdf_path(self) -> Path:
         """The URDF written once to a per-user cache file named by its content hash."""
@@ -72,7 +74,7 @@ class _Builder:
         self.mass = 0.0
 
     @staticmethod
-    def _v(values) -> str:
+    def _v(values: Iterable[float]) -> str:
         return " ".join(repr(float(v)) for v in values)
 
     def link(
@@ -80,9 +82,9 @@ class _Builder:
         name: str,
         mass: float,
         inertia: tuple[float, float, float],
-        com=(0.0, 0.0, 0.0),
-        rpy=(0.0, 0.0, 0.0),
-        shapes: list[str] = (),
+        com: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        rpy: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        shapes: Sequence[str] = (),
         friction: float | None = None,
         color: str = "0.6 0.6 0.6 1",
     ) -> None:
@@ -103,16 +105,18 @@ class _Builder:
         body.append("</link>")
         self.parts.append("".join(body))
 
-    def box(self, size, xyz=(0.0, 0.0, 0.0)) -> str:
+    def box(self, size: tuple[float, float, float], xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> str:
         return f'<origin xyz="{self._v(xyz)}" rpy="0 0 0"/><geometry><box size="{self._v(size)}"/></geometry>'
 
-    def cylinder(self, radius, length, xyz, rpy) -> str:
+    def cylinder(
+        self, radius: float, length: float, xyz: tuple[float, float, float], rpy: tuple[float, float, float]
+    ) -> str:
         return (
             f'<origin xyz="{self._v(xyz)}" rpy="{self._v(rpy)}"/>'
             f'<geometry><cylinder radius="{radius!r}" length="{length!r}"/></geometry>'
         )
 
-    def sphere(self, radius, xyz=(0.0, 0.0, 0.0)) -> str:
+    def sphere(self, radius: float, xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> str:
         return f'<origin xyz="{self._v(xyz)}" rpy="0 0 0"/><geometry><sphere radius="{radius!r}"/></geometry>'
 
     def revolute(self, spec: JointSpec) -> None:
@@ -125,7 +129,7 @@ class _Builder:
             f"</joint>"
         )
 
-    def fixed(self, name: str, parent: str, child: str, origin) -> None:
+    def fixed(self, name: str, parent: str, child: str, origin: tuple[float, float, float]) -> None:
         self.parts.append(
             f'<joint name="{name}" type="fixed"><parent link="{parent}"/><child link="{child}"/>'
             f'<origin xyz="{self._v(origin)}" rpy="0 0 0"/></joint>'
@@ -163,7 +167,7 @@ def _leg(
     effort: float,
     coxa_len: float,
     foot: tuple[float, float],
-    masses,
+    masses: tuple[float, float, float],
     distal: tuple[float, float] | None = None,
     tibia: tuple[float, float] | None = None,
 ) -> None:

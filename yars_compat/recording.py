@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Protocol, cast
 
 import numpy as np
 
@@ -108,5 +108,10 @@ def record(
             each_step(t)
     sources = robot.arena.sound_sources if robot.arena is not None else ()
     return Recording(
-        trajectory, contact, upside, robot.rate_hz, tuple(sources[0].position) if sources else None, leg_contact
+        trajectory,
+        contact,
+        upside,
+        robot.rate_hz,
+        cast(tuple[float, float], tuple(sources[0].position)) if sources else None,
+        leg_contact,
     )

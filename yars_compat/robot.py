@@ -20,6 +20,7 @@ import math
 import os
 import sys
 from collections.abc import Collection, Sequence
+from typing import Any, cast
 
 import numpy as np
 
@@ -27,13 +28,13 @@ from ens3.errors import SimulatorError, is_whole
 from yars_compat.arenas import Arena, Box, Cylinder, load_arena
 from yars_compat.auditory import MIC_MOUNTS, StereoAuditory
 from yars_compat.models import Model, load_model
-from yars_compat.sensors import IR_MOUNTS, IRMount, IRSensors, link_frames
+from yars_compat.sensors import IR_MOUNTS, IRMount, IRSensors, LinkFrames, link_frames
 
 _SETTLE_SECONDS = 1.0
 _LEG_SEGMENTS = ("coxa", "femur", "tibia", "foot")
 
 
-def _pybullet():
+def _pybullet() -> Any:
     """PyBullet, imported without the line it writes to stderr on import ("pybullet build time: …"), which would
     otherwise follow every ``ens3 sim`` and ``--quiet`` run (and every worker process of a run)."""
     if "pybullet" in sys.modules:
@@ -65,6 +66,9 @@ class Robot:
     ``ir_mounts`` replaces the machine's IR sensors (:func:`yars_compat.sensors.ir_mounts` builds them with other
     angles or folding back). ``gui=True`` opens PyBullet's window (needs a display)."""
 
+    auditory: StereoAuditory | None
+    _applied: np.ndarray | None  # the motor values last sent to the servos
+
     def __init__(
         self,
         model: str | Model = "amos-wd02",
@@ -73,7 +77,7 @@ class Robot:
         seed: int | None = None,
         arena: str | Arena | None = None,
         ir_noise: float = 0.02,
-        auditory: bool | dict = False,
+        auditory: bool | dict[str, Any] = False,
         gui: bool = False,
         ir_mounts: Sequence[IRMount] | None = None,
     ) -> None:
@@ -135,8 +139,8 @@ class Robot:
         self.body = p.loadURDF(
             str(self.model.urdf_path()), basePosition=(0.0, 0.0, 0.0), flags=flags, physicsClientId=c
         )
-        names = {}
-        links = {}
+        names: dict[str, int] = {}
+        links: dict[str, int] = {}
         for j in range(p.getNumJoints(self.body, physicsClientId=c)):
             info = p.getJointInfo(self.body, j, physicsClientId=c)
             names[info[1].decode()] = j
@@ -173,8 +177,8 @@ class Robot:
         self.ir = IRSensors(p, c, self.body, links, mounts, self.ir_noise)
         self.sensor_names = list(self.ir.names) + [f"angle_{spec.name}" for spec in self.model.joints] + ["upside_down"]
         if self._auditory_options is not None:
-            mounts = MIC_MOUNTS.get(self.model.name)
-            if mounts is None:
+            mic_mounts = MIC_MOUNTS.get(self.model.name)
+            if mic_mounts is None:
                 raise SimulatorError(f"{self.model.name} has no microphone mounts")
             sources = self.arena.sound_sources if self.arena is not None else ()
             try:
@@ -183,7 +187,7 @@ class Robot:
                     c,
                     self.body,
                     links,
-                    mounts,
+                    mic_mounts,
                     sources,
                     self.joint_indices,
                     self._speeds,
@@ -246,8 +250,8 @@ class Robot:
             bodies.append(body)
         return bodies
 
-    def _link_to_com(self, position) -> np.ndarray:
-        return np.asarray(position, dtype=float) + self._inertial_offset
+    def _link_to_com(self, position: object) -> np.ndarray:
+        return cast(np.ndarray, np.asarray(position, dtype=float) + self._inertial_offset)
 
     # -- the Simulator protocol -------------------------------------------------------------------------------------
 
@@ -292,7 +296,7 @@ class Robot:
         return self.sensors()
 
     @staticmethod
-    def _checked_start(start) -> tuple[float, float, float]:
+    def _checked_start(start: tuple[float, float, float]) -> tuple[float, float, float]:
         try:
             x, y, yaw_deg = (float(v) for v in start)
         except (TypeError, ValueError):
@@ -344,7 +348,7 @@ class Robot:
 
     def targets_for(self, motors: np.ndarray) -> np.ndarray:
         """Joint angles (rad) that the motor values command."""
-        return self._lower + (np.asarray(motors, dtype=float) + 1.0) * 0.5 * self._span
+        return cast(np.ndarray, self._lower + (np.asarray(motors, dtype=float) + 1.0) * 0.5 * self._span)
 
     def _apply(self, motors: np.ndarray, force: bool = False) -> None:
         # the servos keep their commands between steps: sending the same ones again changes nothing (the modular
@@ -354,10 +358,10 @@ class Robot:
         self._applied = np.array(motors, dtype=float)
         p, body, client = self._p, self.body, self._client
         control, mode = p.setJointMotorControl2, p.POSITION_CONTROL
-        for j, target, force, speed in zip(
+        for j, target, effort, speed in zip(
             self._joint_list, self.targets_for(motors).tolist(), self._forces, self._speeds
         ):
-            control(body, j, mode, targetPosition=target, force=force, maxVelocity=speed, physicsClientId=client)
+            control(body, j, mode, targetPosition=target, force=effort, maxVelocity=speed, physicsClientId=client)
 
     def joint_angles(self) -> np.ndarray:
         """The active joints' angles (rad) in motor order."""
@@ -369,7 +373,7 @@ class Robot:
         """Whether the trunk's up axis points below the horizon."""
         self._require_open()
         _, orientation = self._p.getBasePositionAndOrientation(self.body, physicsClientId=self._client)
-        matrix = self._p.getMatrixFromQuaternion(orientation)
+        matrix: Sequence[float] = self._p.getMatrixFromQuaternion(orientation)
         return matrix[8] < 0.0
 
     def ir_readings(self) -> np.ndarray:
@@ -381,7 +385,7 @@ class Robot:
         see :attr:`sensor_names`."""
         return self._sensor_vector(self.joint_angles(), None)
 
-    def _sensor_vector(self, angles: np.ndarray, frames) -> np.ndarray:
+    def _sensor_vector(self, angles: np.ndarray, frames: LinkFrames | None) -> np.ndarray:
         scaled = 2.0 * (angles - self._lower) / self._span - 1.0
         n_ir = self._n_ir
         out = np.empty(n_ir + len(angles) + 1)
@@ -478,7 +482,7 @@ class Robot:
     def __enter__(self) -> Robot:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
     def __del__(self) -> None:

@@ -17,7 +17,9 @@ sensors, as built or with other angles (docs/robots.md).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any, cast
 
 import numpy as np
 
@@ -121,8 +123,13 @@ def ir_mounts(
 #: every machine's IR sensors as built
 IR_MOUNTS: dict[str, tuple[IRMount, ...]] = {model: ir_mounts(model) for model in ("amos-wd02", "amos-wd06")}
 
+#: links' world frames as :func:`link_frames` gives them: positions (L, 3), rotations (L, 3, 3), link id → row
+LinkFrames = tuple[np.ndarray, np.ndarray, dict[int, int]]
+#: one ray's result of PyBullet's rayTestBatch: object id (−1: nothing), link index, hit fraction, position, normal
+RayHit = tuple[int, int, float, tuple[float, float, float], tuple[float, float, float]]
 
-def link_frames(p, client: int, body: int, links, forward_kinematics: bool):
+
+def link_frames(p: Any, client: int, body: int, links: Iterable[int], forward_kinematics: bool) -> LinkFrames:
     """World frames of ``links`` in one ``getLinkStates`` call: positions (L, 3), rotations (L, 3, 3) and a dict
     link id → row. Without ``forward_kinematics`` the frames are those the last physics step cached, which differ
     from the recomputed ones by up to 2e-5 m (and are stale after a ``restoreState``): the sensors use it on."""
@@ -141,8 +148,10 @@ def link_frames(p, client: int, body: int, links, forward_kinematics: bool):
 class IRSensors:
     """The IR sensors of one robot in one PyBullet world."""
 
+    _row_source: dict[int, int] | None  # the links' rows that _rows was found for
+
     def __init__(
-        self, p, client: int, body: int, link_index: dict[str, int], mounts: tuple[IRMount, ...], noise: float
+        self, p: Any, client: int, body: int, link_index: dict[str, int], mounts: tuple[IRMount, ...], noise: float
     ) -> None:
         self._p, self._client, self._body = p, client, body
         self.mounts = mounts
@@ -154,13 +163,13 @@ class IRSensors:
         self._direction = np.array([m.direction for m in mounts])
         self._lo = np.array([m.min_range for m in mounts])
         self._hi = np.array([m.max_range for m in mounts])
-        self._hi_list = self._hi.tolist()
+        self._hi_list: list[float] = self._hi.tolist()
         self._span = self._hi - self._lo
         self._sigma = self.noise * self._span
         self._fold = np.array([m.fold_back for m in mounts], dtype=bool)
         self._row_source, self._rows = None, np.zeros(0, dtype=np.intp)
 
-    def rays(self, frames=None) -> tuple[np.ndarray, np.ndarray]:
+    def rays(self, frames: LinkFrames | None = None) -> tuple[np.ndarray, np.ndarray]:
         """World coordinates of each ray's start and end (at the maximum range) in the current pose.
 
         ``frames`` (positions (L, 3), rotations (L, 3, 3), row of each link id) are the links' world frames when the
@@ -177,11 +186,11 @@ class IRSensors:
         end = start + (rotation @ self._direction[:, :, None])[:, :, 0] * self._hi[:, None]
         return start, end
 
-    def _rows_for(self, row: dict) -> np.ndarray:
+    def _rows_for(self, row: dict[int, int]) -> np.ndarray:
         self._row_source, self._rows = row, np.array([row[link] for link in self._links], dtype=np.intp)
         return self._rows
 
-    def distances(self, frames=None) -> np.ndarray:
+    def distances(self, frames: LinkFrames | None = None) -> np.ndarray:
         """Noise-free distance (m) along each ray to the first thing it meets; ``inf`` when nothing is in range.
 
         The robot's own body is transparent: a ray that hits it is cast again from just beyond the hit, up to 8 times.
@@ -221,7 +230,7 @@ class IRSensors:
             if d >= hi:
                 return math.inf
             frm = start + (end - start) * (d / hi)
-            hit = p.rayTestBatch([frm.tolist()], [end.tolist()], physicsClientId=c)[0]
+            hit: RayHit = p.rayTestBatch([frm.tolist()], [end.tolist()], physicsClientId=c)[0]
             if hit[0] < 0:
                 return math.inf
             d += hit[2] * (hi - d)
@@ -229,23 +238,23 @@ class IRSensors:
                 return d
         return math.inf
 
-    def read(self, rng: np.random.Generator, frames=None) -> np.ndarray:
+    def read(self, rng: np.random.Generator, frames: LinkFrames | None = None) -> np.ndarray:
         """The readings in [−1, 1]; one normal draw per sensor from ``rng`` on every call (hit or not)."""
         d = self.distances(frames)
         noise = rng.standard_normal(len(self.mounts)) * self._sigma
         measured = d + noise
         reading = self._reading(measured)
         reading = np.where(np.isfinite(d) & (measured <= self._hi), reading, -1.0)
-        return np.minimum(np.maximum(reading, -1.0), 1.0)
+        return cast(np.ndarray, np.minimum(np.maximum(reading, -1.0), 1.0))
 
     def _reading(self, measured: np.ndarray) -> np.ndarray:
         """The linear map of measured distances onto the readings, before the range and the clipping."""
-        reading = 1.0 - 2.0 * (measured - self._lo) / self._span
+        reading: np.ndarray = 1.0 - 2.0 * (measured - self._lo) / self._span
         if self._fold.any():  # nearer than the minimum range, a folding sensor reads less again
             reading = np.where(self._fold & (measured < self._lo), -1.0 + 2.0 * measured / self._lo, reading)
         return reading
 
-    def expected(self, distance) -> np.ndarray:
+    def expected(self, distance: object) -> np.ndarray:
         """The noise-free reading for given distances (m) per sensor."""
         d = np.asarray(distance, dtype=float)
         return np.clip(np.where(np.isfinite(d) & (d <= self._hi), self._reading(d), -1.0), -1.0, 1.0)

@@ -9,11 +9,15 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ens3.errors import SimulatorError
 from ens3.files import move_into_place, temporary_beside
+
+if TYPE_CHECKING:
+    from yars_compat.robot import Robot
 
 FORMATS = (".mp4", ".gif")
 
@@ -29,7 +33,9 @@ def check_video_path(path: str | os.PathLike[str]) -> Path:
 class VideoRecorder:
     """``VideoRecorder(robot, "run.mp4")``; ``capture()`` after each control step, ``close()`` writes the file."""
 
-    def __init__(self, robot, path: str | os.PathLike[str], fps: float = 25.0, size: tuple[int, int] = (480, 360)):
+    def __init__(
+        self, robot: Robot, path: str | os.PathLike[str], fps: float = 25.0, size: tuple[int, int] = (480, 360)
+    ) -> None:
         import imageio.v2 as imageio
 
         self.path = check_video_path(path)
@@ -38,7 +44,7 @@ class VideoRecorder:
         self.fps = robot.rate_hz / self.every
         self.width, self.height = size
         self._tmp = temporary_beside(self.path, keep_suffix=True)  # imageio picks the format by the suffix
-        kwargs = (
+        kwargs: dict[str, Any] = (
             {"fps": self.fps, "macro_block_size": 8}
             if self.path.suffix.lower() == ".mp4"
             else {"duration": 1000.0 / self.fps, "loop": 0}

@@ -10,16 +10,16 @@ from __future__ import annotations
 import functools
 import multiprocessing
 import statistics
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from tasks.behaviours.machine import Machine
 
 #: one run of a battery: (machine, job) -> its measurements; a module-level function, so that workers can run it
-Run = Callable[[Machine, tuple[Any, ...]], dict]
+Run = Callable[[Machine, tuple[Any, ...]], dict[str, Any]]
 
 
-def run_battery(machine: Machine, jobs: Sequence[tuple[Any, ...]], run: Run, workers: int = 2) -> list[dict]:
+def run_battery(machine: Machine, jobs: Sequence[tuple[Any, ...]], run: Run, workers: int = 2) -> list[dict[str, Any]]:
     """Every job's measurements, in the order of ``jobs``, run on ``workers`` spawned processes (1: here)."""
     one = functools.partial(run, machine)
     if workers <= 1:
@@ -34,7 +34,7 @@ def parse_seeds(text: str) -> list[int]:
     return list(range(int(a), int(b) + 1)) if dash else [int(s) for s in text.split(",")]
 
 
-def escape_lines(rows: list[dict], traps: Sequence[tuple[str, bool]], seconds: float) -> list[str]:
+def escape_lines(rows: Sequence[Mapping[str, Any]], traps: Sequence[tuple[str, bool]], seconds: float) -> list[str]:
     """One line per (arena, started inside) of ``traps``: escape runs (rows with ``arena``, ``inside``, ``trapped``,
     ``escape_s``) not trapped, out (with the times), and still in after ``seconds``."""
     lines = []

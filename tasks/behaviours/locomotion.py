@@ -16,7 +16,8 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any, cast
 
 import numpy as np
 
@@ -37,7 +38,7 @@ def heading(yaw: float) -> np.ndarray:
 
 def speed_vs_y(
     robot: str | Machine, ys: Sequence[float] = Y_VALUES, seconds: float = 10.0, settle: float = 1.0, seed: int = 0
-) -> list[dict]:
+) -> list[dict[str, Any]]:
     """Fig. 5.33: for each y, both VRN y inputs at y; net displacement over ``seconds`` after ``settle``."""
     m = machine(robot)
     rows = []
@@ -64,7 +65,7 @@ def speed_vs_y(
     return rows
 
 
-def gait(robot: str | Machine, seconds: float = 10.0, settle: float = 1.0, seed: int = 0) -> dict:
+def gait(robot: str | Machine, seconds: float = 10.0, settle: float = 1.0, seed: int = 0) -> dict[str, Any]:
     """Duty factor and relative phase (deg, against the first foot) of every foot walking forward."""
     m = machine(robot)
     with m.build(seed) as r:
@@ -86,8 +87,8 @@ def gait(robot: str | Machine, seconds: float = 10.0, settle: float = 1.0, seed:
     # the gait frequency from the upward zero crossings of the front right thoracic command
     up = np.flatnonzero((command[:-1] < 0.0) & (command[1:] >= 0.0))
     f0 = (len(up) - 1) * rate / float(up[-1] - up[0]) if len(up) > 1 else 0.0
-    t = np.arange(n) / rate
-    phase = np.angle(((contacts - contacts.mean(axis=0)) * np.exp(-2j * math.pi * f0 * t)[:, None]).sum(axis=0))
+    times = np.arange(n) / rate
+    phase = np.angle(((contacts - contacts.mean(axis=0)) * np.exp(-2j * math.pi * f0 * times)[:, None]).sum(axis=0))
     relative = (phase - phase[0] + math.pi) % (2 * math.pi) - math.pi
     return {
         "feet": feet,
@@ -99,13 +100,13 @@ def gait(robot: str | Machine, seconds: float = 10.0, settle: float = 1.0, seed:
     }
 
 
-def phase_difference(g: dict, a: str, b: str) -> float:
+def phase_difference(g: Mapping[str, Any], a: str, b: str) -> float:
     """|phase(a) − phase(b)| in degrees, 0 … 180."""
     i, j = g["feet"].index(a), g["feet"].index(b)
-    return abs((g["phase_deg"][i] - g["phase_deg"][j] + 180.0) % 360.0 - 180.0)
+    return cast(float, abs((g["phase_deg"][i] - g["phase_deg"][j] + 180.0) % 360.0 - 180.0))
 
 
-def group_difference(g: dict, a: Sequence[str], b: Sequence[str]) -> float:
+def group_difference(g: Mapping[str, Any], a: Sequence[str], b: Sequence[str]) -> float:
     """Phase difference (deg, 0 … 180) between the circular mean phases of two groups of feet."""
 
     def mean(group: Sequence[str]) -> float:
@@ -114,7 +115,7 @@ def group_difference(g: dict, a: Sequence[str], b: Sequence[str]) -> float:
     return abs(math.degrees((mean(a) - mean(b) + math.pi) % (2 * math.pi) - math.pi))
 
 
-def turning(robot: str | Machine, seconds: float = 10.0, seed: int = 0) -> dict:
+def turning(robot: str | Machine, seconds: float = 10.0, seed: int = 0) -> dict[str, dict[str, Any]]:
     """Fig. 6.16: turning left, right and walking backward on bare ground."""
     m = machine(robot)
     out = {}
@@ -133,7 +134,9 @@ def turning(robot: str | Machine, seconds: float = 10.0, seed: int = 0) -> dict:
     return out
 
 
-def body_pitch(robot: str | Machine, seconds: float = 9.0, settle: float = 1.0, seed: int = 0) -> dict:
+def body_pitch(
+    robot: str | Machine, seconds: float = 9.0, settle: float = 1.0, seed: int = 0
+) -> dict[str, dict[str, Any]]:
     """The trunk's pitch (deg, nose up +) walking forward, backward, left, right on bare ground."""
     m = machine(robot)
     out = {}

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from ens3.neuromodule import NeuroModule
 from tasks.controllers import ComposedController
 from tasks.simulation import SimResult, simulate
+from yars_compat.arenas import Arena
 from yars_compat.robot import Robot
 from yars_compat.sensors import IRMount
 
@@ -27,7 +29,7 @@ class Machine:
     modular: NeuroModule | None = None
     held: Mapping[str, float] = field(default_factory=dict)
 
-    def build(self, seed: int = 0, arena: Any = None, auditory: bool = False) -> Robot:
+    def build(self, seed: int = 0, arena: str | Arena | None = None, auditory: bool = False) -> Robot:
         """The robot, standing in ``arena``, its sensor noise seeded with ``seed``."""
         return Robot(self.robot, seed=seed, arena=arena, auditory=auditory, ir_mounts=self.ir_mounts)
 
@@ -36,7 +38,13 @@ class Machine:
         library's antenna network (an evolved one)."""
         return ComposedController(robot, name, modular=self.modular, preprocessing=preprocessing, held=self.held)
 
-    def simulate(self, controller: str, arena: Any = None, seconds: float = 10.0, seed: int = 0) -> SimResult:
+    def simulate(
+        self,
+        controller: str,
+        arena: str | Path | Arena | dict[str, Any] | None = None,
+        seconds: float = 10.0,
+        seed: int = 0,
+    ) -> SimResult:
         """One measured episode (:func:`tasks.simulation.simulate`) of this machine."""
         parts = {"modular": self.modular} if self.modular is not None else None
         return simulate(

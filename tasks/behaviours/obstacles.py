@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -46,7 +47,7 @@ HEAD_FRONT_M = 0.14
 INSIDE_STARTS = {"corner": ((0.55, 0.0), 0.0), "deadlock": ((0.0, 0.0), 0.0), "corridor": ((0.0, 0.0), 0.0)}
 
 
-def obstacles(robot: str | Machine, seconds: float = 120.0, seed: int = 0) -> dict:
+def obstacles(robot: str | Machine, seconds: float = 120.0, seed: int = 0) -> dict[str, dict[str, Any]]:
     """Obstacle avoidance against walking straight in ``obstacles``: contact events, path, falls."""
     m = machine(robot)
     out = {}
@@ -61,7 +62,7 @@ def contact_over_seeds(
     seeds: Iterable[int] = (0, 1, 2, 3, 4, 5),
     seconds: float = 120.0,
     preprocessing: NeuroModule | None = None,
-) -> list[dict]:
+) -> list[dict[str, Any]]:
     """Obstacle avoidance in ``obstacles`` per sensor-noise seed: seconds in contact with a wall or obstacle, contact
     events, path, falls (the same runs as ``simulate``); ``preprocessing`` replaces the library's antenna network
     (an evolved one)."""
@@ -106,7 +107,7 @@ def escape(
     seed: int = 0,
     controller: str = "obstacle-avoidance",
     inside: bool = False,
-) -> dict:
+) -> dict[str, Any]:
     """Entering and escaping ``corner`` or ``deadlock`` (definitions in the module docstring); ``escape_s`` (the
     time from entering to escaping) is ``None`` if the machine is still in the trap after ``max_seconds``.
     ``inside``: start in the trap (:data:`INSIDE_STARTS`) instead of at the arena's start."""
@@ -168,12 +169,13 @@ def escape(
 
 def chair_legs(
     robot: str | Machine = "amos-wd06", seconds: float = 60.0, seed: int = 0, controller: str = "obstacle-avoidance"
-) -> dict:
+) -> dict[str, Any]:
     """Contacts of the machine's leg links and of its body with the chair and desk legs of ``chair-legs``."""
     m = machine(robot)
     with m.build(seed, "chair-legs") as r:
         ctrl = m.controller(r, controller)
         ctrl.reset(seed)
+        assert r.arena is not None  # built in chair-legs
         n_walls = len(r.arena.wall_boxes())
         legs = r.obstacle_bodies[n_walls:]  # the arena's obstacles come after its four walls
         names = {index: name for name, index in r.link_index.items()}

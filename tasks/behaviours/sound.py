@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -44,7 +45,7 @@ def pose(distance: float, bearing_deg: float) -> tuple[tuple[float, float], floa
     return (SOURCE[0] - distance * math.cos(angle), SOURCE[1] - distance * math.sin(angle)), heading
 
 
-def detection(robot: str | Machine = "amos-wd02", seconds: float = 2.0) -> dict:
+def detection(robot: str | Machine = "amos-wd02", seconds: float = 2.0) -> dict[str, Any]:
     """Table 6.1: the machine standing at 40 / 60 / 80 cm (body middle to source) with the source at six bearings
     (±30°, ±90°, ±150°); a detection is the tone heard at the end of ``seconds``; ``side`` counts the detections
     that also tell the source's side (the diagonal microphones hear a source behind-left first on the right)."""
@@ -74,7 +75,7 @@ def detection(robot: str | Machine = "amos-wd02", seconds: float = 2.0) -> dict:
     }
 
 
-def tropism(robot: str | Machine = "amos-wd02", seconds: float = 60.0) -> dict:
+def tropism(robot: str | Machine = "amos-wd02", seconds: float = 60.0) -> dict[str, Any]:
     """Sound tropism from 10 start poses (0.5–0.9 m from the source at bearings −135°…+135°): reached (nearest point
     of the body within 20 cm of the source) and stopped there (at rest, ≤ 20 cm at the end)."""
     poses = [
@@ -95,6 +96,7 @@ def tropism(robot: str | Machine = "amos-wd02", seconds: float = 60.0) -> dict:
         xy, yaw = pose(distance, bearing)
         res = m.simulate("sound-tropism", source_arena(xy, yaw), seconds=seconds, seed=k)
         s = res.summary()
+        assert res.source_distance is not None  # the arena has a sound source
         reach = np.flatnonzero(res.source_distance <= 0.2)
         runs.append(
             {
@@ -116,13 +118,16 @@ def tropism(robot: str | Machine = "amos-wd02", seconds: float = 60.0) -> dict:
     }
 
 
-def fusion(robot: str | Machine = "amos-wd02", seconds: float = 120.0, seeds: Iterable[int] = (0, 1, 2)) -> dict:
+def fusion(
+    robot: str | Machine = "amos-wd02", seconds: float = 120.0, seeds: Iterable[int] = (0, 1, 2)
+) -> dict[str, Any]:
     """Behaviour fusion in the `fusion` arena (obstacles; the source switched on at 15 s)."""
     m = machine(robot)
     runs = []
     for seed in seeds:
         res = m.simulate("behavior-fusion", "fusion", seconds=seconds, seed=seed)
         s = res.summary()
+        assert res.source_distance is not None  # the arena has a sound source
         reach = np.flatnonzero(res.source_distance <= 0.2)
         runs.append(
             {

@@ -21,7 +21,8 @@ from __future__ import annotations
 import json
 import math
 import statistics
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any, cast
 
 import numpy as np
 
@@ -45,7 +46,7 @@ def variant(
     built with backbone weight ``backbone`` (0: the backbone held still) or with ``turn_posture``
     (``tasks.make_controllers``), the head IR sensors tilted ``head_tilt`` degrees up instead of 6°, and readings
     that fall again nearer than the sensors' minimum range (``fold_back``); as shipped where left out."""
-    build = {k: v for k, v in (("backbone", backbone), ("turn_posture", turn_posture)) if v is not None}
+    build: dict[str, Any] = {k: v for k, v in (("backbone", backbone), ("turn_posture", turn_posture)) if v is not None}
     mounts = None
     if head_tilt is not None or fold_back:
         mounts = ir_mounts("amos-wd02", head_tilt_deg=head_tilt, fold_back=fold_back)
@@ -66,8 +67,8 @@ ESCAPES = tuple(
 )
 
 
-def _fusion_doc() -> dict:
-    return json.loads((BUILTIN_DIR / "fusion.json").read_text(encoding="utf-8"))
+def _fusion_doc() -> dict[str, Any]:
+    return cast(dict[str, Any], json.loads((BUILTIN_DIR / "fusion.json").read_text(encoding="utf-8")))
 
 
 def _fusion_arena(start: tuple[float, float, float] | None) -> str | Arena:
@@ -81,6 +82,7 @@ def _fusion_arena(start: tuple[float, float, float] | None) -> str | Arena:
 def random_fusion_starts(n: int = 16, seed: int = 2026) -> list[tuple[float, float, int]]:
     """``n`` start poses on free floor of `fusion`, drawn with ``seed``."""
     base = _fusion_doc()
+    poses: list[tuple[float, float, int]]
     rng, poses = np.random.default_rng(seed), []
 
     def clear(x: float, y: float) -> bool:
@@ -107,7 +109,7 @@ def random_fusion_starts(n: int = 16, seed: int = 2026) -> list[tuple[float, flo
     return poses
 
 
-def run(machine: Machine, job: tuple) -> dict:
+def run(machine: Machine, job: tuple[Any, ...]) -> dict[str, Any]:
     """One run of the battery: (test, argument) -> its measurements."""
     test, arg = job
     if test == "obstacles":
@@ -139,9 +141,9 @@ def run(machine: Machine, job: tuple) -> dict:
     }
 
 
-def jobs_for(test: str, seeds: Iterable[int]) -> list[tuple]:
+def jobs_for(test: str, seeds: Iterable[int]) -> list[tuple[Any, ...]]:
     """The runs of ``test``; ``seeds`` are the sensor seeds of ``obstacles`` and ``fusion``."""
-    return {
+    return {  # type: ignore[return-value]  # each entry is a list of (test, argument) tuples
         "obstacles": [(test, s) for s in seeds],
         "fusion": [(test, s) for s in seeds],
         "fusion-random": [(test, p) for p in random_fusion_starts()],
@@ -150,7 +152,7 @@ def jobs_for(test: str, seeds: Iterable[int]) -> list[tuple]:
     }[test]
 
 
-def summarise(test: str, rows: list[dict]) -> str:
+def summarise(test: str, rows: Sequence[Mapping[str, Any]]) -> str:
     """The runs of ``test`` in one line (escapes: one per trap)."""
     if test == "obstacles":
         c, over = [r["contact_s"] for r in rows], sum(r["falls"] > 0 for r in rows)

@@ -15,7 +15,8 @@ angles of the IR sensors.
 from __future__ import annotations
 
 import statistics
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
 
 from tasks.behaviours.battery import escape_lines
 from tasks.behaviours.machine import Machine
@@ -38,7 +39,7 @@ def variant(
     instead of 45°; as shipped where left out. The build before the shipped one was
     ``variant(1.0, 0.3, 0.3, 25.0, (30.0, 30.0))``."""
     weights = (("thoracic_gain", thoracic_gain), ("basal", basal), ("distal", distal))
-    build = {k: float(v) for k, v in weights if v is not None}
+    build: dict[str, Any] = {k: float(v) for k, v in weights if v is not None}
     mounts = None
     if head_angle is not None or leg_angles is not None:
         legs = None if leg_angles is None else (float(leg_angles[0]), float(leg_angles[1]))
@@ -52,7 +53,7 @@ TRAPS = (("deadlock", True), ("corner", True), ("corridor", True), ("deadlock", 
 PINNED_STEPS = 1500
 
 
-def run(machine: Machine, job: tuple) -> dict:
+def run(machine: Machine, job: tuple[Any, ...]) -> dict[str, Any]:
     """One run of the battery: (test, argument, escape seconds) -> its measurements."""
     test, arg, escape_seconds = job
     if test == "chair":
@@ -66,7 +67,7 @@ def run(machine: Machine, job: tuple) -> dict:
     return {"arena": arena, "inside": inside, "seed": seed, "trapped": e["trapped"], "escape_s": e["escape_s"]}
 
 
-def escapes(seeds: Iterable[int] | None = None) -> list[tuple]:
+def escapes(seeds: Iterable[int] | None = None) -> list[tuple[str, bool, int]]:
     """The escape runs (arena, started inside, seed): ``seeds`` for each trap, or by default 0–7 from inside the
     dead end and 0–3 for the others."""
     return [
@@ -78,14 +79,14 @@ def escapes(seeds: Iterable[int] | None = None) -> list[tuple]:
 
 def jobs_for(
     test: str, seeds: Iterable[int], escape_seconds: float = 150.0, escape_seeds: Iterable[int] | None = None
-) -> list[tuple]:
+) -> list[tuple[Any, ...]]:
     """The runs of ``test``: ``seeds`` are the sensor seeds of ``chair`` and ``obstacles``, ``escape_seeds`` those
     of every escape run instead of the defaults (:func:`escapes`)."""
     args = escapes(escape_seeds) if test == "escape" else seeds
     return [(test, a, escape_seconds) for a in args]
 
 
-def summarise(test: str, rows: list[dict], escape_seconds: float = 150.0) -> str:
+def summarise(test: str, rows: Sequence[Mapping[str, Any]], escape_seconds: float = 150.0) -> str:
     """The runs of ``test`` in one line (escapes: one per trap)."""
     if test == "chair":
         events = [r["leg_events"] for r in rows]
